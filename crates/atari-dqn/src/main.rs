@@ -1,0 +1,34 @@
+//! `atari-dqn`: train Deep Q-Network agents on Atari 2600 games, from pixels.
+//!
+//! This binary only parses the command line and hands each subcommand to the crate that does
+//! the work; see the workspace README for the tour.
+
+mod game;
+mod output;
+mod roms;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "atari-dqn", version, about = "Deep Q-Networks on Atari 2600 games, in pure Rust")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Install and list the Atari ROMs (ALE's set, fetched from the ale-py wheel on PyPI).
+    Roms(roms::RomsArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Roms(args) => roms::run(args),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}

@@ -1,0 +1,208 @@
+//! The `roms` commands as a user runs them: real processes, real files, real error messages.
+
+use std::fs;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn atari_dqn(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_atari-dqn"));
+    c.args(args);
+    c
+}
+
+fn run(c: &mut Command) -> (bool, String, String) {
+    let Output { status, stdout, stderr } = c.output().expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "the command panicked:\n{stderr}");
+    (status.success(), String::from_utf8_lossy(&stdout).into_owned(), stderr)
+}
+
+/// A genuine breakout.bin, from the default ROM store (installed on demand).
+fn genuine_breakout() -> Vec<u8> {
+    let (ok, out, err) = run(&mut atari_dqn(&["roms", "check", "--game", "breakout"]));
+    assert!(ok, "{out}{err}");
+    let path = out.split(':').next().unwrap();
+    fs::read(path).unwrap()
+}
+
+#[test]
+fn install_then_list_shows_installed_games() {
+    let roms = tempfile::tempdir().unwrap();
+    let dir = roms.path().to_str().unwrap();
+    let (ok, out, err) = run(&mut atari_dqn(&["roms", "install", "--dir", dir]));
+    assert!(ok, "{out}{err}");
+    assert!(out.contains("installed 108 ROM(s)"), "{out}");
+    let (ok, out, _) = run(&mut atari_dqn(&["roms", "list", "--dir", dir]));
+    assert!(ok);
+    assert!(out.contains("108 of 108 installed"), "{out}");
+    let line = out.lines().find(|l| l.starts_with("breakout ")).unwrap();
+    assert!(line.contains("yes") && line.contains("f34f08e5eb96e500e851a80be3277a56"), "{line}");
+    for id in ["pong", "space_invaders", "enduro", "qbert", "seaquest", "beam_rider"] {
+        assert!(out.lines().any(|l| l.starts_with(&format!("{id} ")) && l.contains("yes")), "{id}");
+    }
+}
+
+#[test]
+fn corrupted_breakout_is_rejected_with_both_md5s() {
+    let mut rom = genuine_breakout();
+    rom[100] ^= 0xFF;
+    let src = tempfile::tempdir().unwrap();
+    fs::write(src.path().join("breakout.bin"), &rom).unwrap();
+    let dst = tempfile::tempdir().unwrap();
+    let (ok, _, err) = run(&mut atari_dqn(&[
+        "roms",
+        "install",
+        "--from",
+        src.path().to_str().unwrap(),
+        "--dir",
+        dst.path().to_str().unwrap(),
+    ]));
+    assert!(!ok, "a corrupted ROM must fail the install");
+    assert!(err.contains("MD5 mismatch for breakout"), "{err}");
+    assert!(err.contains("expected f34f08e5eb96e500e851a80be3277a56"), "{err}");
+    assert!(err.contains(&format!("got {:x}", md5::compute(&rom))), "{err}");
+    assert!(!dst.path().join("breakout.bin").exists());
+    // The same copy given with --rom is refused too, even with --allow-unknown-rom.
+    let path = src.path().join("breakout.bin");
+    let (ok, _, err) = run(&mut atari_dqn(&[
+        "roms",
+        "check",
+        "--rom",
+        path.to_str().unwrap(),
+        "--allow-unknown-rom",
+    ]));
+    assert!(!ok);
+    assert!(err.contains("MD5 mismatch"), "{err}");
+}
+
+#[test]
+fn renamed_genuine_rom_installs_under_its_id() {
+    let src = tempfile::tempdir().unwrap();
+    fs::write(src.path().join("BREAKOUT (1978).bin"), genuine_breakout()).unwrap();
+    let dst = tempfile::tempdir().unwrap();
+    let dst_s = dst.path().to_str().unwrap();
+    let (ok, out, err) = run(&mut atari_dqn(&[
+        "roms",
+        "install",
+        "--from",
+        src.path().to_str().unwrap(),
+        "--dir",
+        dst_s,
+    ]));
+    assert!(ok, "{out}{err}");
+    assert!(dst.path().join("breakout.bin").exists());
+}
+
+#[test]
+fn missing_python_says_how_to_install_from_a_folder() {
+    let dst = tempfile::tempdir().unwrap();
+    let (ok, _, err) = run(atari_dqn(&["roms", "install", "--dir", dst.path().to_str().unwrap()])
+        .env("ATARI_DQN_PYTHON", "/nonexistent/python3"));
+    assert!(!ok);
+    assert!(err.contains("cannot run '/nonexistent/python3'"), "{err}");
+    assert!(err.contains("roms install --from DIR"), "{err}");
+}
+
+#[test]
+fn python_without_pip_is_explained() {
+    let t = tempfile::tempdir().unwrap();
+    let fake = t.path().join("python3");
+    fs::write(&fake, "#!/bin/sh\necho '/usr/bin/python3: No module named pip' >&2\nexit 1\n")
+        .unwrap();
+    make_executable(&fake);
+    let (ok, _, err) =
+        run(atari_dqn(&["roms", "install", "--dir", t.path().join("r").to_str().unwrap()])
+            .env("ATARI_DQN_PYTHON", &fake));
+    assert!(!ok);
+    assert!(err.contains("-m pip' is not available"), "{err}");
+}
+
+fn make_executable(p: &Path) {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        fs::set_permissions(p, fs::Permissions::from_mode(0o755)).unwrap();
+    }
+}
+
+#[test]
+fn unwritable_rom_dir_is_reported() {
+    let t = tempfile::tempdir().unwrap();
+    let file = t.path().join("not-a-dir");
+    fs::write(&file, b"x").unwrap();
+    let dir = file.join("roms");
+    let (ok, _, err) = run(&mut atari_dqn(&[
+        "roms",
+        "install",
+        "--from",
+        t.path().to_str().unwrap(),
+        "--dir",
+        dir.to_str().unwrap(),
+    ]));
+    assert!(!ok);
+    assert!(err.contains("cannot write to the ROM directory"), "{err}");
+    // The same through the environment variable that the message recommends.
+    let (ok, _, err) =
+        run(atari_dqn(&["roms", "check", "--game", "pong"]).env("ATARI_DQN_ROMS", &dir));
+    assert!(!ok);
+    assert!(err.contains("ATARI_DQN_ROMS"), "{err}");
+}
+
+#[test]
+fn bad_rom_files_are_refused() {
+    let t = tempfile::tempdir().unwrap();
+    let cases: [(&str, Vec<u8>, &str); 4] = [
+        ("empty.bin", vec![], "the file is empty"),
+        ("huge.bin", vec![0; 600 * 1024], "larger than any Atari 2600 cartridge"),
+        ("short.bin", vec![0xEA; 1500], "not the size of any Atari 2600 cartridge"),
+        ("breakout.bin", genuine_breakout()[..1024].to_vec(), "truncated or padded"),
+    ];
+    for (name, bytes, msg) in cases {
+        let p = t.path().join(name);
+        fs::write(&p, bytes).unwrap();
+        let (ok, _, err) = run(&mut atari_dqn(&[
+            "roms",
+            "check",
+            "--rom",
+            p.to_str().unwrap(),
+            "--allow-unknown-rom",
+        ]));
+        assert!(!ok, "{name}");
+        assert!(err.contains(msg), "{name}: {err}");
+    }
+}
+
+#[test]
+fn unknown_rom_needs_explicit_permission() {
+    let t = tempfile::tempdir().unwrap();
+    let p = t.path().join("homebrew.bin");
+    fs::write(&p, [0xEAu8; 4096]).unwrap();
+    let p = p.to_str().unwrap();
+    let (ok, _, err) = run(&mut atari_dqn(&["roms", "check", "--rom", p]));
+    assert!(!ok);
+    assert!(err.contains("--allow-unknown-rom"), "{err}");
+    let (ok, out, err) = run(&mut atari_dqn(&["roms", "check", "--rom", p, "--allow-unknown-rom"]));
+    assert!(ok, "{err}");
+    assert!(out.contains("not a ROM ALE supports"), "{out}");
+}
+
+#[test]
+fn unknown_game_id_is_an_error_not_a_panic() {
+    let (ok, _, err) = run(&mut atari_dqn(&["roms", "check", "--game", "space-invaders"]));
+    assert!(!ok);
+    assert!(err.contains("did you mean space_invaders"), "{err}");
+    let (ok, _, err) = run(&mut atari_dqn(&["roms", "check"]));
+    assert!(!ok);
+    assert!(err.contains("--game ID"), "{err}");
+}
+
+#[test]
+fn list_into_a_closed_pipe_exits_quietly() {
+    use std::process::Stdio;
+    let mut child =
+        atari_dqn(&["roms", "list"]).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    drop(child.stdout.take()); // the reader goes away before the first line
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+}
