@@ -3,6 +3,7 @@
 //! This binary only parses the command line and hands each subcommand to the crate that does
 //! the work; see the workspace README for the tour.
 
+mod emulate;
 mod game;
 mod output;
 mod roms;
@@ -20,12 +21,15 @@ struct Cli {
 enum Command {
     /// Install and list the Atari ROMs (ALE's set, fetched from the ale-py wheel on PyPI).
     Roms(roms::RomsArgs),
+    /// Play ALE action ids one frame each and write ALE's per-frame trace (RAM, screen, reward).
+    Emulate(emulate::EmulateArgs),
 }
 
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Roms(args) => roms::run(args),
+        Command::Emulate(args) => emulate::run(args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

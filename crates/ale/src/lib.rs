@@ -1,0 +1,460 @@
+//! ALE's game layer over the emulator: what `ale_py.ALEInterface` does on top of Stella.
+//!
+//! [`Ale`] reproduces ALE 0.12.1's `ALEInterface` + `StellaEnvironment`: loading a ROM, the
+//! reset procedure (console reset, 60 no-op frames, RESET held for 4 frames, the game's mode
+//! and starting actions), `act` with sticky actions drawn from `std::mt19937` exactly as ALE
+//! draws them, paddle control for paddle games, per-episode frame limits, rewards, lives and
+//! game over read from RAM by the game's settings, and complete save states.
+
+pub mod action;
+pub mod games;
+pub mod trace;
+
+use atari2600::bus::SystemBus;
+use atari2600::{CartError, Console, Mt19937, Palette};
+
+pub use action::{Action, ALL_ACTIONS};
+pub use games::Game;
+
+use games::Ram;
+
+/// ALE's paddle resistance range and step per frame (`ale_state.hpp`).
+pub const PADDLE_MIN: i32 = 27_450;
+pub const PADDLE_MAX: i32 = 790_196;
+pub const PADDLE_DELTA: i32 = 23_000;
+
+/// Frames of RESET held by ALE's soft reset.
+const SOFT_RESET_FRAMES: usize = 4;
+/// No-op frames ALE runs after the console reset.
+const RESET_NOOP_FRAMES: usize = 60;
+/// SELECT presses tried before giving up on reaching a mode (ALE would loop forever).
+const MAX_MODE_PRESSES: usize = 256;
+
+/// The ALE settings a user can choose (`ALEInterface::setInt`/`setFloat`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AleSettings {
+    /// Seed of the sticky-action RNG (`random_seed`).
+    pub random_seed: u32,
+    /// Probability of repeating the previous action at each frame (`repeat_action_probability`).
+    pub repeat_action_probability: f32,
+    /// Episode length limit in frames; 0 for none (`max_num_frames_per_episode`).
+    pub max_num_frames_per_episode: u32,
+    /// Game mode; `None` for the game's default.
+    pub mode: Option<u32>,
+    /// Difficulty switches (bit 0 left, bit 1 right; 0 = both B).
+    pub difficulty: u32,
+}
+
+impl Default for AleSettings {
+    /// ALE's own defaults, except `random_seed`, which ALE takes from the clock when unset.
+    fn default() -> Self {
+        AleSettings {
+            random_seed: 0,
+            repeat_action_probability: 0.25,
+            max_num_frames_per_episode: 0,
+            mode: None,
+            difficulty: 0,
+        }
+    }
+}
+
+/// Why a game cannot be started.
+#[derive(Debug, thiserror::Error)]
+pub enum AleError {
+    #[error(transparent)]
+    Cartridge(#[from] CartError),
+    #[error("{game} has no mode {mode}; available modes: {available:?}")]
+    UnknownMode { game: &'static str, mode: u32, available: Vec<u32> },
+    #[error("{game} has no difficulty {difficulty}; available difficulties: {available:?}")]
+    UnknownDifficulty { game: &'static str, difficulty: u32, available: Vec<u32> },
+    #[error("{game} never reached mode {mode} after {MAX_MODE_PRESSES} SELECT presses")]
+    ModeUnreachable { game: &'static str, mode: u32 },
+}
+
+/// A complete snapshot: emulator, game settings, sticky-action state and counters.
+#[derive(Debug, Clone)]
+pub struct AleState {
+    console: Console,
+    game: Box<dyn Game>,
+    rng: Mt19937,
+    dynamic: Dynamic,
+}
+
+/// The parts of the environment that change while playing.
+#[derive(Debug, Clone, PartialEq)]
+struct Dynamic {
+    player_a: Action,
+    player_b: Action,
+    paddle_a_strength: f32,
+    paddle_b_strength: f32,
+    left_paddle: i32,
+    right_paddle: i32,
+    frame_number: u64,
+    episode_frame_number: u64,
+}
+
+/// What ALE sets on the console for one frame, player A's and player B's part.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Command {
+    Play(Action, f32),
+    Reset,
+}
+
+/// One loaded game, with ALE's semantics.
+#[derive(Debug, Clone)]
+pub struct Ale {
+    console: Console,
+    game: Box<dyn Game>,
+    rng: Mt19937,
+    settings: AleSettings,
+    mode: u32,
+    uses_paddles: bool,
+    d: Dynamic,
+    palette: Palette,
+}
+
+impl Ale {
+    /// `loadROM`: builds the console and runs ALE's reset. `md5` must be the ROM's MD5; a ROM
+    /// without settings here runs with [`games::Unknown`] (no reward, never over).
+    ///
+    /// As in ale-py, `settings.mode` and `settings.difficulty` are set after the ROM is
+    /// loaded: the difficulty applies from the next frame, the mode from the next
+    /// [`Ale::reset_game`].
+    pub fn new(rom: &[u8], md5: &str, settings: AleSettings) -> Result<Ale, AleError> {
+        let game = games::for_md5(md5).unwrap_or_else(|| Box::new(games::Unknown));
+        Ale::with_game(rom, md5, game, settings)
+    }
+
+    pub fn with_game(
+        rom: &[u8],
+        md5: &str,
+        game: Box<dyn Game>,
+        settings: AleSettings,
+    ) -> Result<Ale, AleError> {
+        let modes = game.modes();
+        let default_mode = modes[0];
+        let mode = settings.mode.unwrap_or(default_mode);
+        if !modes.contains(&mode) {
+            return Err(AleError::UnknownMode { game: game.id(), mode, available: modes });
+        }
+        let difficulties = game.difficulties();
+        if !difficulties.contains(&settings.difficulty) {
+            return Err(AleError::UnknownDifficulty {
+                game: game.id(),
+                difficulty: settings.difficulty,
+                available: difficulties,
+            });
+        }
+        let console = Console::new(rom, md5)?;
+        let uses_paddles = console.properties().uses_paddles();
+        let palette = if console.is_pal() { Palette::pal() } else { Palette::ntsc() };
+        let default_paddle = (PADDLE_MIN + PADDLE_MAX) / 2;
+        // ALE's loadROM resets in the default mode with both difficulty switches on B; ale-py
+        // then sets the mode and difficulty, which apply from the next reset_game.
+        let requested_difficulty = settings.difficulty;
+        let mut ale = Ale {
+            console,
+            game,
+            rng: Mt19937::new(settings.random_seed),
+            mode: default_mode,
+            uses_paddles,
+            d: Dynamic {
+                player_a: Action::Noop,
+                player_b: Action::Noop,
+                paddle_a_strength: 0.0,
+                paddle_b_strength: 0.0,
+                left_paddle: default_paddle,
+                right_paddle: default_paddle,
+                frame_number: 0,
+                episode_frame_number: 0,
+            },
+            settings: AleSettings { difficulty: 0, ..settings },
+            palette,
+        };
+        if ale.uses_paddles {
+            ale.reset_paddles();
+        }
+        ale.reset_game()?;
+        ale.mode = mode;
+        ale.settings.mode = Some(mode);
+        ale.settings.difficulty = requested_difficulty;
+        Ok(ale)
+    }
+
+    pub fn settings(&self) -> &AleSettings {
+        &self.settings
+    }
+
+    pub fn game(&self) -> &dyn Game {
+        self.game.as_ref()
+    }
+
+    pub fn console(&self) -> &Console {
+        &self.console
+    }
+
+    pub fn palette(&self) -> &Palette {
+        &self.palette
+    }
+
+    /// `reset_game`: ALE's reset procedure.
+    pub fn reset_game(&mut self) -> Result<(), AleError> {
+        self.d.episode_frame_number = 0;
+        if self.uses_paddles {
+            self.reset_paddles();
+        }
+        self.console.system_reset();
+        self.emulate(
+            Command::Play(Action::Noop, 1.0),
+            Command::Play(Action::Noop, 1.0),
+            RESET_NOOP_FRAMES,
+        );
+        self.soft_reset();
+        self.game.reset();
+        self.select_mode()?;
+        self.soft_reset();
+        for &a in self.game.starting_actions() {
+            self.emulate(Command::Play(a, 1.0), Command::Play(Action::Noop, 1.0), 1);
+        }
+        Ok(())
+    }
+
+    /// One `act`: applies `action` to player A for one frame (with the sticky-action draw) and
+    /// returns the frame's reward. Does nothing once the game is over or truncated.
+    pub fn act(&mut self, action: Action, paddle_strength: f32) -> i32 {
+        let p = self.settings.repeat_action_probability as f64;
+        if self.rng.next_f64() >= p {
+            self.d.player_a = action;
+            self.d.paddle_a_strength = paddle_strength;
+        }
+        if self.rng.next_f64() >= p {
+            self.d.player_b = Action::Noop;
+            self.d.paddle_b_strength = 0.0;
+        }
+        if self.is_terminal() {
+            return 0;
+        }
+        let (a, b) = (self.d.player_a, self.d.player_b);
+        let (sa, sb) = (self.d.paddle_a_strength, self.d.paddle_b_strength);
+        self.emulate(Command::Play(a, sa), Command::Play(b, sb), 1);
+        self.d.frame_number += 1;
+        self.d.episode_frame_number += 1;
+        self.game.reward()
+    }
+
+    /// Game over or truncated (`game_over(with_truncation=True)`).
+    pub fn is_terminal(&self) -> bool {
+        self.is_game_terminal() || self.is_truncated()
+    }
+
+    /// The game itself says it is over (`game_over(with_truncation=False)`).
+    pub fn is_game_terminal(&self) -> bool {
+        self.game.is_terminal()
+    }
+
+    /// The episode reached `max_num_frames_per_episode`.
+    pub fn is_truncated(&self) -> bool {
+        let max = self.settings.max_num_frames_per_episode as u64;
+        max > 0 && self.d.episode_frame_number >= max
+    }
+
+    pub fn lives(&self) -> i32 {
+        self.game.lives()
+    }
+
+    pub fn episode_frame_number(&self) -> u64 {
+        self.d.episode_frame_number
+    }
+
+    pub fn frame_number(&self) -> u64 {
+        self.d.frame_number
+    }
+
+    pub fn ram(&self) -> &[u8; 128] {
+        self.console.ram()
+    }
+
+    /// The screen as colour register values, 160 wide.
+    pub fn screen(&self) -> &[u8] {
+        self.console.screen()
+    }
+
+    pub fn screen_height(&self) -> usize {
+        self.console.screen().len() / atari2600::SCREEN_WIDTH
+    }
+
+    /// The minimal action set, in ALE's id order.
+    pub fn minimal_action_set(&self) -> Vec<Action> {
+        ALL_ACTIONS.iter().copied().filter(|&a| self.game.is_minimal(a)).collect()
+    }
+
+    /// The full action set (all 18 actions are legal in the games supported here).
+    pub fn legal_action_set(&self) -> Vec<Action> {
+        ALL_ACTIONS.to_vec()
+    }
+
+    pub fn mode(&self) -> u32 {
+        self.mode
+    }
+
+    /// `cloneState(include_rng=true)`.
+    pub fn clone_state(&self) -> AleState {
+        AleState {
+            console: self.console.clone(),
+            game: self.game.clone(),
+            rng: self.rng.clone(),
+            dynamic: self.d.clone(),
+        }
+    }
+
+    /// `restoreState`.
+    pub fn restore_state(&mut self, state: &AleState) {
+        self.console = state.console.clone();
+        self.game = state.game.clone();
+        self.rng = state.rng.clone();
+        self.d = state.dynamic.clone();
+    }
+
+    // ------------------------------------------------------------ ALE internals
+
+    fn reset_paddles(&mut self) {
+        let default = (PADDLE_MIN + PADDLE_MAX) / 2;
+        self.set_paddles(default, default);
+    }
+
+    fn set_paddles(&mut self, left: i32, right: i32) {
+        self.d.left_paddle = left;
+        self.d.right_paddle = right;
+        let input = self.console.input_mut();
+        input.paddle_resistance[0] = left;
+        input.paddle_resistance[1] = right;
+    }
+
+    /// ALE's `resetKeys`: every button released, difficulty switches set from the setting.
+    fn reset_keys(&mut self) {
+        let difficulty = self.settings.difficulty;
+        let input = self.console.input_mut();
+        input.reset = false;
+        input.select = false;
+        for s in input.sticks.iter_mut() {
+            *s = Default::default();
+        }
+        input.paddle_fire[0] = false;
+        input.paddle_fire[1] = false;
+        input.left_difficulty_a = difficulty & 1 != 0;
+        input.left_difficulty_b = difficulty & 1 == 0;
+        input.right_difficulty_a = difficulty & 2 != 0;
+        input.right_difficulty_b = difficulty & 2 == 0;
+    }
+
+    /// `applyActionPaddles`: player A's horizontal direction turns paddle 0, player B's paddle 1.
+    fn apply_paddles(&mut self, a: Command, b: Command) {
+        self.reset_keys();
+        let delta = |c: Command| match c {
+            // ALE computes these in single precision (`fabs` of a float).
+            Command::Play(act, strength) if act.right() => {
+                (-(PADDLE_DELTA as f32) * strength.abs()) as i32
+            }
+            Command::Play(act, strength) if act.left() => {
+                (PADDLE_DELTA as f32 * strength.abs()) as i32
+            }
+            _ => 0,
+        };
+        let clamp = |v: i32| v.clamp(PADDLE_MIN, PADDLE_MAX);
+        let left = clamp(self.d.left_paddle + delta(a));
+        let right = clamp(self.d.right_paddle + delta(b));
+        self.set_paddles(left, right);
+        let input = self.console.input_mut();
+        if a == Command::Reset || b == Command::Reset {
+            input.reset = true;
+        }
+        if let Command::Play(act, _) = a {
+            input.paddle_fire[0] |= act.fire();
+        }
+        if let Command::Play(act, _) = b {
+            input.paddle_fire[1] |= act.fire();
+        }
+    }
+
+    /// `applyActionJoysticks`.
+    fn apply_joysticks(&mut self, a: Command, b: Command) {
+        self.reset_keys();
+        let input = self.console.input_mut();
+        for (i, c) in [a, b].into_iter().enumerate() {
+            match c {
+                Command::Reset => input.reset = true,
+                Command::Play(act, _) => {
+                    let s = &mut input.sticks[i];
+                    s.up = act.up();
+                    s.down = act.down();
+                    s.left = act.left();
+                    s.right = act.right();
+                    s.fire = act.fire();
+                }
+            }
+        }
+    }
+
+    /// `emulate`: `frames` frames with these inputs, the game's settings stepped after each,
+    /// then ALE's screen and RAM copies (which leave RAM[$FF] on the data bus).
+    fn emulate(&mut self, a: Command, b: Command, frames: usize) {
+        if self.uses_paddles {
+            for _ in 0..frames {
+                self.apply_paddles(a, b);
+                self.console.run_frame();
+                self.game.step(&mut Ram(&mut self.console.bus));
+            }
+        } else {
+            self.apply_joysticks(a, b);
+            for _ in 0..frames {
+                self.console.run_frame();
+                self.game.step(&mut Ram(&mut self.console.bus));
+            }
+        }
+        self.process_ram();
+    }
+
+    fn process_ram(&mut self) {
+        let bus: &mut SystemBus = &mut self.console.bus;
+        bus.read_ram(0x7f);
+    }
+
+    /// `softReset`: RESET held for four frames.
+    fn soft_reset(&mut self) {
+        self.emulate(Command::Reset, Command::Play(Action::Noop, 1.0), SOFT_RESET_FRAMES);
+        self.d.player_a = Action::Noop;
+        self.d.player_b = Action::Noop;
+    }
+
+    /// `pressSelect(frames)`: SELECT held for `frames` frames (without stepping the game's
+    /// settings), then one no-op frame.
+    fn press_select(&mut self, frames: usize) {
+        self.reset_keys();
+        self.console.input_mut().select = true;
+        for _ in 0..frames {
+            self.console.run_frame();
+        }
+        self.process_ram();
+        self.emulate(Command::Play(Action::Noop, 1.0), Command::Play(Action::Noop, 1.0), 1);
+        self.d.frame_number += 1;
+        self.d.episode_frame_number += 1;
+    }
+
+    /// The game's `setMode`: press SELECT until the mode byte shows the mode, then soft reset.
+    fn select_mode(&mut self) -> Result<(), AleError> {
+        let Some(sel) = self.game.mode_select() else {
+            return Ok(());
+        };
+        let target = self.mode as i32;
+        let mut presses = 0;
+        while Ram(&mut self.console.bus).read(sel.ram) != target {
+            if presses == MAX_MODE_PRESSES {
+                return Err(AleError::ModeUnreachable { game: self.game.id(), mode: self.mode });
+            }
+            self.press_select(sel.frames_per_press);
+            presses += 1;
+        }
+        self.soft_reset();
+        Ok(())
+    }
+}

@@ -1,0 +1,42 @@
+//! `atari-dqn emulate`: play a fixed action sequence and write ALE's per-frame trace.
+
+use std::fs;
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+
+use ale::{Ale, AleSettings};
+use anyhow::{anyhow, Context, Result};
+use clap::Args;
+
+use crate::game::GameArgs;
+
+#[derive(Args)]
+pub struct EmulateArgs {
+    #[command(flatten)]
+    game: GameArgs,
+    /// One ALE action id (0-17, the full action set) per line.
+    #[arg(long, value_name = "FILE")]
+    actions: PathBuf,
+    /// Where to write the trace (one JSON line per frame).
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+}
+
+pub fn run(args: EmulateArgs) -> Result<()> {
+    let rom = args.game.load()?;
+    let text = fs::read_to_string(&args.actions)
+        .with_context(|| format!("cannot read the actions file {}", args.actions.display()))?;
+    let actions =
+        ale::trace::parse_actions(&text).map_err(|e| anyhow!("{}: {e}", args.actions.display()))?;
+    // As after ALE's loadROM with random_seed 0 and sticky actions off.
+    let settings =
+        AleSettings { random_seed: 0, repeat_action_probability: 0.0, ..Default::default() };
+    let mut ale = Ale::new(&rom.bytes, &rom.md5, settings)
+        .with_context(|| format!("cannot start {}", rom.path.display()))?;
+    let file = fs::File::create(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let mut out = BufWriter::new(file);
+    ale::trace::run(&mut ale, &actions, &mut out)?;
+    out.flush().with_context(|| format!("cannot write {}", args.out.display()))?;
+    Ok(())
+}

@@ -1,0 +1,347 @@
+//! Cartridges: the ROM image, its bank-switching scheme, and detection as Stella 2.x does it.
+//!
+//! Each scheme lives in its own file. A cartridge sees only the 4 KiB cartridge window of the
+//! bus (addresses with A12 set); bank switching happens on reads *and* writes of the hotspots,
+//! exactly as Stella's `peek`/`poke` do it.
+
+mod f4;
+mod f6;
+mod f8;
+mod plain;
+mod superchip;
+
+pub use f4::F4;
+pub use f6::F6;
+pub use f8::F8;
+pub use plain::{Rom2K, Rom4K};
+pub use superchip::SuperChip;
+
+use crate::random::Mt19937;
+
+/// The bank-switching schemes this emulator knows, named as Stella names them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CartKind {
+    K2,
+    K4,
+    F8,
+    F8SC,
+    F6,
+    F6SC,
+    F4,
+    F4SC,
+}
+
+impl CartKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            CartKind::K2 => "2K",
+            CartKind::K4 => "4K",
+            CartKind::F8 => "F8",
+            CartKind::F8SC => "F8SC",
+            CartKind::F6 => "F6",
+            CartKind::F6SC => "F6SC",
+            CartKind::F4 => "F4",
+            CartKind::F4SC => "F4SC",
+        }
+    }
+}
+
+/// Why a ROM image cannot be turned into a cartridge.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum CartError {
+    #[error("the ROM image is empty")]
+    Empty,
+    #[error(
+        "a {size}-byte ROM is not a cartridge size this emulator supports (2K, 4K, 8K, 16K, 32K)"
+    )]
+    UnsupportedSize { size: usize },
+    #[error("this {size}-byte ROM looks like a {scheme} cartridge, a bank-switching scheme this emulator does not support yet")]
+    UnsupportedScheme { size: usize, scheme: &'static str },
+}
+
+/// Stella's `searchForBytes`: counts non-overlapping occurrences of `sig`, stopping early.
+fn search_for_bytes(image: &[u8], sig: &[u8], min_hits: usize) -> bool {
+    if sig.len() > image.len() {
+        return false;
+    }
+    let mut count = 0;
+    let mut i = 0;
+    // Stella scans i < size - sigsize (one start position short of the last).
+    while i < image.len() - sig.len() {
+        if image[i..i + sig.len()] == *sig {
+            count += 1;
+            i += sig.len();
+        }
+        if count >= min_hits {
+            break;
+        }
+        i += 1;
+    }
+    count >= min_hits
+}
+
+/// A SuperChip cartridge holds one repeated byte in the first 256 bytes of every 4K bank
+/// (its RAM window, whose ROM contents are never visible).
+fn is_probably_sc(image: &[u8]) -> bool {
+    image.chunks(4096).all(|bank| bank[..256].iter().all(|&b| b == bank[0]))
+}
+
+fn is_probably_cv(image: &[u8]) -> bool {
+    search_for_bytes(image, &[0x9d, 0xff, 0xf3], 1)
+        || search_for_bytes(image, &[0x99, 0x00, 0xf4], 1)
+}
+
+fn is_probably_e0(image: &[u8]) -> bool {
+    const SIGS: [[u8; 3]; 6] = [
+        [0x8d, 0xe0, 0x1f],
+        [0x8d, 0xe0, 0x5f],
+        [0x8d, 0xe9, 0xff],
+        [0xad, 0xe9, 0xff],
+        [0xad, 0xed, 0xff],
+        [0xad, 0xf3, 0xbf],
+    ];
+    SIGS.iter().any(|s| search_for_bytes(image, s, 1))
+}
+
+fn is_probably_3e(image: &[u8]) -> bool {
+    search_for_bytes(image, &[0x85, 0x3e, 0xa9, 0x00], 1)
+}
+
+fn is_probably_3f(image: &[u8]) -> bool {
+    search_for_bytes(image, &[0x85, 0x3f], 2)
+}
+
+fn is_probably_ua(image: &[u8]) -> bool {
+    search_for_bytes(image, &[0x8d, 0x40, 0x02], 1)
+}
+
+fn is_probably_fe(image: &[u8]) -> bool {
+    const SIGS: [[u8; 5]; 4] = [
+        [0x20, 0x00, 0xd0, 0xc6, 0xc5],
+        [0x20, 0xc3, 0xf8, 0xa5, 0x82],
+        [0xd0, 0xfb, 0x20, 0x73, 0xfe],
+        [0x20, 0x00, 0xf0, 0x84, 0xd6],
+    ];
+    SIGS.iter().any(|s| search_for_bytes(image, s, 1))
+}
+
+fn is_probably_e7(image: &[u8]) -> bool {
+    let first = image[0x3800];
+    if image[0x3800..0x3a00].iter().any(|&b| b != first) {
+        return false;
+    }
+    image[0x3800 - 32..0x3800].iter().any(|&b| b != first)
+        || image[0x3a00..0x3a00 + 32].iter().any(|&b| b != first)
+}
+
+/// Stella 2.x's `Cartridge::autodetectType`, limited to the schemes we implement; the others
+/// are recognised and reported rather than mis-emulated.
+pub fn detect(image: &[u8]) -> Result<CartKind, CartError> {
+    let size = image.len();
+    let unsupported = |scheme| Err(CartError::UnsupportedScheme { size, scheme });
+    if size == 0 {
+        return Err(CartError::Empty);
+    }
+    if size % 8448 == 0 {
+        return unsupported("AR (Supercharger)");
+    }
+    if size == 2048 || (size == 4096 && image[..2048] == image[2048..]) {
+        return if is_probably_cv(image) { unsupported("CV") } else { Ok(CartKind::K2) };
+    }
+    match size {
+        4096 => {
+            if is_probably_cv(image) {
+                unsupported("CV")
+            } else {
+                Ok(CartKind::K4)
+            }
+        }
+        8192 => {
+            if is_probably_sc(image) {
+                Ok(CartKind::F8SC)
+            } else if image[..4096] == image[4096..] {
+                Ok(CartKind::K4)
+            } else if is_probably_e0(image) {
+                unsupported("E0")
+            } else if is_probably_3e(image) {
+                unsupported("3E")
+            } else if is_probably_3f(image) {
+                unsupported("3F")
+            } else if is_probably_ua(image) {
+                unsupported("UA")
+            } else if is_probably_fe(image) {
+                unsupported("FE")
+            } else {
+                Ok(CartKind::F8)
+            }
+        }
+        10495 | 10496 | 10240 => unsupported("DPC"),
+        12288 => unsupported("FASC"),
+        16384 => {
+            if is_probably_sc(image) {
+                Ok(CartKind::F6SC)
+            } else if is_probably_e7(image) {
+                unsupported("E7")
+            } else if is_probably_3e(image) {
+                unsupported("3E")
+            } else if is_probably_3f(image) {
+                unsupported("3F")
+            } else {
+                Ok(CartKind::F6)
+            }
+        }
+        32768 => {
+            if is_probably_sc(image) {
+                Ok(CartKind::F4SC)
+            } else if is_probably_3e(image) {
+                unsupported("3E")
+            } else if is_probably_3f(image) {
+                unsupported("3F")
+            } else {
+                Ok(CartKind::F4)
+            }
+        }
+        _ => {
+            if is_probably_3e(image) {
+                unsupported("3E")
+            } else if is_probably_3f(image) {
+                unsupported("3F")
+            } else {
+                Err(CartError::UnsupportedSize { size })
+            }
+        }
+    }
+}
+
+/// A cartridge plugged into the console.
+#[derive(Debug, Clone)]
+pub enum Cartridge {
+    K2(Rom2K),
+    K4(Rom4K),
+    F8(F8),
+    F6(F6),
+    F4(F4),
+    SuperChip(SuperChip),
+}
+
+impl Cartridge {
+    /// Builds the cartridge for a ROM image. `md5` selects Stella's two known "F8 swapped"
+    /// images, which start in the opposite bank.
+    pub fn new(image: &[u8], md5: &str) -> Result<Cartridge, CartError> {
+        let kind = detect(image)?;
+        let swapped =
+            md5 == "bc24440b59092559a1ec26055fd1270e" || md5 == "75ee371ccfc4f43e7d9b8f24e1266b55";
+        Ok(match kind {
+            CartKind::K2 => Cartridge::K2(Rom2K::new(image)),
+            CartKind::K4 => Cartridge::K4(Rom4K::new(image)),
+            CartKind::F8 => Cartridge::F8(F8::new(image, swapped)),
+            CartKind::F6 => Cartridge::F6(F6::new(image)),
+            CartKind::F4 => Cartridge::F4(F4::new(image)),
+            CartKind::F8SC | CartKind::F6SC | CartKind::F4SC => {
+                Cartridge::SuperChip(SuperChip::new(image, kind))
+            }
+        })
+    }
+
+    pub fn kind(&self) -> CartKind {
+        match self {
+            Cartridge::K2(_) => CartKind::K2,
+            Cartridge::K4(_) => CartKind::K4,
+            Cartridge::F8(_) => CartKind::F8,
+            Cartridge::F6(_) => CartKind::F6,
+            Cartridge::F4(_) => CartKind::F4,
+            Cartridge::SuperChip(c) => c.kind(),
+        }
+    }
+
+    /// Console reset: select the power-on bank; SuperChip RAM is refilled from the system RNG.
+    pub fn reset(&mut self, rng: &mut Mt19937) {
+        match self {
+            Cartridge::K2(_) | Cartridge::K4(_) => {}
+            Cartridge::F8(c) => c.reset(),
+            Cartridge::F6(c) => c.reset(),
+            Cartridge::F4(c) => c.reset(),
+            Cartridge::SuperChip(c) => c.reset(rng),
+        }
+    }
+
+    /// A read of the cartridge window (`addr & 0x1000` set).
+    #[inline(always)]
+    pub fn peek(&mut self, addr: u16) -> u8 {
+        match self {
+            Cartridge::K2(c) => c.peek(addr),
+            Cartridge::K4(c) => c.peek(addr),
+            Cartridge::F8(c) => c.peek(addr),
+            Cartridge::F6(c) => c.peek(addr),
+            Cartridge::F4(c) => c.peek(addr),
+            Cartridge::SuperChip(c) => c.peek(addr),
+        }
+    }
+
+    /// A write to the cartridge window: ROM ignores it, hotspots switch banks.
+    #[inline(always)]
+    pub fn poke(&mut self, addr: u16, value: u8) {
+        match self {
+            Cartridge::K2(_) | Cartridge::K4(_) => {}
+            Cartridge::F8(c) => c.poke(addr),
+            Cartridge::F6(c) => c.poke(addr),
+            Cartridge::F4(c) => c.poke(addr),
+            Cartridge::SuperChip(c) => c.poke(addr, value),
+        }
+    }
+
+    /// The current bank (0 for unbanked cartridges).
+    pub fn bank(&self) -> usize {
+        match self {
+            Cartridge::K2(_) | Cartridge::K4(_) => 0,
+            Cartridge::F8(c) => c.bank,
+            Cartridge::F6(c) => c.bank,
+            Cartridge::F4(c) => c.bank,
+            Cartridge::SuperChip(c) => c.bank,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn detects_by_size_and_content() {
+        assert_eq!(detect(&[0xea; 2048]), Ok(CartKind::K2));
+        let mut k4 = vec![0xea; 4096];
+        k4[3000] = 1;
+        assert_eq!(detect(&k4), Ok(CartKind::K4));
+        // A 4K image made of two equal halves is a 2K cartridge.
+        assert_eq!(detect(&[0xea; 4096]), Ok(CartKind::K2));
+        let mut f8 = vec![0u8; 8192];
+        f8[0] = 1; // breaks the SuperChip pattern
+        f8[5000] = 2;
+        assert_eq!(detect(&f8), Ok(CartKind::F8));
+        let mut f8sc = vec![0xff; 8192];
+        f8sc[300] = 1;
+        f8sc[5000] = 2;
+        assert_eq!(detect(&f8sc), Ok(CartKind::F8SC));
+        let mut f6 = vec![0u8; 16384];
+        f6[0] = 1;
+        f6[0x3800] = 3;
+        assert_eq!(detect(&f6), Ok(CartKind::F6));
+        let mut f4 = vec![0u8; 32768];
+        f4[0] = 1;
+        assert_eq!(detect(&f4), Ok(CartKind::F4));
+        assert!(matches!(detect(&[0; 3000]), Err(CartError::UnsupportedSize { .. })));
+        assert!(matches!(detect(&[0; 10495]), Err(CartError::UnsupportedScheme { .. })));
+        assert_eq!(detect(&[]), Err(CartError::Empty));
+    }
+
+    #[test]
+    fn search_for_bytes_matches_stellas_scan() {
+        // Stella never tests the very last start position.
+        assert!(!search_for_bytes(&[0, 0, 0x85, 0x3f], &[0x85, 0x3f], 1));
+        assert!(search_for_bytes(&[0, 0x85, 0x3f, 0], &[0x85, 0x3f], 1));
+        // After a hit Stella skips the signature and one more byte, so back-to-back
+        // signatures count once.
+        assert!(!search_for_bytes(&[0x85, 0x3f, 0x85, 0x3f, 0], &[0x85, 0x3f], 2));
+        assert!(search_for_bytes(&[0x85, 0x3f, 0, 0x85, 0x3f, 0], &[0x85, 0x3f], 2));
+    }
+}

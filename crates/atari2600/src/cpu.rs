@@ -1,0 +1,1149 @@
+//! The 6507 CPU, as ALE's Stella core emulates it (`M6502Low`, "low compatibility").
+//!
+//! This is deliberately not a cycle-accurate 6502. ALE runs Stella's low-compatibility core,
+//! and matching ALE frame for frame means matching its simplifications:
+//! - an instruction's whole base cycle count is added to the system clock right after the
+//!   opcode fetch, so every read and write of the instruction happens "at the end" of it (a TIA
+//!   write lands at the instruction's last cycle);
+//! - page-crossing penalties are added during addressing, before the operand read; taken
+//!   branches add theirs after the operand read;
+//! - no dummy reads except the few Stella's instruction macros make (JSR, RTS, RTI, PLA, PLP,
+//!   BRK), and read-modify-write instructions write once;
+//! - `(zp,X)` and `(zp),Y` fetch the pointer's high byte from `pointer + 1` without wrapping in
+//!   the zero page, so a pointer at $FF reads its high byte from $100;
+//! - the undocumented opcodes follow Stella's formulas (64doc.txt), including decimal-mode ARR
+//!   and SBC's table lookups; the twelve JAM opcodes halt the CPU for good.
+
+/// What the CPU sees of the machine: the system bus plus the clock.
+pub trait Bus {
+    /// Reads a byte (a read can have side effects: bank switching, timer flags).
+    fn peek(&mut self, addr: u16) -> u8;
+    /// Writes a byte. `last_access_was_read` tells the TIA whether WSYNC may halt the CPU.
+    fn poke(&mut self, addr: u16, value: u8, last_access_was_read: bool);
+    /// Advances the system clock by `cycles` CPU cycles.
+    fn add_cycles(&mut self, cycles: u32);
+    /// True once a device asked the CPU to stop after the current instruction (end of frame).
+    fn stop_requested(&self) -> bool;
+    /// Clears a stop request before a new run.
+    fn clear_stop(&mut self);
+}
+
+/// Base cycle counts per opcode (Stella's `ourInstructionProcessorCycleTable`).
+#[rustfmt::skip]
+const CYCLES: [u8; 256] = [
+    7, 6, 2, 8, 3, 3, 5, 5, 3, 2, 2, 2, 4, 4, 6, 6,
+    2, 5, 2, 8, 4, 4, 6, 6, 2, 4, 2, 7, 4, 4, 7, 7,
+    6, 6, 2, 8, 3, 3, 5, 5, 4, 2, 2, 2, 4, 4, 6, 6,
+    2, 5, 2, 8, 4, 4, 6, 6, 2, 4, 2, 7, 4, 4, 7, 7,
+    6, 6, 2, 8, 3, 3, 5, 5, 3, 2, 2, 2, 3, 4, 6, 6,
+    2, 5, 2, 8, 4, 4, 6, 6, 2, 4, 2, 7, 4, 4, 7, 7,
+    6, 6, 2, 8, 3, 3, 5, 5, 4, 2, 2, 2, 5, 4, 6, 6,
+    2, 5, 2, 8, 4, 4, 6, 6, 2, 4, 2, 7, 4, 4, 7, 7,
+    2, 6, 2, 6, 3, 3, 3, 3, 2, 2, 2, 2, 4, 4, 4, 4,
+    2, 6, 2, 6, 4, 4, 4, 4, 2, 5, 2, 5, 5, 5, 5, 5,
+    2, 6, 2, 6, 3, 3, 3, 4, 2, 2, 2, 2, 4, 4, 4, 4,
+    2, 5, 2, 5, 4, 4, 4, 4, 2, 4, 2, 4, 4, 4, 4, 4,
+    2, 6, 2, 8, 3, 3, 5, 5, 2, 2, 2, 2, 4, 4, 6, 6,
+    2, 5, 2, 8, 4, 4, 6, 6, 2, 4, 2, 7, 4, 4, 7, 7,
+    2, 6, 2, 8, 3, 3, 5, 5, 2, 2, 2, 2, 4, 4, 6, 6,
+    2, 5, 2, 8, 4, 4, 6, 6, 2, 4, 2, 7, 4, 4, 7, 7,
+];
+
+/// Stella's BCD tables, `[0]` decodes a packed BCD byte to binary, `[1]` encodes binary to BCD.
+/// They are one flat array because Stella's decimal SBC can index `[1]` with a negative
+/// number, which lands in `[0]`; we reproduce that read instead of its undefined behaviour.
+const fn bcd_tables() -> [u8; 512] {
+    let mut t = [0u8; 512];
+    let mut i = 0;
+    while i < 256 {
+        t[i] = ((i >> 4) * 10 + (i & 0x0f)) as u8;
+        t[256 + i] = ((((i % 100) / 10) << 4) | (i % 10)) as u8;
+        i += 1;
+    }
+    t
+}
+const BCD: [u8; 512] = bcd_tables();
+
+fn bcd_decode(v: u8) -> i32 {
+    BCD[v as usize] as i32
+}
+
+/// `ourBCDTable[1][i]` for any `i` in -256..256 (see [`BCD`]).
+fn bcd_encode(i: i32) -> u8 {
+    BCD[(256 + i) as usize]
+}
+
+/// The CPU registers and flags.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Cpu {
+    pub a: u8,
+    pub x: u8,
+    pub y: u8,
+    pub sp: u8,
+    pub pc: u16,
+    /// The last opcode fetched.
+    pub ir: u8,
+    pub n: bool,
+    pub v: bool,
+    pub b: bool,
+    pub d: bool,
+    pub i: bool,
+    /// Stella keeps Z inverted: `not_z` is true when the last result was non-zero.
+    pub not_z: bool,
+    pub c: bool,
+    /// Whether the most recent bus access was a read (WSYNC only halts after a read).
+    pub last_access_was_read: bool,
+    /// Set by a JAM opcode; the CPU then executes nothing until the next reset.
+    pub jammed: bool,
+}
+
+impl Default for Cpu {
+    fn default() -> Self {
+        Cpu {
+            a: 0,
+            x: 0,
+            y: 0,
+            sp: 0xff,
+            pc: 0,
+            ir: 0,
+            n: false,
+            v: false,
+            b: true,
+            d: false,
+            i: false,
+            not_z: true,
+            c: false,
+            last_access_was_read: true,
+            jammed: false,
+        }
+    }
+}
+
+impl Cpu {
+    /// Power-on/reset: registers cleared, SP = $FF, P = $20, PC from the reset vector.
+    pub fn reset<B: Bus>(&mut self, bus: &mut B) {
+        *self = Cpu::default();
+        self.set_ps(0x20);
+        let lo = bus.peek(0xfffc) as u16;
+        let hi = bus.peek(0xfffd) as u16;
+        self.pc = lo | (hi << 8);
+    }
+
+    /// The status register as pushed on the stack (B always set on the 6507).
+    pub fn ps(&self) -> u8 {
+        let mut ps = 0x20;
+        if self.n {
+            ps |= 0x80;
+        }
+        if self.v {
+            ps |= 0x40;
+        }
+        if self.b {
+            ps |= 0x10;
+        }
+        if self.d {
+            ps |= 0x08;
+        }
+        if self.i {
+            ps |= 0x04;
+        }
+        if !self.not_z {
+            ps |= 0x02;
+        }
+        if self.c {
+            ps |= 0x01;
+        }
+        ps
+    }
+
+    pub fn set_ps(&mut self, ps: u8) {
+        self.n = ps & 0x80 != 0;
+        self.v = ps & 0x40 != 0;
+        self.b = true;
+        self.d = ps & 0x08 != 0;
+        self.i = ps & 0x04 != 0;
+        self.not_z = ps & 0x02 == 0;
+        self.c = ps & 0x01 != 0;
+    }
+
+    #[inline(always)]
+    fn peek<B: Bus>(&mut self, bus: &mut B, addr: u16) -> u8 {
+        let v = bus.peek(addr);
+        self.last_access_was_read = true;
+        v
+    }
+
+    #[inline(always)]
+    fn poke<B: Bus>(&mut self, bus: &mut B, addr: u16, value: u8) {
+        bus.poke(addr, value, self.last_access_was_read);
+        self.last_access_was_read = false;
+    }
+
+    #[inline(always)]
+    fn fetch<B: Bus>(&mut self, bus: &mut B) -> u8 {
+        let v = self.peek(bus, self.pc);
+        self.pc = self.pc.wrapping_add(1);
+        v
+    }
+
+    #[inline(always)]
+    fn fetch16<B: Bus>(&mut self, bus: &mut B) -> u16 {
+        let lo = self.peek(bus, self.pc) as u16;
+        let hi = self.peek(bus, self.pc.wrapping_add(1)) as u16;
+        self.pc = self.pc.wrapping_add(2);
+        lo | (hi << 8)
+    }
+
+    /// Reads a 16-bit pointer at `ptr` and `ptr + 1`, the latter not wrapped to the zero page.
+    #[inline(always)]
+    fn pointer<B: Bus>(&mut self, bus: &mut B, ptr: u8) -> u16 {
+        let lo = self.peek(bus, ptr as u16) as u16;
+        let hi = self.peek(bus, ptr as u16 + 1) as u16;
+        lo | (hi << 8)
+    }
+
+    // Effective addresses. `penalty` adds the page-crossing cycle of the read forms.
+    #[inline(always)]
+    fn zp<B: Bus>(&mut self, bus: &mut B) -> u16 {
+        self.fetch(bus) as u16
+    }
+    #[inline(always)]
+    fn zpx<B: Bus>(&mut self, bus: &mut B) -> u16 {
+        self.fetch(bus).wrapping_add(self.x) as u16
+    }
+    #[inline(always)]
+    fn zpy<B: Bus>(&mut self, bus: &mut B) -> u16 {
+        self.fetch(bus).wrapping_add(self.y) as u16
+    }
+    #[inline(always)]
+    fn abs<B: Bus>(&mut self, bus: &mut B) -> u16 {
+        self.fetch16(bus)
+    }
+    #[inline(always)]
+    fn indexed<B: Bus>(&mut self, bus: &mut B, base: u16, index: u8, penalty: bool) -> u16 {
+        let addr = base.wrapping_add(index as u16);
+        if penalty && (base ^ addr) & 0xff00 != 0 {
+            bus.add_cycles(1);
+        }
+        addr
+    }
+    #[inline(always)]
+    fn absx<B: Bus>(&mut self, bus: &mut B, penalty: bool) -> u16 {
+        let base = self.fetch16(bus);
+        self.indexed(bus, base, self.x, penalty)
+    }
+    #[inline(always)]
+    fn absy<B: Bus>(&mut self, bus: &mut B, penalty: bool) -> u16 {
+        let base = self.fetch16(bus);
+        self.indexed(bus, base, self.y, penalty)
+    }
+    #[inline(always)]
+    fn indx<B: Bus>(&mut self, bus: &mut B) -> u16 {
+        let ptr = self.fetch(bus).wrapping_add(self.x);
+        self.pointer(bus, ptr)
+    }
+    #[inline(always)]
+    fn indy<B: Bus>(&mut self, bus: &mut B, penalty: bool) -> u16 {
+        let ptr = self.fetch(bus);
+        let base = self.pointer(bus, ptr);
+        self.indexed(bus, base, self.y, penalty)
+    }
+
+    #[inline(always)]
+    fn set_nz(&mut self, v: u8) {
+        self.not_z = v != 0;
+        self.n = v & 0x80 != 0;
+    }
+
+    #[inline(always)]
+    fn push<B: Bus>(&mut self, bus: &mut B, v: u8) {
+        self.poke(bus, 0x0100 + self.sp as u16, v);
+        self.sp = self.sp.wrapping_sub(1);
+    }
+
+    fn adc(&mut self, operand: u8) {
+        let carry = self.c as i32;
+        if !self.d {
+            let sum = (self.a as i8 as i32) + (operand as i8 as i32) + carry;
+            self.v = !(-128..=127).contains(&sum);
+            let sum = self.a as i32 + operand as i32 + carry;
+            self.a = sum as u8;
+            self.c = sum > 0xff;
+            self.set_nz(self.a);
+        } else {
+            let old_a = self.a;
+            let sum = bcd_decode(self.a) + bcd_decode(operand) + carry;
+            self.c = sum > 99;
+            self.a = bcd_encode(sum & 0xff);
+            self.set_nz(self.a);
+            self.v = ((old_a ^ self.a) & 0x80 != 0) && ((self.a ^ operand) & 0x80 != 0);
+        }
+    }
+
+    fn sbc(&mut self, operand: u8) {
+        let old_a = self.a;
+        if !self.d {
+            let inverted = !operand;
+            let carry = self.c as i32;
+            let diff = (self.a as i8 as i32) + (inverted as i8 as i32) + carry;
+            self.v = !(-128..=127).contains(&diff);
+            let diff = self.a as i32 + inverted as i32 + carry;
+            self.a = diff as u8;
+            self.c = diff > 0xff;
+            self.set_nz(self.a);
+        } else {
+            let borrow = if self.c { 0 } else { 1 };
+            let mut diff = bcd_decode(self.a) - bcd_decode(operand) - borrow;
+            if diff < 0 {
+                diff += 100;
+            }
+            self.a = bcd_encode(diff);
+            self.set_nz(self.a);
+            self.c = old_a as i32 >= operand as i32 + borrow;
+            self.v = ((old_a ^ self.a) & 0x80 != 0) && ((self.a ^ operand) & 0x80 != 0);
+        }
+    }
+
+    fn compare(&mut self, reg: u8, operand: u8) {
+        let value = (reg as u16).wrapping_sub(operand as u16);
+        self.not_z = value != 0;
+        self.n = value & 0x0080 != 0;
+        self.c = value & 0x0100 == 0;
+    }
+
+    fn asl(&mut self, v: u8) -> u8 {
+        self.c = v & 0x80 != 0;
+        let r = v << 1;
+        self.set_nz(r);
+        r
+    }
+    fn lsr(&mut self, v: u8) -> u8 {
+        self.c = v & 0x01 != 0;
+        let r = v >> 1;
+        self.set_nz(r);
+        r
+    }
+    fn rol(&mut self, v: u8) -> u8 {
+        let old_c = self.c as u8;
+        self.c = v & 0x80 != 0;
+        let r = (v << 1) | old_c;
+        self.set_nz(r);
+        r
+    }
+    fn ror(&mut self, v: u8) -> u8 {
+        let old_c = if self.c { 0x80 } else { 0 };
+        self.c = v & 0x01 != 0;
+        let r = (v >> 1) | old_c;
+        self.set_nz(r);
+        r
+    }
+
+    fn arr(&mut self, operand: u8) {
+        if !self.d {
+            let t = self.a & operand;
+            self.a = (t >> 1) | if self.c { 0x80 } else { 0 };
+            self.c = self.a & 0x40 != 0;
+            self.v = ((self.a & 0x40) ^ ((self.a & 0x20) << 1)) != 0;
+            self.set_nz(self.a);
+        } else {
+            let value = self.a & operand;
+            self.a = (value >> 1) | if self.c { 0x80 } else { 0 };
+            self.n = self.c;
+            self.not_z = self.a != 0;
+            self.v = (value ^ self.a) & 0x40 != 0;
+            if (value & 0x0f) as u16 + (value & 0x01) as u16 > 0x05 {
+                self.a = (self.a & 0xf0) | (self.a.wrapping_add(0x06) & 0x0f);
+            }
+            if (value & 0xf0) as u16 + (value & 0x10) as u16 > 0x50 {
+                self.a = self.a.wrapping_add(0x60);
+                self.c = true;
+            } else {
+                self.c = false;
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn branch<B: Bus>(&mut self, bus: &mut B, taken: bool) {
+        let offset = self.fetch(bus);
+        if taken {
+            let target = self.pc.wrapping_add(offset as i8 as u16);
+            bus.add_cycles(if (self.pc ^ target) & 0xff00 != 0 { 2 } else { 1 });
+            self.pc = target;
+        }
+    }
+
+    /// Runs up to `count` instructions, or until a device requests a stop (the TIA does at the
+    /// end of a frame). Returns false when the CPU is jammed.
+    pub fn execute<B: Bus>(&mut self, bus: &mut B, count: u32) -> bool {
+        if self.jammed {
+            return false;
+        }
+        bus.clear_stop();
+        for _ in 0..count {
+            if !self.step(bus) {
+                self.jammed = true;
+                return false;
+            }
+            if bus.stop_requested() {
+                break;
+            }
+        }
+        true
+    }
+
+    /// Executes one instruction; false if it was a JAM.
+    #[inline]
+    pub fn step<B: Bus>(&mut self, bus: &mut B) -> bool {
+        let op = self.fetch(bus);
+        self.ir = op;
+        bus.add_cycles(CYCLES[op as usize] as u32);
+
+        // Read-modify-write through an effective address.
+        macro_rules! rmw {
+            ($addr:expr, $f:expr) => {{
+                let addr = $addr;
+                let v = self.peek(bus, addr);
+                #[allow(clippy::redundant_closure_call)]
+                let r = ($f)(&mut *self, v);
+                self.poke(bus, addr, r);
+            }};
+        }
+        // Read an operand through an effective address and apply it.
+        macro_rules! read {
+            ($addr:expr, $f:expr) => {{
+                let addr = $addr;
+                let v = self.peek(bus, addr);
+                #[allow(clippy::redundant_closure_call)]
+                ($f)(&mut *self, v);
+            }};
+        }
+
+        match op {
+            // ---- loads, stores, transfers
+            0xa9 => read!(self.imm_addr(), |c: &mut Cpu, v| c.lda(v)),
+            0xa5 => read!(self.zp(bus), |c: &mut Cpu, v| c.lda(v)),
+            0xb5 => read!(self.zpx(bus), |c: &mut Cpu, v| c.lda(v)),
+            0xad => read!(self.abs(bus), |c: &mut Cpu, v| c.lda(v)),
+            0xbd => read!(self.absx(bus, true), |c: &mut Cpu, v| c.lda(v)),
+            0xb9 => read!(self.absy(bus, true), |c: &mut Cpu, v| c.lda(v)),
+            0xa1 => read!(self.indx(bus), |c: &mut Cpu, v| c.lda(v)),
+            0xb1 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.lda(v)),
+
+            0xa2 => read!(self.imm_addr(), |c: &mut Cpu, v| c.ldx(v)),
+            0xa6 => read!(self.zp(bus), |c: &mut Cpu, v| c.ldx(v)),
+            0xb6 => read!(self.zpy(bus), |c: &mut Cpu, v| c.ldx(v)),
+            0xae => read!(self.abs(bus), |c: &mut Cpu, v| c.ldx(v)),
+            0xbe => read!(self.absy(bus, true), |c: &mut Cpu, v| c.ldx(v)),
+
+            0xa0 => read!(self.imm_addr(), |c: &mut Cpu, v| c.ldy(v)),
+            0xa4 => read!(self.zp(bus), |c: &mut Cpu, v| c.ldy(v)),
+            0xb4 => read!(self.zpx(bus), |c: &mut Cpu, v| c.ldy(v)),
+            0xac => read!(self.abs(bus), |c: &mut Cpu, v| c.ldy(v)),
+            0xbc => read!(self.absx(bus, true), |c: &mut Cpu, v| c.ldy(v)),
+
+            0x85 => {
+                let a = self.zp(bus);
+                self.poke(bus, a, self.a)
+            }
+            0x95 => {
+                let a = self.zpx(bus);
+                self.poke(bus, a, self.a)
+            }
+            0x8d => {
+                let a = self.abs(bus);
+                self.poke(bus, a, self.a)
+            }
+            0x9d => {
+                let a = self.absx(bus, false);
+                self.poke(bus, a, self.a)
+            }
+            0x99 => {
+                let a = self.absy(bus, false);
+                self.poke(bus, a, self.a)
+            }
+            0x81 => {
+                let a = self.indx(bus);
+                self.poke(bus, a, self.a)
+            }
+            0x91 => {
+                let a = self.indy(bus, false);
+                self.poke(bus, a, self.a)
+            }
+            0x86 => {
+                let a = self.zp(bus);
+                self.poke(bus, a, self.x)
+            }
+            0x96 => {
+                let a = self.zpy(bus);
+                self.poke(bus, a, self.x)
+            }
+            0x8e => {
+                let a = self.abs(bus);
+                self.poke(bus, a, self.x)
+            }
+            0x84 => {
+                let a = self.zp(bus);
+                self.poke(bus, a, self.y)
+            }
+            0x94 => {
+                let a = self.zpx(bus);
+                self.poke(bus, a, self.y)
+            }
+            0x8c => {
+                let a = self.abs(bus);
+                self.poke(bus, a, self.y)
+            }
+
+            0xaa => {
+                self.x = self.a;
+                self.set_nz(self.x)
+            }
+            0xa8 => {
+                self.y = self.a;
+                self.set_nz(self.y)
+            }
+            0xba => {
+                self.x = self.sp;
+                self.set_nz(self.x)
+            }
+            0x8a => {
+                self.a = self.x;
+                self.set_nz(self.a)
+            }
+            0x9a => self.sp = self.x,
+            0x98 => {
+                self.a = self.y;
+                self.set_nz(self.a)
+            }
+
+            // ---- logic and arithmetic
+            0x09 => read!(self.imm_addr(), |c: &mut Cpu, v| c.ora(v)),
+            0x05 => read!(self.zp(bus), |c: &mut Cpu, v| c.ora(v)),
+            0x15 => read!(self.zpx(bus), |c: &mut Cpu, v| c.ora(v)),
+            0x0d => read!(self.abs(bus), |c: &mut Cpu, v| c.ora(v)),
+            0x1d => read!(self.absx(bus, true), |c: &mut Cpu, v| c.ora(v)),
+            0x19 => read!(self.absy(bus, true), |c: &mut Cpu, v| c.ora(v)),
+            0x01 => read!(self.indx(bus), |c: &mut Cpu, v| c.ora(v)),
+            0x11 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.ora(v)),
+
+            0x29 => read!(self.imm_addr(), |c: &mut Cpu, v| c.and(v)),
+            0x25 => read!(self.zp(bus), |c: &mut Cpu, v| c.and(v)),
+            0x35 => read!(self.zpx(bus), |c: &mut Cpu, v| c.and(v)),
+            0x2d => read!(self.abs(bus), |c: &mut Cpu, v| c.and(v)),
+            0x3d => read!(self.absx(bus, true), |c: &mut Cpu, v| c.and(v)),
+            0x39 => read!(self.absy(bus, true), |c: &mut Cpu, v| c.and(v)),
+            0x21 => read!(self.indx(bus), |c: &mut Cpu, v| c.and(v)),
+            0x31 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.and(v)),
+
+            0x49 => read!(self.imm_addr(), |c: &mut Cpu, v| c.eor(v)),
+            0x45 => read!(self.zp(bus), |c: &mut Cpu, v| c.eor(v)),
+            0x55 => read!(self.zpx(bus), |c: &mut Cpu, v| c.eor(v)),
+            0x4d => read!(self.abs(bus), |c: &mut Cpu, v| c.eor(v)),
+            0x5d => read!(self.absx(bus, true), |c: &mut Cpu, v| c.eor(v)),
+            0x59 => read!(self.absy(bus, true), |c: &mut Cpu, v| c.eor(v)),
+            0x41 => read!(self.indx(bus), |c: &mut Cpu, v| c.eor(v)),
+            0x51 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.eor(v)),
+
+            0x69 => read!(self.imm_addr(), |c: &mut Cpu, v| c.adc(v)),
+            0x65 => read!(self.zp(bus), |c: &mut Cpu, v| c.adc(v)),
+            0x75 => read!(self.zpx(bus), |c: &mut Cpu, v| c.adc(v)),
+            0x6d => read!(self.abs(bus), |c: &mut Cpu, v| c.adc(v)),
+            0x7d => read!(self.absx(bus, true), |c: &mut Cpu, v| c.adc(v)),
+            0x79 => read!(self.absy(bus, true), |c: &mut Cpu, v| c.adc(v)),
+            0x61 => read!(self.indx(bus), |c: &mut Cpu, v| c.adc(v)),
+            0x71 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.adc(v)),
+
+            0xe9 | 0xeb => read!(self.imm_addr(), |c: &mut Cpu, v| c.sbc(v)),
+            0xe5 => read!(self.zp(bus), |c: &mut Cpu, v| c.sbc(v)),
+            0xf5 => read!(self.zpx(bus), |c: &mut Cpu, v| c.sbc(v)),
+            0xed => read!(self.abs(bus), |c: &mut Cpu, v| c.sbc(v)),
+            0xfd => read!(self.absx(bus, true), |c: &mut Cpu, v| c.sbc(v)),
+            0xf9 => read!(self.absy(bus, true), |c: &mut Cpu, v| c.sbc(v)),
+            0xe1 => read!(self.indx(bus), |c: &mut Cpu, v| c.sbc(v)),
+            0xf1 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.sbc(v)),
+
+            0xc9 => read!(self.imm_addr(), |c: &mut Cpu, v| c.compare(c.a, v)),
+            0xc5 => read!(self.zp(bus), |c: &mut Cpu, v| c.compare(c.a, v)),
+            0xd5 => read!(self.zpx(bus), |c: &mut Cpu, v| c.compare(c.a, v)),
+            0xcd => read!(self.abs(bus), |c: &mut Cpu, v| c.compare(c.a, v)),
+            0xdd => read!(self.absx(bus, true), |c: &mut Cpu, v| c.compare(c.a, v)),
+            0xd9 => read!(self.absy(bus, true), |c: &mut Cpu, v| c.compare(c.a, v)),
+            0xc1 => read!(self.indx(bus), |c: &mut Cpu, v| c.compare(c.a, v)),
+            0xd1 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.compare(c.a, v)),
+            0xe0 => read!(self.imm_addr(), |c: &mut Cpu, v| c.compare(c.x, v)),
+            0xe4 => read!(self.zp(bus), |c: &mut Cpu, v| c.compare(c.x, v)),
+            0xec => read!(self.abs(bus), |c: &mut Cpu, v| c.compare(c.x, v)),
+            0xc0 => read!(self.imm_addr(), |c: &mut Cpu, v| c.compare(c.y, v)),
+            0xc4 => read!(self.zp(bus), |c: &mut Cpu, v| c.compare(c.y, v)),
+            0xcc => read!(self.abs(bus), |c: &mut Cpu, v| c.compare(c.y, v)),
+
+            0x24 => read!(self.zp(bus), |c: &mut Cpu, v| c.bit(v)),
+            0x2c => read!(self.abs(bus), |c: &mut Cpu, v| c.bit(v)),
+
+            // ---- shifts and increments (read-modify-write, and the accumulator forms)
+            0x0a => self.a = self.asl(self.a),
+            0x06 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.asl(v)),
+            0x16 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.asl(v)),
+            0x0e => rmw!(self.abs(bus), |c: &mut Cpu, v| c.asl(v)),
+            0x1e => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.asl(v)),
+            0x4a => self.a = self.lsr(self.a),
+            0x46 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.lsr(v)),
+            0x56 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.lsr(v)),
+            0x4e => rmw!(self.abs(bus), |c: &mut Cpu, v| c.lsr(v)),
+            0x5e => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.lsr(v)),
+            0x2a => self.a = self.rol(self.a),
+            0x26 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.rol(v)),
+            0x36 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.rol(v)),
+            0x2e => rmw!(self.abs(bus), |c: &mut Cpu, v| c.rol(v)),
+            0x3e => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.rol(v)),
+            0x6a => self.a = self.ror(self.a),
+            0x66 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.ror(v)),
+            0x76 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.ror(v)),
+            0x6e => rmw!(self.abs(bus), |c: &mut Cpu, v| c.ror(v)),
+            0x7e => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.ror(v)),
+            0xe6 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.inc(v)),
+            0xf6 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.inc(v)),
+            0xee => rmw!(self.abs(bus), |c: &mut Cpu, v| c.inc(v)),
+            0xfe => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.inc(v)),
+            0xc6 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.dec(v)),
+            0xd6 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.dec(v)),
+            0xce => rmw!(self.abs(bus), |c: &mut Cpu, v| c.dec(v)),
+            0xde => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.dec(v)),
+            0xe8 => {
+                self.x = self.x.wrapping_add(1);
+                self.set_nz(self.x)
+            }
+            0xc8 => {
+                self.y = self.y.wrapping_add(1);
+                self.set_nz(self.y)
+            }
+            0xca => {
+                self.x = self.x.wrapping_sub(1);
+                self.set_nz(self.x)
+            }
+            0x88 => {
+                self.y = self.y.wrapping_sub(1);
+                self.set_nz(self.y)
+            }
+
+            // ---- flags
+            0x18 => self.c = false,
+            0x38 => self.c = true,
+            0xd8 => self.d = false,
+            0xf8 => self.d = true,
+            0x58 => self.i = false,
+            0x78 => self.i = true,
+            0xb8 => self.v = false,
+
+            // ---- branches
+            0x10 => self.branch(bus, !self.n),
+            0x30 => self.branch(bus, self.n),
+            0x50 => self.branch(bus, !self.v),
+            0x70 => self.branch(bus, self.v),
+            0x90 => self.branch(bus, !self.c),
+            0xb0 => self.branch(bus, self.c),
+            0xd0 => self.branch(bus, self.not_z),
+            0xf0 => self.branch(bus, !self.not_z),
+
+            // ---- jumps, subroutines, stack
+            0x4c => self.pc = self.abs(bus),
+            0x6c => {
+                let addr = self.fetch16(bus);
+                // The 6502's indirect JMP does not carry into the high byte of the pointer.
+                let high = if (addr ^ addr.wrapping_add(1)) & 0xff00 != 0 {
+                    addr & 0xff00
+                } else {
+                    addr.wrapping_add(1)
+                };
+                let lo = self.peek(bus, addr) as u16;
+                let hi = self.peek(bus, high) as u16;
+                self.pc = lo | (hi << 8);
+            }
+            0x20 => {
+                let low = self.fetch(bus) as u16;
+                self.peek(bus, 0x0100 + self.sp as u16);
+                self.push(bus, (self.pc >> 8) as u8);
+                self.push(bus, self.pc as u8);
+                let hi = self.peek(bus, self.pc) as u16;
+                self.pc = low | (hi << 8);
+            }
+            0x60 => {
+                self.peek(bus, 0x0100 + self.sp as u16);
+                self.sp = self.sp.wrapping_add(1);
+                let lo = self.peek(bus, 0x0100 + self.sp as u16) as u16;
+                self.sp = self.sp.wrapping_add(1);
+                let hi = self.peek(bus, 0x0100 + self.sp as u16) as u16;
+                self.pc = lo | (hi << 8);
+                self.fetch(bus);
+            }
+            0x40 => {
+                self.peek(bus, 0x0100 + self.sp as u16);
+                self.sp = self.sp.wrapping_add(1);
+                let ps = self.peek(bus, 0x0100 + self.sp as u16);
+                self.set_ps(ps);
+                self.sp = self.sp.wrapping_add(1);
+                let lo = self.peek(bus, 0x0100 + self.sp as u16) as u16;
+                self.sp = self.sp.wrapping_add(1);
+                let hi = self.peek(bus, 0x0100 + self.sp as u16) as u16;
+                self.pc = lo | (hi << 8);
+            }
+            0x00 => {
+                self.fetch(bus);
+                self.b = true;
+                self.push(bus, (self.pc >> 8) as u8);
+                self.push(bus, self.pc as u8);
+                self.push(bus, self.ps());
+                self.i = true;
+                let lo = self.peek(bus, 0xfffe) as u16;
+                let hi = self.peek(bus, 0xffff) as u16;
+                self.pc = lo | (hi << 8);
+            }
+            0x48 => self.push(bus, self.a),
+            0x08 => self.push(bus, self.ps()),
+            0x68 => {
+                self.peek(bus, 0x0100 + self.sp as u16);
+                self.sp = self.sp.wrapping_add(1);
+                self.a = self.peek(bus, 0x0100 + self.sp as u16);
+                self.set_nz(self.a);
+            }
+            0x28 => {
+                self.peek(bus, 0x0100 + self.sp as u16);
+                self.sp = self.sp.wrapping_add(1);
+                let ps = self.peek(bus, 0x0100 + self.sp as u16);
+                self.set_ps(ps);
+            }
+
+            // ---- NOPs, documented and not (the read forms do read their operand)
+            0xea | 0x1a | 0x3a | 0x5a | 0x7a | 0xda | 0xfa => {}
+            0x80 | 0x82 | 0x89 | 0xc2 | 0xe2 => read!(self.imm_addr(), |_: &mut Cpu, _| ()),
+            0x04 | 0x44 | 0x64 => read!(self.zp(bus), |_: &mut Cpu, _| ()),
+            0x14 | 0x34 | 0x54 | 0x74 | 0xd4 | 0xf4 => read!(self.zpx(bus), |_: &mut Cpu, _| ()),
+            0x0c => read!(self.abs(bus), |_: &mut Cpu, _| ()),
+            0x1c | 0x3c | 0x5c | 0x7c | 0xdc | 0xfc => {
+                read!(self.absx(bus, true), |_: &mut Cpu, _| ())
+            }
+
+            // ---- undocumented combinations
+            0x0b | 0x2b => read!(self.imm_addr(), |c: &mut Cpu, v| {
+                c.and(v);
+                c.c = c.n;
+            }),
+            0x4b => read!(self.imm_addr(), |c: &mut Cpu, v: u8| {
+                let t = c.a & v;
+                c.a = c.lsr(t);
+            }),
+            0x6b => read!(self.imm_addr(), |c: &mut Cpu, v| c.arr(v)),
+            0x8b => read!(self.imm_addr(), |c: &mut Cpu, v: u8| {
+                c.a = (c.a | 0xee) & c.x & v;
+                c.set_nz(c.a);
+            }),
+            0xab => read!(self.imm_addr(), |c: &mut Cpu, v: u8| {
+                c.a = (c.a | 0xee) & v;
+                c.x = c.a;
+                c.set_nz(c.a);
+            }),
+            0xcb => read!(self.imm_addr(), |c: &mut Cpu, v: u8| {
+                let value = ((c.x & c.a) as u16).wrapping_sub(v as u16);
+                c.x = value as u8;
+                c.set_nz(c.x);
+                c.c = value & 0x0100 == 0;
+            }),
+            0xbb => read!(self.absy(bus, true), |c: &mut Cpu, v: u8| {
+                c.sp &= v;
+                c.a = c.sp;
+                c.x = c.sp;
+                c.set_nz(c.a);
+            }),
+
+            0xa7 => read!(self.zp(bus), |c: &mut Cpu, v| c.lax(v)),
+            0xb7 => read!(self.zpy(bus), |c: &mut Cpu, v| c.lax(v)),
+            0xaf => read!(self.abs(bus), |c: &mut Cpu, v| c.lax(v)),
+            0xbf => read!(self.absy(bus, true), |c: &mut Cpu, v| c.lax(v)),
+            0xa3 => read!(self.indx(bus), |c: &mut Cpu, v| c.lax(v)),
+            0xb3 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.lax(v)),
+
+            0x87 => {
+                let a = self.zp(bus);
+                self.poke(bus, a, self.a & self.x)
+            }
+            0x97 => {
+                let a = self.zpy(bus);
+                self.poke(bus, a, self.a & self.x)
+            }
+            0x8f => {
+                let a = self.abs(bus);
+                self.poke(bus, a, self.a & self.x)
+            }
+            0x83 => {
+                let a = self.indx(bus);
+                self.poke(bus, a, self.a & self.x)
+            }
+            0x93 => {
+                let a = self.indy(bus, false);
+                self.poke(bus, a, self.a & self.x & high_plus_one(a))
+            }
+            0x9f => {
+                let a = self.absy(bus, false);
+                self.poke(bus, a, self.a & self.x & high_plus_one(a))
+            }
+            0x9b => {
+                let a = self.absy(bus, false);
+                self.sp = self.a & self.x;
+                self.poke(bus, a, self.a & self.x & high_plus_one(a))
+            }
+            0x9e => {
+                let a = self.absy(bus, false);
+                self.poke(bus, a, self.x & high_plus_one(a))
+            }
+            0x9c => {
+                let a = self.absx(bus, false);
+                self.poke(bus, a, self.y & high_plus_one(a))
+            }
+
+            0x07 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.slo(v)),
+            0x17 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.slo(v)),
+            0x0f => rmw!(self.abs(bus), |c: &mut Cpu, v| c.slo(v)),
+            0x1f => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.slo(v)),
+            0x1b => rmw!(self.absy(bus, false), |c: &mut Cpu, v| c.slo(v)),
+            0x03 => rmw!(self.indx(bus), |c: &mut Cpu, v| c.slo(v)),
+            0x13 => rmw!(self.indy(bus, false), |c: &mut Cpu, v| c.slo(v)),
+
+            0x27 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.rla(v)),
+            0x37 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.rla(v)),
+            0x2f => rmw!(self.abs(bus), |c: &mut Cpu, v| c.rla(v)),
+            0x3f => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.rla(v)),
+            0x3b => rmw!(self.absy(bus, false), |c: &mut Cpu, v| c.rla(v)),
+            0x23 => rmw!(self.indx(bus), |c: &mut Cpu, v| c.rla(v)),
+            0x33 => rmw!(self.indy(bus, false), |c: &mut Cpu, v| c.rla(v)),
+
+            0x47 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.sre(v)),
+            0x57 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.sre(v)),
+            0x4f => rmw!(self.abs(bus), |c: &mut Cpu, v| c.sre(v)),
+            0x5f => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.sre(v)),
+            0x5b => rmw!(self.absy(bus, false), |c: &mut Cpu, v| c.sre(v)),
+            0x43 => rmw!(self.indx(bus), |c: &mut Cpu, v| c.sre(v)),
+            0x53 => rmw!(self.indy(bus, false), |c: &mut Cpu, v| c.sre(v)),
+
+            0x67 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.rra(v)),
+            0x77 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.rra(v)),
+            0x6f => rmw!(self.abs(bus), |c: &mut Cpu, v| c.rra(v)),
+            0x7f => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.rra(v)),
+            0x7b => rmw!(self.absy(bus, false), |c: &mut Cpu, v| c.rra(v)),
+            0x63 => rmw!(self.indx(bus), |c: &mut Cpu, v| c.rra(v)),
+            0x73 => rmw!(self.indy(bus, false), |c: &mut Cpu, v| c.rra(v)),
+
+            0xc7 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.dcp(v)),
+            0xd7 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.dcp(v)),
+            0xcf => rmw!(self.abs(bus), |c: &mut Cpu, v| c.dcp(v)),
+            0xdf => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.dcp(v)),
+            0xdb => rmw!(self.absy(bus, false), |c: &mut Cpu, v| c.dcp(v)),
+            0xc3 => rmw!(self.indx(bus), |c: &mut Cpu, v| c.dcp(v)),
+            0xd3 => rmw!(self.indy(bus, false), |c: &mut Cpu, v| c.dcp(v)),
+
+            0xe7 => self.isb_at(bus, |c, b| c.zp(b)),
+            0xf7 => self.isb_at(bus, |c, b| c.zpx(b)),
+            0xef => self.isb_at(bus, |c, b| c.abs(b)),
+            0xff => self.isb_at(bus, |c, b| c.absx(b, false)),
+            0xfb => self.isb_at(bus, |c, b| c.absy(b, false)),
+            0xe3 => self.isb_at(bus, |c, b| c.indx(b)),
+            0xf3 => self.isb_at(bus, |c, b| c.indy(b, false)),
+
+            // JAM (KIL): 02 12 22 32 42 52 62 72 92 B2 D2 F2.
+            _ => return false,
+        }
+        true
+    }
+
+    /// The immediate operand's address (`operandAddress = PC++`).
+    #[inline(always)]
+    fn imm_addr(&mut self) -> u16 {
+        let a = self.pc;
+        self.pc = self.pc.wrapping_add(1);
+        a
+    }
+
+    fn lda(&mut self, v: u8) {
+        self.a = v;
+        self.set_nz(v);
+    }
+    fn ldx(&mut self, v: u8) {
+        self.x = v;
+        self.set_nz(v);
+    }
+    fn ldy(&mut self, v: u8) {
+        self.y = v;
+        self.set_nz(v);
+    }
+    fn lax(&mut self, v: u8) {
+        self.a = v;
+        self.x = v;
+        self.set_nz(v);
+    }
+    fn ora(&mut self, v: u8) {
+        self.a |= v;
+        self.set_nz(self.a);
+    }
+    fn and(&mut self, v: u8) {
+        self.a &= v;
+        self.set_nz(self.a);
+    }
+    fn eor(&mut self, v: u8) {
+        self.a ^= v;
+        self.set_nz(self.a);
+    }
+    fn bit(&mut self, v: u8) {
+        self.not_z = self.a & v != 0;
+        self.n = v & 0x80 != 0;
+        self.v = v & 0x40 != 0;
+    }
+    fn inc(&mut self, v: u8) -> u8 {
+        let r = v.wrapping_add(1);
+        self.set_nz(r);
+        r
+    }
+    fn dec(&mut self, v: u8) -> u8 {
+        let r = v.wrapping_sub(1);
+        self.set_nz(r);
+        r
+    }
+    fn slo(&mut self, v: u8) -> u8 {
+        self.c = v & 0x80 != 0;
+        let r = v << 1;
+        self.a |= r;
+        self.set_nz(self.a);
+        r
+    }
+    fn rla(&mut self, v: u8) -> u8 {
+        let r = (v << 1) | self.c as u8;
+        self.a &= r;
+        self.c = v & 0x80 != 0;
+        self.set_nz(self.a);
+        r
+    }
+    fn sre(&mut self, v: u8) -> u8 {
+        self.c = v & 0x01 != 0;
+        let r = v >> 1;
+        self.a ^= r;
+        self.set_nz(self.a);
+        r
+    }
+    fn rra(&mut self, v: u8) -> u8 {
+        let old_c = if self.c { 0x80 } else { 0 };
+        self.c = v & 0x01 != 0;
+        let r = (v >> 1) | old_c;
+        self.adc(r);
+        r
+    }
+    fn dcp(&mut self, v: u8) -> u8 {
+        let r = v.wrapping_sub(1);
+        self.compare(self.a, r);
+        r
+    }
+
+    /// ISB (INC then SBC). Stella writes the incremented value before the subtraction.
+    fn isb_at<B: Bus>(&mut self, bus: &mut B, addr: impl FnOnce(&mut Cpu, &mut B) -> u16) {
+        let a = addr(self, bus);
+        let v = self.peek(bus, a).wrapping_add(1);
+        self.poke(bus, a, v);
+        self.sbc(v);
+    }
+}
+
+/// `((address >> 8) & 0xff) + 1` as the SHA/SHX/SHY/SHS family uses it.
+fn high_plus_one(addr: u16) -> u8 {
+    ((addr >> 8) as u8).wrapping_add(1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 64 KiB of plain RAM and a cycle counter: enough to check instructions in isolation.
+    struct Flat {
+        mem: Vec<u8>,
+        cycles: u32,
+        writes: Vec<(u16, u8)>,
+    }
+
+    impl Flat {
+        fn with_program(at: u16, code: &[u8]) -> Self {
+            let mut mem = vec![0u8; 0x10000];
+            mem[at as usize..at as usize + code.len()].copy_from_slice(code);
+            mem[0xfffc] = at as u8;
+            mem[0xfffd] = (at >> 8) as u8;
+            Flat { mem, cycles: 0, writes: Vec::new() }
+        }
+    }
+
+    impl Bus for Flat {
+        fn peek(&mut self, addr: u16) -> u8 {
+            self.mem[addr as usize]
+        }
+        fn poke(&mut self, addr: u16, value: u8, _: bool) {
+            self.mem[addr as usize] = value;
+            self.writes.push((addr, value));
+        }
+        fn add_cycles(&mut self, cycles: u32) {
+            self.cycles += cycles;
+        }
+        fn stop_requested(&self) -> bool {
+            false
+        }
+        fn clear_stop(&mut self) {}
+    }
+
+    fn run(code: &[u8], steps: usize) -> (Cpu, Flat) {
+        let mut bus = Flat::with_program(0x1000, code);
+        let mut cpu = Cpu::default();
+        cpu.reset(&mut bus);
+        for _ in 0..steps {
+            assert!(cpu.step(&mut bus));
+        }
+        (cpu, bus)
+    }
+
+    #[test]
+    fn reset_reads_the_vector() {
+        let (cpu, _) = run(&[], 0);
+        assert_eq!(cpu.pc, 0x1000);
+        assert_eq!(cpu.sp, 0xff);
+        assert_eq!(cpu.ps(), 0x30);
+    }
+
+    #[test]
+    fn binary_adc_sets_carry_and_overflow() {
+        // LDA #$7F; ADC #$01 -> $80, V set, C clear.
+        let (cpu, _) = run(&[0xa9, 0x7f, 0x69, 0x01], 2);
+        assert_eq!(cpu.a, 0x80);
+        assert!(cpu.v && !cpu.c && cpu.n);
+        // SEC; LDA #$FF; ADC #$01 -> $01 with carry.
+        let (cpu, _) = run(&[0x38, 0xa9, 0xff, 0x69, 0x01], 3);
+        assert_eq!(cpu.a, 0x01);
+        assert!(cpu.c && !cpu.v);
+    }
+
+    #[test]
+    fn decimal_adc_and_sbc() {
+        // SED; CLC; LDA #$45; ADC #$38 -> $83.
+        let (cpu, _) = run(&[0xf8, 0x18, 0xa9, 0x45, 0x69, 0x38], 4);
+        assert_eq!(cpu.a, 0x83);
+        assert!(!cpu.c);
+        // SED; SEC; LDA #$10; SBC #$01 -> $09, carry kept (no borrow).
+        let (cpu, _) = run(&[0xf8, 0x38, 0xa9, 0x10, 0xe9, 0x01], 4);
+        assert_eq!(cpu.a, 0x09);
+        assert!(cpu.c);
+        // SED; SEC; LDA #$00; SBC #$01 -> $99, borrow.
+        let (cpu, _) = run(&[0xf8, 0x38, 0xa9, 0x00, 0xe9, 0x01], 4);
+        assert_eq!(cpu.a, 0x99);
+        assert!(!cpu.c);
+    }
+
+    #[test]
+    fn decimal_sbc_out_of_range_reads_like_stella() {
+        // $00 - $FF - 1 in decimal mode: Stella computes 0 - 165 - 1 + 100 = -66 and reads
+        // ourBCDTable[1][-66], i.e. ourBCDTable[0][190] = 11 * 10 + 14 = 124.
+        let (cpu, _) = run(&[0xf8, 0x18, 0xa9, 0x00, 0xe9, 0xff], 4);
+        assert_eq!(cpu.a, 124);
+    }
+
+    #[test]
+    fn cycles_include_page_cross_and_branch_penalties() {
+        // LDX #$01 (2); LDA $10FF,X (4 + 1, crosses a page); STA $20FF,X (5, no penalty).
+        let (_, bus) = run(&[0xa2, 0x01, 0xbd, 0xff, 0x10, 0x9d, 0xff, 0x20], 3);
+        assert_eq!(bus.cycles, 2 + 5 + 5);
+        // BNE taken within the page: 2 + 1.
+        let (cpu, bus) = run(&[0xa2, 0x01, 0xd0, 0x02], 2);
+        assert_eq!(bus.cycles, 2 + 3);
+        assert_eq!(cpu.pc, 0x1006);
+    }
+
+    #[test]
+    fn jsr_rts_round_trip_and_stack() {
+        // JSR $1010 ... at $1010: RTS. After both, PC = $1003, SP back to $FF.
+        let mut code = vec![0x20, 0x10, 0x10];
+        code.resize(0x10, 0xea);
+        code.push(0x60);
+        let (cpu, bus) = run(&code, 2);
+        assert_eq!(cpu.pc, 0x1003);
+        assert_eq!(cpu.sp, 0xff);
+        assert_eq!(bus.mem[0x1ff], 0x10);
+        assert_eq!(bus.mem[0x1fe], 0x02);
+        assert_eq!(bus.cycles, 6 + 6);
+    }
+
+    #[test]
+    fn indirect_jmp_page_wrap_bug() {
+        // JMP ($10FF) takes the high byte from $1000, not $1100.
+        let mut bus = Flat::with_program(0x2000, &[0x6c, 0xff, 0x10]);
+        bus.mem[0x10ff] = 0x34;
+        bus.mem[0x1000] = 0x12;
+        bus.mem[0x1100] = 0x99;
+        let mut cpu = Cpu::default();
+        cpu.reset(&mut bus);
+        cpu.step(&mut bus);
+        assert_eq!(cpu.pc, 0x1234);
+    }
+
+    #[test]
+    fn indexed_indirect_pointer_does_not_wrap_in_zero_page() {
+        // LDX #$00; LDA ($FF,X): low byte from $FF, high byte from $100 (not $00).
+        let mut bus = Flat::with_program(0x1000, &[0xa2, 0x00, 0xa1, 0xff]);
+        bus.mem[0xff] = 0x00;
+        bus.mem[0x100] = 0x30;
+        bus.mem[0x00] = 0x40;
+        bus.mem[0x3000] = 0xab;
+        let mut cpu = Cpu::default();
+        cpu.reset(&mut bus);
+        cpu.step(&mut bus);
+        cpu.step(&mut bus);
+        assert_eq!(cpu.a, 0xab);
+    }
+
+    #[test]
+    fn undocumented_lax_sax_dcp_isb() {
+        // LDA #$F0; LDX #$3C; SAX $80 -> $30; LAX $80 -> A = X = $30;
+        // DCP $80 -> $2F, compare A ($30) > $2F so C set; ISB $80 -> $30, A = $30 - $30 = 0.
+        let (cpu, bus) =
+            run(&[0xa9, 0xf0, 0xa2, 0x3c, 0x87, 0x80, 0xa7, 0x80, 0xc7, 0x80, 0x38, 0xe7, 0x80], 7);
+        assert_eq!(bus.mem[0x80], 0x30);
+        assert_eq!(cpu.a, 0x00);
+        assert_eq!(cpu.x, 0x30);
+        assert!(!cpu.not_z);
+    }
+
+    #[test]
+    fn jam_halts_for_good() {
+        let mut bus = Flat::with_program(0x1000, &[0x02, 0xea]);
+        let mut cpu = Cpu::default();
+        cpu.reset(&mut bus);
+        assert!(!cpu.execute(&mut bus, 10));
+        assert!(cpu.jammed);
+        let pc = cpu.pc;
+        assert!(!cpu.execute(&mut bus, 10));
+        assert_eq!(cpu.pc, pc);
+    }
+
+    #[test]
+    fn every_opcode_runs_without_panicking() {
+        // Each opcode with arbitrary operands, on every kind of flag state: no panic, and only
+        // the twelve JAMs report a halt.
+        let jams = [0x02, 0x12, 0x22, 0x32, 0x42, 0x52, 0x62, 0x72, 0x92, 0xb2, 0xd2, 0xf2];
+        for op in 0..=255u8 {
+            for ps in [0x00u8, 0xff, 0x08, 0x01] {
+                let mut bus = Flat::with_program(0x1000, &[op, 0xff, 0xff]);
+                let mut cpu = Cpu::default();
+                cpu.reset(&mut bus);
+                cpu.set_ps(ps);
+                cpu.a = 0x99;
+                cpu.x = 0xff;
+                cpu.y = 0x80;
+                let ok = cpu.step(&mut bus);
+                assert_eq!(ok, !jams.contains(&op), "opcode {op:02x}");
+                if ok {
+                    assert!(bus.cycles >= CYCLES[op as usize] as u32);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,164 @@
+//! The 6532 RIOT: 128 bytes of RAM, the interval timer, and the two I/O ports (joystick
+//! directions and paddle buttons on port A, console switches on port B).
+//!
+//! The timer is Stella 2.x's: it is not ticked, its value is computed from the cycle count at
+//! which it was written, including the quirky "read after interrupt" behaviour that decides what
+//! value it shows once it has wrapped.
+
+use crate::input::Input;
+use crate::random::Mt19937;
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Riot {
+    pub ram: [u8; 128],
+    timer: u32,
+    interval_shift: u32,
+    cycles_when_timer_set: u32,
+    cycles_when_interrupt_reset: u32,
+    timer_read_after_interrupt: bool,
+    ddra: u8,
+    ddrb: u8,
+}
+
+impl Riot {
+    /// Power-on: RAM filled from the system RNG (128 draws), then a reset (one more draw).
+    pub fn power_on(rng: &mut Mt19937) -> Self {
+        let mut ram = [0u8; 128];
+        for b in ram.iter_mut() {
+            *b = rng.next_u32() as u8;
+        }
+        let mut riot = Riot {
+            ram,
+            timer: 0,
+            interval_shift: 6,
+            cycles_when_timer_set: 0,
+            cycles_when_interrupt_reset: 0,
+            timer_read_after_interrupt: false,
+            ddra: 0,
+            ddrb: 0,
+        };
+        riot.reset(rng);
+        riot
+    }
+
+    /// Console reset: a random timer value in 25..100 with a 64-cycle interval; RAM is kept.
+    pub fn reset(&mut self, rng: &mut Mt19937) {
+        self.timer = 25 + (rng.next_u32() % 75);
+        self.interval_shift = 6;
+        self.cycles_when_timer_set = 0;
+        self.cycles_when_interrupt_reset = 0;
+        self.timer_read_after_interrupt = false;
+        self.ddra = 0;
+        self.ddrb = 0;
+    }
+
+    /// The system clock is about to be rewound by `cycles` (start of a frame).
+    pub fn system_cycles_reset(&mut self, cycles: u32) {
+        self.cycles_when_timer_set = self.cycles_when_timer_set.wrapping_sub(cycles);
+        self.cycles_when_interrupt_reset = self.cycles_when_interrupt_reset.wrapping_sub(cycles);
+    }
+
+    /// A read of a RIOT register (not RAM). `cycles` is the system clock.
+    pub fn peek(&mut self, addr: u16, cycles: u32, input: &mut Input) -> u8 {
+        match addr & 0x07 {
+            0x00 => input.swcha(),
+            0x01 => self.ddra,
+            0x02 => input.swchb(),
+            0x03 => self.ddrb,
+            0x04 | 0x06 => self.read_timer(cycles),
+            _ => {
+                let delta = cycles.wrapping_sub(1).wrapping_sub(self.cycles_when_timer_set);
+                let timer = self.timer as i32 - (delta >> self.interval_shift) as i32 - 1;
+                if timer >= 0 || self.timer_read_after_interrupt {
+                    0x00
+                } else {
+                    0x80
+                }
+            }
+        }
+    }
+
+    fn read_timer(&mut self, cycles: u32) -> u8 {
+        let delta = cycles.wrapping_sub(1).wrapping_sub(self.cycles_when_timer_set);
+        let timer = self.timer as i32 - (delta >> self.interval_shift) as i32 - 1;
+        if timer >= 0 {
+            return timer as u8;
+        }
+        let after = (self.timer << self.interval_shift) as i32 - delta as i32 - 1;
+        if after <= -2 && !self.timer_read_after_interrupt {
+            self.timer_read_after_interrupt = true;
+            self.cycles_when_interrupt_reset = cycles;
+        }
+        if self.timer_read_after_interrupt {
+            let offset = self.cycles_when_interrupt_reset.wrapping_sub(
+                self.cycles_when_timer_set.wrapping_add(self.timer << self.interval_shift),
+            ) as i32;
+            let t = self.timer as i32 - (delta >> self.interval_shift) as i32 - offset;
+            t as u8
+        } else {
+            after as u8
+        }
+    }
+
+    /// A write to a RIOT register (not RAM).
+    pub fn poke(&mut self, addr: u16, value: u8, cycles: u32) {
+        match addr & 0x07 {
+            0x00 | 0x02 | 0x03 => {} // controllers and switches ignore port writes here
+            0x01 => self.ddra = value,
+            _ => {
+                let shift = match addr & 0x17 {
+                    0x14 => 0,
+                    0x15 => 3,
+                    0x16 => 6,
+                    0x17 => 10,
+                    _ => return, // edge-detect control: no effect in Stella
+                };
+                self.timer = value as u32;
+                self.interval_shift = shift;
+                self.cycles_when_timer_set = cycles;
+                self.timer_read_after_interrupt = false;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn riot() -> Riot {
+        Riot::power_on(&mut Mt19937::new(4_753_849))
+    }
+
+    #[test]
+    fn timer_counts_down_in_intervals() {
+        let mut r = riot();
+        let mut input = Input::default();
+        // TIM64T = 10 written at cycle 100.
+        r.poke(0x296, 10, 100);
+        // One cycle later the timer reads 10 - 0 - 1 = 9 (Stella subtracts one).
+        assert_eq!(r.peek(0x284, 101, &mut input), 9);
+        assert_eq!(r.peek(0x284, 101 + 64, &mut input), 8);
+        assert_eq!(r.peek(0x285, 101 + 64, &mut input), 0x00);
+    }
+
+    #[test]
+    fn timer_wraps_and_sets_interrupt_flag() {
+        let mut r = riot();
+        let mut input = Input::default();
+        r.poke(0x294, 2, 0); // TIM1T = 2
+        assert_eq!(r.peek(0x285, 2, &mut input), 0x00);
+        assert_eq!(r.peek(0x285, 3, &mut input), 0x80);
+        assert_eq!(r.peek(0x285, 10, &mut input), 0x80);
+        // Reading the timer after it expired latches the interrupt and stops reporting it.
+        let _ = r.peek(0x284, 10, &mut input);
+        assert_eq!(r.peek(0x285, 11, &mut input), 0x00);
+    }
+
+    #[test]
+    fn ram_comes_from_the_system_rng() {
+        let mut rng = Mt19937::new(4_753_849);
+        let first = rng.next_u32() as u8;
+        assert_eq!(riot().ram[0], first);
+    }
+}

@@ -1,0 +1,913 @@
+//! The TIA (Television Interface Adaptor), as Stella 2.x emulates it in ALE 0.12.1.
+//!
+//! Stella's TIA is not a per-clock model. It renders lazily: the screen is brought up to date
+//! ("caught up") only when a register is written or read, from the last update to the current
+//! beam position (plus a per-register write delay), using the register values of that moment.
+//! Positions are stored directly, and HMOVE applies a precomputed motion table indexed by the
+//! CPU cycle of the write. Every one of those approximations shows in ALE's frames, so they are
+//! reproduced here: the write delays, the RESPx "when" table, the HMOVE blanking (written as
+//! colour 0), the Cosmic Ark and RESBL special cases, the frame boundary (VSYNC cleared a line
+//! after it was set, or 290 lines), and partial frames greyed out when the CPU never finishes
+//! one.
+//!
+//! Clocks here are colour clocks (3 per CPU cycle) counted from the system clock, which the
+//! console rewinds to zero at the start of each frame.
+
+pub mod tables;
+
+use tables::{
+    tables, Tables, BL_BIT, COMPLETE_MOTION, M0_BIT, M1_BIT, P0_BIT, P1_BIT, PF_BIT, POKE_DELAY,
+};
+
+use crate::input::{Input, MAX_RESISTANCE, MIN_RESISTANCE};
+
+/// Colour clocks of horizontal blank at the start of each line.
+const HBLANK: i32 = 68;
+/// Colour clocks per line.
+const CLOCKS_PER_LINE: i32 = 228;
+/// Size of each frame buffer (Stella allocates 160 x 300).
+pub const BUFFER_LEN: usize = 160 * 300;
+
+/// Frame geometry from the cartridge properties.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Geometry {
+    pub ystart: u32,
+    pub height: u32,
+}
+
+impl Default for Geometry {
+    fn default() -> Self {
+        Geometry { ystart: 34, height: 210 }
+    }
+}
+
+/// What a TIA write asks of the rest of the machine.
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+pub struct PokeEffect {
+    /// CPU cycles to add (WSYNC halting the CPU to the end of the line).
+    pub extra_cycles: u32,
+    /// The frame is over: the CPU should stop after this instruction.
+    pub stop: bool,
+}
+
+#[derive(Debug, Clone)]
+pub struct Tia {
+    geometry: Geometry,
+    allow_hmove_blanks: bool,
+    pal: bool,
+
+    // Frame buffers: Stella swaps them at each frame start; the screen is `current`.
+    current: Vec<u8>,
+    previous: Vec<u8>,
+    frame_pos: usize,
+    frame_greyed: bool,
+    pub(crate) partial_frame: bool,
+    frame_counter: u32,
+
+    clock_when_frame_started: i32,
+    clock_start_display: i32,
+    clock_stop_display: i32,
+    clock_at_last_update: i32,
+    clocks_to_end_of_scanline: i32,
+    scanline_count_for_last_frame: u32,
+    current_scanline: u32,
+    vsync_finish_clock: i32,
+    max_scanlines: i32,
+
+    enabled_objects: u8,
+    vsync: u8,
+    vblank: u8,
+    nusiz0: u8,
+    nusiz1: u8,
+    playfield_priority_and_score: u8,
+    /// COLUBK, COLUPF, COLUP0, COLUP1, in the order the priority encoder numbers them.
+    colors: [u8; 4],
+    ctrlpf: u8,
+    refp0: bool,
+    refp1: bool,
+    pf: u32,
+    grp0: u8,
+    grp1: u8,
+    dgrp0: u8,
+    dgrp1: u8,
+    enam0: bool,
+    enam1: bool,
+    enabl: bool,
+    denabl: bool,
+    hmp0: u8,
+    hmp1: u8,
+    hmm0: u8,
+    hmm1: u8,
+    hmbl: u8,
+    vdelp0: bool,
+    vdelp1: bool,
+    vdelbl: bool,
+    resmp0: bool,
+    resmp1: bool,
+    pub(crate) collision: u16,
+    posp0: i16,
+    posp1: i16,
+    posm0: i16,
+    posm1: i16,
+    posbl: i16,
+    current_grp0: u8,
+    current_grp1: u8,
+
+    // Row offsets into the mask tables (Stella's `myCurrent*Mask` pointers).
+    bl_mask: usize,
+    m0_mask: usize,
+    m1_mask: usize,
+    p0_mask: usize,
+    p1_mask: usize,
+    pf_reflect: usize,
+
+    last_hmove_clock: i32,
+    hmove_blank_enabled: bool,
+    m0_cosmic_ark_motion: bool,
+    m0_cosmic_ark_counter: u32,
+    dump_enabled: bool,
+    dump_disabled_cycle: i32,
+}
+
+impl Tia {
+    pub fn new(geometry: Geometry, allow_hmove_blanks: bool) -> Self {
+        let mut t = Tia {
+            geometry,
+            allow_hmove_blanks,
+            pal: false,
+            current: vec![0; BUFFER_LEN],
+            previous: vec![0; BUFFER_LEN],
+            frame_pos: 0,
+            frame_greyed: false,
+            partial_frame: false,
+            frame_counter: 0,
+            clock_when_frame_started: 0,
+            clock_start_display: 0,
+            clock_stop_display: 0,
+            clock_at_last_update: 0,
+            clocks_to_end_of_scanline: CLOCKS_PER_LINE,
+            scanline_count_for_last_frame: 0,
+            current_scanline: 0,
+            vsync_finish_clock: 0x7fff_ffff,
+            max_scanlines: 290,
+            enabled_objects: 0,
+            vsync: 0,
+            vblank: 0,
+            nusiz0: 0,
+            nusiz1: 0,
+            playfield_priority_and_score: 0,
+            colors: [0; 4],
+            ctrlpf: 0,
+            refp0: false,
+            refp1: false,
+            pf: 0,
+            grp0: 0,
+            grp1: 0,
+            dgrp0: 0,
+            dgrp1: 0,
+            enam0: false,
+            enam1: false,
+            enabl: false,
+            denabl: false,
+            hmp0: 0,
+            hmp1: 0,
+            hmm0: 0,
+            hmm1: 0,
+            hmbl: 0,
+            vdelp0: false,
+            vdelp1: false,
+            vdelbl: false,
+            resmp0: false,
+            resmp1: false,
+            collision: 0,
+            posp0: 0,
+            posp1: 0,
+            posm0: 0,
+            posm1: 0,
+            posbl: 0,
+            current_grp0: 0,
+            current_grp1: 0,
+            bl_mask: 0,
+            m0_mask: 0,
+            m1_mask: 0,
+            p0_mask: 0,
+            p1_mask: 0,
+            pf_reflect: 0,
+            last_hmove_clock: 0,
+            hmove_blank_enabled: false,
+            m0_cosmic_ark_motion: false,
+            m0_cosmic_ark_counter: 0,
+            dump_enabled: false,
+            dump_disabled_cycle: 0,
+        };
+        t.reset(0, false);
+        t
+    }
+
+    /// The finished frame: `height` rows of 160 palette indices (colour register values).
+    pub fn screen(&self) -> &[u8] {
+        &self.current[..(self.geometry.height as usize * 160).min(BUFFER_LEN)]
+    }
+
+    pub fn geometry(&self) -> Geometry {
+        self.geometry
+    }
+
+    /// Changes the display window; it takes effect at the next reset, as in Stella.
+    pub fn set_geometry(&mut self, geometry: Geometry) {
+        self.geometry = geometry;
+    }
+
+    pub fn frame_counter(&self) -> u32 {
+        self.frame_counter
+    }
+
+    /// Scanlines of the last complete frame.
+    pub fn scanlines_last_frame(&self) -> u32 {
+        self.scanline_count_for_last_frame
+    }
+
+    /// Console reset. `cycles` is the system clock; `pal` chooses 342 lines instead of 290.
+    pub fn reset(&mut self, cycles: u32, pal: bool) {
+        self.enabled_objects = 0;
+        self.vsync = 0;
+        self.vblank = 0;
+        self.nusiz0 = 0;
+        self.nusiz1 = 0;
+        self.colors = [0; 4];
+        self.playfield_priority_and_score = 0;
+        self.ctrlpf = 0;
+        self.refp0 = false;
+        self.refp1 = false;
+        self.pf = 0;
+        self.grp0 = 0;
+        self.grp1 = 0;
+        self.dgrp0 = 0;
+        self.dgrp1 = 0;
+        self.enam0 = false;
+        self.enam1 = false;
+        self.enabl = false;
+        self.denabl = false;
+        self.hmp0 = 0;
+        self.hmp1 = 0;
+        self.hmm0 = 0;
+        self.hmm1 = 0;
+        self.hmbl = 0;
+        self.vdelp0 = false;
+        self.vdelp1 = false;
+        self.vdelbl = false;
+        self.resmp0 = false;
+        self.resmp1 = false;
+        self.collision = 0;
+        self.posp0 = 0;
+        self.posp1 = 0;
+        self.posm0 = 0;
+        self.posm1 = 0;
+        self.posbl = 0;
+        self.current_grp0 = 0;
+        self.current_grp1 = 0;
+        // Stella points every mask at column 0 of the first row, not at a position.
+        self.bl_mask = Tables::ball_row(0);
+        self.m0_mask = Tables::missile_row(0, 0);
+        self.m1_mask = Tables::missile_row(0, 0);
+        self.p0_mask = Tables::player_row(0, 0);
+        self.p1_mask = Tables::player_row(0, 0);
+        self.pf_reflect = 0;
+        self.last_hmove_clock = 0;
+        self.hmove_blank_enabled = false;
+        self.m0_cosmic_ark_motion = false;
+        self.m0_cosmic_ark_counter = 0;
+        self.dump_enabled = false;
+        self.dump_disabled_cycle = 0;
+        self.pal = pal;
+        self.max_scanlines = if pal { 342 } else { 290 };
+        self.frame_reset(cycles);
+    }
+
+    fn frame_reset(&mut self, cycles: u32) {
+        self.current.fill(0);
+        self.previous.fill(0);
+        self.frame_pos = 0;
+        let start_offset = 228 * self.geometry.ystart as i32;
+        let stop_offset = start_offset + 228 * self.geometry.height as i32;
+        self.clock_when_frame_started = cycles.wrapping_mul(3) as i32;
+        self.clock_start_display = self.clock_when_frame_started + start_offset;
+        self.clock_stop_display = self.clock_when_frame_started + stop_offset;
+        self.clock_at_last_update = self.clock_when_frame_started;
+        self.clocks_to_end_of_scanline = CLOCKS_PER_LINE;
+        self.vsync_finish_clock = 0x7fff_ffff;
+        self.scanline_count_for_last_frame = 0;
+        self.current_scanline = 0;
+    }
+
+    /// The system clock is about to be rewound by `cycles`.
+    pub fn system_cycles_reset(&mut self, cycles: u32) {
+        self.dump_disabled_cycle = self.dump_disabled_cycle.wrapping_sub(cycles as i32);
+        let clocks = cycles.wrapping_mul(3) as i32;
+        self.clock_when_frame_started = self.clock_when_frame_started.wrapping_sub(clocks);
+        self.clock_start_display = self.clock_start_display.wrapping_sub(clocks);
+        self.clock_stop_display = self.clock_stop_display.wrapping_sub(clocks);
+        self.clock_at_last_update = self.clock_at_last_update.wrapping_sub(clocks);
+        self.vsync_finish_clock = self.vsync_finish_clock.wrapping_sub(clocks);
+        self.last_hmove_clock = self.last_hmove_clock.wrapping_sub(clocks);
+    }
+
+    /// Colour clocks since the frame started, for `cycles` of system clock.
+    fn frame_clocks(&self, cycles: u32) -> u32 {
+        cycles.wrapping_mul(3).wrapping_sub(self.clock_when_frame_started as u32)
+    }
+
+    /// Start of `TIA::update`: if the last frame finished, begin a new one. Returns the clock
+    /// offset within the line that the console must apply after rewinding the system clock.
+    pub fn needs_new_frame(&self) -> bool {
+        !self.partial_frame
+    }
+
+    /// Colour clocks into the current line, which a new frame keeps (`startFrame`).
+    pub fn clocks_into_line(&self, cycles: u32) -> u32 {
+        self.frame_clocks(cycles) % 228
+    }
+
+    /// `startFrame`, after the console rewound the system clock to 0.
+    pub fn start_frame(&mut self, clocks_into_line: u32) {
+        std::mem::swap(&mut self.current, &mut self.previous);
+        self.clock_when_frame_started = -(clocks_into_line as i32);
+        let start_offset = 228 * self.geometry.ystart as i32;
+        let stop_offset = start_offset + 228 * self.geometry.height as i32;
+        self.clock_start_display = self.clock_when_frame_started + start_offset;
+        self.clock_stop_display = self.clock_when_frame_started + stop_offset;
+        self.clock_at_last_update = self.clock_start_display;
+        self.clocks_to_end_of_scanline = CLOCKS_PER_LINE;
+        self.frame_pos = 0;
+        if self.pal {
+            let odd = self.scanline_count_for_last_frame & 1 != 0;
+            for c in self.colors.iter_mut() {
+                if odd {
+                    *c |= 0x01;
+                } else {
+                    *c &= 0xfe;
+                }
+            }
+        }
+        self.frame_greyed = false;
+    }
+
+    /// The end of `TIA::update`, once the CPU has run.
+    pub fn finish_update(&mut self, cycles: u32) {
+        self.current_scanline = self.frame_clocks(cycles) / 228;
+        if self.partial_frame {
+            if !self.frame_greyed {
+                self.grey_out_frame(cycles);
+            }
+            self.frame_greyed = true;
+        } else {
+            self.scanline_count_for_last_frame = self.current_scanline;
+            self.frame_counter = self.frame_counter.wrapping_add(1);
+            self.frame_greyed = false;
+        }
+    }
+
+    /// Lines emulated so far in this frame.
+    pub fn scanlines(&self, cycles: u32) -> u32 {
+        self.frame_clocks(cycles) / 228
+    }
+
+    fn grey_out_frame(&mut self, cycles: u32) {
+        let ystart = self.geometry.ystart;
+        let c = self.scanlines(cycles).max(ystart);
+        for s in c..(self.geometry.height + ystart) {
+            let row = ((s - ystart) * 160) as usize;
+            if let Some(px) = self.current.get_mut(row..row + 160) {
+                for p in px {
+                    *p = (*p & 0x0f) >> 1;
+                }
+            }
+        }
+    }
+
+    // ---------------------------------------------------------------- rendering
+
+    /// Brings the frame buffer up to colour clock `clock` (Stella's `updateFrame`).
+    fn update_frame(&mut self, mut clock: i32) {
+        if clock < self.clock_start_display
+            || self.clock_at_last_update >= self.clock_stop_display
+            || self.clock_at_last_update >= clock
+        {
+            return;
+        }
+        if clock > self.clock_stop_display {
+            clock = self.clock_stop_display;
+        }
+        loop {
+            let mut clocks_to_update;
+            let mut clocks_from_start = CLOCKS_PER_LINE - self.clocks_to_end_of_scanline;
+            if clock > self.clock_at_last_update + self.clocks_to_end_of_scanline {
+                clocks_to_update = self.clocks_to_end_of_scanline;
+                self.clocks_to_end_of_scanline = CLOCKS_PER_LINE;
+                self.clock_at_last_update += clocks_to_update;
+            } else {
+                clocks_to_update = clock - self.clock_at_last_update;
+                self.clocks_to_end_of_scanline -= clocks_to_update;
+                self.clock_at_last_update = clock;
+            }
+            // Skip the part of the update that falls in horizontal blank.
+            if clocks_from_start < HBLANK {
+                let tmp = (HBLANK - clocks_from_start).min(clocks_to_update);
+                clocks_from_start += tmp;
+                clocks_to_update -= tmp;
+            }
+            let old_pos = self.frame_pos;
+            if clocks_to_update != 0 {
+                self.render(clocks_to_update as usize, (clocks_from_start - HBLANK) as usize);
+            }
+            // HMOVE blanks: Stella writes colour 0 from where this update started up to
+            // column 8, whatever the length of the update.
+            if self.hmove_blank_enabled && clocks_from_start < HBLANK + 8 {
+                let blanks = (HBLANK + 8 - clocks_from_start) as usize;
+                let end = (old_pos + blanks).min(BUFFER_LEN);
+                self.current[old_pos..end].fill(0);
+                if clocks_to_update + clocks_from_start >= HBLANK + 8 {
+                    self.hmove_blank_enabled = false;
+                }
+            }
+            if self.clocks_to_end_of_scanline == CLOCKS_PER_LINE {
+                self.start_scanline();
+            }
+            if self.clock_at_last_update >= clock {
+                break;
+            }
+        }
+    }
+
+    /// What Stella recomputes when the beam wraps to a new line.
+    fn start_scanline(&mut self) {
+        self.pf_reflect = (self.ctrlpf & 0x01) as usize;
+        self.p0_mask = player_mask(0, self.nusiz0, self.posp0);
+        self.p1_mask = player_mask(0, self.nusiz1, self.posp1);
+        if self.m0_cosmic_ark_motion {
+            const STEPS: [i16; 4] = [18, 33, 0, 17];
+            self.m0_cosmic_ark_counter = (self.m0_cosmic_ark_counter + 1) & 3;
+            self.posm0 -= STEPS[self.m0_cosmic_ark_counter as usize];
+            if self.posm0 >= 160 {
+                self.posm0 -= 160;
+            } else if self.posm0 < 0 {
+                self.posm0 += 160;
+            }
+            self.m0_mask = match self.m0_cosmic_ark_counter {
+                1 => {
+                    missile_mask_sized(self.nusiz0, ((self.nusiz0 & 0x30) >> 4) | 0x01, self.posm0)
+                }
+                2 => Tables::DISABLED_MISSILE_ROW,
+                _ => missile_mask(self.nusiz0, self.posm0),
+            };
+        }
+    }
+
+    /// Draws `count` pixels from column `hpos` with the current registers, accumulating
+    /// collisions (Stella's `updateFrameScanline`).
+    fn render(&mut self, count: usize, hpos: usize) {
+        let start = self.frame_pos;
+        let end = start + count;
+        self.frame_pos = end;
+        let out = &mut self.current[start..end];
+        if self.vblank & 0x02 != 0 {
+            out.fill(0);
+            return;
+        }
+        let t = tables();
+        let [bk, pfc, p0c, p1c] = self.colors;
+        let objects = self.enabled_objects;
+        let ps = self.playfield_priority_and_score;
+        if objects == 0 {
+            out.fill(bk);
+            return;
+        }
+        let pf_mask = &t.playfield[self.pf_reflect];
+        if objects == PF_BIT {
+            // Playfield only. Stella's special case uses the score colours whenever score mode
+            // is on, even with playfield priority (where its general path would not).
+            let score = ps & tables::SCORE_BIT != 0;
+            for (i, px) in out.iter_mut().enumerate() {
+                let x = hpos + i;
+                *px = if self.pf & pf_mask[x] != 0 {
+                    if score {
+                        if x < 80 {
+                            p0c
+                        } else {
+                            p1c
+                        }
+                    } else {
+                        pfc
+                    }
+                } else {
+                    bk
+                };
+            }
+            return;
+        }
+        let p0 = &t.player[self.p0_mask + hpos..][..count];
+        let p1 = &t.player[self.p1_mask + hpos..][..count];
+        let m0 = &t.missile[self.m0_mask + hpos..][..count];
+        let m1 = &t.missile[self.m1_mask + hpos..][..count];
+        let bl = &t.ball[self.bl_mask + hpos..][..count];
+        let m0_on = objects & M0_BIT != 0;
+        let m1_on = objects & M1_BIT != 0;
+        let bl_on = objects & BL_BIT != 0;
+        let (g0, g1, pf) = (self.current_grp0, self.current_grp1, self.pf);
+        let mut collision = 0u16;
+        for (i, px) in out.iter_mut().enumerate() {
+            let x = hpos + i;
+            let mut e = if pf & pf_mask[x] != 0 { PF_BIT } else { 0 };
+            if bl_on && bl[i] != 0 {
+                e |= BL_BIT;
+            }
+            if g1 & p1[i] != 0 {
+                e |= P1_BIT;
+            }
+            if m1_on && m1[i] != 0 {
+                e |= M1_BIT;
+            }
+            if g0 & p0[i] != 0 {
+                e |= P0_BIT;
+            }
+            if m0_on && m0[i] != 0 {
+                e |= M0_BIT;
+            }
+            collision |= t.collision[e as usize];
+            let half = (x >= 80) as usize;
+            *px = match t.priority[half][(e | ps) as usize] {
+                0 => bk,
+                1 => pfc,
+                2 => p0c,
+                _ => p1c,
+            };
+        }
+        self.collision |= collision;
+    }
+
+    // ---------------------------------------------------------------- bus access
+
+    /// A read of a TIA register. `noise` is the data bus left by the previous access: the
+    /// bits the TIA does not drive.
+    pub fn peek(&mut self, addr: u16, cycles: u32, noise: u8, input: &Input) -> u8 {
+        self.update_frame(cycles.wrapping_mul(3) as i32);
+        let noise = noise & 0x3f;
+        let c = self.collision;
+        let bits = |hi: u16, lo: u16| {
+            (if c & hi != 0 { 0x80 } else { 0 }) | (if c & lo != 0 { 0x40 } else { 0 })
+        };
+        match addr & 0x0f {
+            0x00 => bits(0x0001, 0x0002) | noise,
+            0x01 => bits(0x0004, 0x0008) | noise,
+            0x02 => bits(0x0010, 0x0020) | noise,
+            0x03 => bits(0x0040, 0x0080) | noise,
+            0x04 => bits(0x0100, 0x0200) | noise,
+            0x05 => bits(0x0400, 0x0800) | noise,
+            0x06 => bits(0x1000, 0) | noise,
+            0x07 => bits(0x2000, 0x4000) | noise,
+            0x08 => self.paddle(input.analog(0, true), cycles) | noise,
+            0x09 => self.paddle(input.analog(0, false), cycles) | noise,
+            0x0a => self.paddle(input.analog(1, true), cycles) | noise,
+            0x0b => self.paddle(input.analog(1, false), cycles) | noise,
+            0x0c => (if input.pin_six(0) { 0x80 } else { 0 }) | noise,
+            0x0d => (if input.pin_six(1) { 0x80 } else { 0 }) | noise,
+            _ => noise,
+        }
+    }
+
+    /// A paddle's capacitor: it reads high once enough time passed since the dump (VBLANK bit
+    /// 7) was released, proportionally to the resistance.
+    fn paddle(&self, resistance: i32, cycles: u32) -> u8 {
+        if resistance == MIN_RESISTANCE {
+            return 0x80;
+        }
+        if resistance == MAX_RESISTANCE || self.dump_enabled {
+            return 0;
+        }
+        let t = 1.6 * resistance as f64 * 0.01e-6;
+        let needed = (t * 1.19e6) as u32;
+        if cycles > (self.dump_disabled_cycle as u32).wrapping_add(needed) {
+            0x80
+        } else {
+            0
+        }
+    }
+
+    /// A write to a TIA register. `last_access_was_read` is the CPU's access before this one.
+    pub fn poke(
+        &mut self,
+        addr: u16,
+        value: u8,
+        cycles: u32,
+        last_access_was_read: bool,
+    ) -> PokeEffect {
+        let addr = (addr & 0x3f) as usize;
+        let clock = cycles.wrapping_mul(3) as i32;
+        let mut delay = POKE_DELAY[addr] as i32;
+        if delay == -1 {
+            const D: [i32; 4] = [4, 5, 2, 3];
+            let x = (clock - self.clock_when_frame_started) % 228;
+            delay = D[((x / 3) & 3) as usize];
+        }
+        self.update_frame(clock + delay);
+
+        let mut effect = PokeEffect::default();
+        if (clock - self.clock_when_frame_started) / 228 > self.max_scanlines {
+            effect.stop = true;
+            self.partial_frame = false;
+        }
+
+        let hpos = (clock - self.clock_when_frame_started) % 228;
+        match addr {
+            0x00 => {
+                self.vsync = value;
+                if self.vsync & 0x02 != 0 {
+                    self.vsync_finish_clock = clock + 228;
+                } else if clock >= self.vsync_finish_clock {
+                    self.vsync_finish_clock = 0x7fff_ffff;
+                    effect.stop = true;
+                    self.partial_frame = false;
+                }
+            }
+            0x01 => {
+                if self.vblank & 0x80 == 0 && value & 0x80 != 0 {
+                    self.dump_enabled = true;
+                }
+                if self.vblank & 0x80 != 0 && value & 0x80 == 0 {
+                    self.dump_enabled = false;
+                    self.dump_disabled_cycle = cycles as i32;
+                }
+                self.vblank = value;
+            }
+            // WSYNC halts the CPU only when its previous access was a read.
+            0x02 if last_access_was_read => {
+                let since = cycles.wrapping_sub((self.clock_when_frame_started / 3) as u32);
+                let to_end = 76 - (since % 76);
+                if to_end < 76 {
+                    effect.extra_cycles = to_end;
+                }
+            }
+            0x03 => {}
+            0x04 => {
+                self.nusiz0 = value;
+                self.p0_mask = player_mask(0, self.nusiz0, self.posp0);
+                self.m0_mask = missile_mask(self.nusiz0, self.posm0);
+            }
+            0x05 => {
+                self.nusiz1 = value;
+                self.p1_mask = player_mask(0, self.nusiz1, self.posp1);
+                self.m1_mask = missile_mask(self.nusiz1, self.posm1);
+            }
+            0x06..=0x09 => {
+                let mut color = value & 0xfe;
+                if self.pal && self.scanline_count_for_last_frame & 1 != 0 {
+                    color |= 0x01;
+                }
+                // Register order COLUP0, COLUP1, COLUPF, COLUBK -> encoder slots 2, 3, 1, 0.
+                let slot = [2, 3, 1, 0][addr - 0x06];
+                self.colors[slot] = color;
+            }
+            0x0a => {
+                self.ctrlpf = value;
+                self.playfield_priority_and_score = (self.ctrlpf & 0x06) << 5;
+                if hpos < HBLANK + 79 {
+                    self.pf_reflect = (self.ctrlpf & 0x01) as usize;
+                }
+                self.bl_mask = ball_mask(self.ctrlpf, self.posbl);
+            }
+            0x0b if (value & 0x08 != 0) != self.refp0 => {
+                self.refp0 = value & 0x08 != 0;
+                self.current_grp0 = tables().reflect[self.current_grp0 as usize];
+            }
+            0x0c if (value & 0x08 != 0) != self.refp1 => {
+                self.refp1 = value & 0x08 != 0;
+                self.current_grp1 = tables().reflect[self.current_grp1 as usize];
+            }
+            0x0d => {
+                self.pf = (self.pf & 0x000f_fff0) | ((value as u32 >> 4) & 0x0f);
+                self.update_pf_enabled();
+            }
+            0x0e => {
+                self.pf = (self.pf & 0x000f_f00f) | ((value as u32) << 4);
+                self.update_pf_enabled();
+            }
+            0x0f => {
+                self.pf = (self.pf & 0x0000_0fff) | ((value as u32) << 12);
+                self.update_pf_enabled();
+            }
+            0x10 => {
+                let newx = if hpos < HBLANK { 3 } else { ((hpos - HBLANK) + 5) % 160 } as i16;
+                let when = tables().reset_when(
+                    (self.nusiz0 & 7) as usize,
+                    self.posp0 as usize,
+                    newx as usize,
+                );
+                if when == 1 {
+                    self.update_frame(clock + 11);
+                }
+                self.posp0 = newx;
+                self.p0_mask = player_mask(if when >= 0 { 1 } else { 0 }, self.nusiz0, self.posp0);
+            }
+            0x11 => {
+                let newx = if hpos < HBLANK { 3 } else { ((hpos - HBLANK) + 5) % 160 } as i16;
+                let when = tables().reset_when(
+                    (self.nusiz1 & 7) as usize,
+                    self.posp1 as usize,
+                    newx as usize,
+                );
+                if when == 1 {
+                    self.update_frame(clock + 11);
+                }
+                self.posp1 = newx;
+                self.p1_mask = player_mask(if when >= 0 { 1 } else { 0 }, self.nusiz1, self.posp1);
+            }
+            0x12 => {
+                self.posm0 = if hpos < HBLANK { 2 } else { ((hpos - HBLANK) + 4) % 160 } as i16;
+                if clock - self.last_hmove_clock == 20 * 3 && hpos == 69 {
+                    self.posm0 = 8;
+                }
+                self.m0_mask = missile_mask(self.nusiz0, self.posm0);
+            }
+            0x13 => {
+                self.posm1 = if hpos < HBLANK { 2 } else { ((hpos - HBLANK) + 4) % 160 } as i16;
+                if clock - self.last_hmove_clock == 3 * 3 && hpos == 18 {
+                    self.posm1 = 3;
+                }
+                self.m1_mask = missile_mask(self.nusiz1, self.posm1);
+            }
+            0x14 => {
+                self.posbl = if hpos < HBLANK { 2 } else { ((hpos - HBLANK) + 4) % 160 } as i16;
+                let since = clock - self.last_hmove_clock;
+                if since == 18 * 3 && (hpos == 60 || hpos == 69) {
+                    self.posbl = 10;
+                } else if since == 3 * 3 && hpos == 18 {
+                    self.posbl = 3;
+                } else if since == 7 * 3 && hpos == 30 {
+                    self.posbl = 6;
+                } else if since == 6 * 3 && hpos == 27 {
+                    self.posbl = 5;
+                }
+                self.bl_mask = ball_mask(self.ctrlpf, self.posbl);
+            }
+            0x15..=0x1a => {} // audio: not part of what ALE observes here
+            0x1b => {
+                self.grp0 = value;
+                self.dgrp1 = self.grp1;
+                self.update_players();
+            }
+            0x1c => {
+                self.grp1 = value;
+                self.dgrp0 = self.grp0;
+                self.denabl = self.enabl;
+                self.update_players();
+                self.update_ball_enabled();
+            }
+            0x1d => {
+                self.enam0 = value & 0x02 != 0;
+                self.set_enabled(M0_BIT, self.enam0 && !self.resmp0);
+            }
+            0x1e => {
+                self.enam1 = value & 0x02 != 0;
+                self.set_enabled(M1_BIT, self.enam1 && !self.resmp1);
+            }
+            0x1f => {
+                self.enabl = value & 0x02 != 0;
+                self.update_ball_enabled();
+            }
+            0x20 => self.hmp0 = value >> 4,
+            0x21 => self.hmp1 = value >> 4,
+            0x22 => {
+                let tmp = value >> 4;
+                // Cosmic Ark's starfield: HMM0 changed from 7 to 6 exactly 21 cycles after
+                // HMOVE makes Stella move missile 0 on every line.
+                if clock == self.last_hmove_clock + 21 * 3 && self.hmm0 == 7 && tmp == 6 {
+                    self.m0_cosmic_ark_motion = true;
+                    self.m0_cosmic_ark_counter = 0;
+                }
+                self.hmm0 = tmp;
+            }
+            0x23 => self.hmm1 = value >> 4,
+            0x24 => self.hmbl = value >> 4,
+            0x25 => {
+                self.vdelp0 = value & 0x01 != 0;
+                self.update_players();
+            }
+            0x26 => {
+                self.vdelp1 = value & 0x01 != 0;
+                self.update_players();
+            }
+            0x27 => {
+                self.vdelbl = value & 0x01 != 0;
+                self.update_ball_enabled();
+            }
+            0x28 => {
+                if self.resmp0 && value & 0x02 == 0 {
+                    self.posm0 = (self.posp0 + missile_middle(self.nusiz0)) % 160;
+                    self.m0_mask = missile_mask(self.nusiz0, self.posm0);
+                }
+                self.resmp0 = value & 0x02 != 0;
+                self.set_enabled(M0_BIT, self.enam0 && !self.resmp0);
+            }
+            0x29 => {
+                if self.resmp1 && value & 0x02 == 0 {
+                    self.posm1 = (self.posp1 + missile_middle(self.nusiz1)) % 160;
+                    self.m1_mask = missile_mask(self.nusiz1, self.posm1);
+                }
+                self.resmp1 = value & 0x02 != 0;
+                self.set_enabled(M1_BIT, self.enam1 && !self.resmp1);
+            }
+            0x2a => {
+                let x = (hpos / 3) as usize;
+                if self.allow_hmove_blanks && tables::hmove_blank_enabled(x) {
+                    self.hmove_blank_enabled = true;
+                }
+                let m = &COMPLETE_MOTION[x];
+                self.posp0 = wrap160(self.posp0 + m[self.hmp0 as usize] as i16);
+                self.posp1 = wrap160(self.posp1 + m[self.hmp1 as usize] as i16);
+                self.posm0 = wrap160(self.posm0 + m[self.hmm0 as usize] as i16);
+                self.posm1 = wrap160(self.posm1 + m[self.hmm1 as usize] as i16);
+                self.posbl = wrap160(self.posbl + m[self.hmbl as usize] as i16);
+                self.bl_mask = ball_mask(self.ctrlpf, self.posbl);
+                self.p0_mask = player_mask(0, self.nusiz0, self.posp0);
+                self.p1_mask = player_mask(0, self.nusiz1, self.posp1);
+                self.m0_mask = missile_mask(self.nusiz0, self.posm0);
+                self.m1_mask = missile_mask(self.nusiz1, self.posm1);
+                self.last_hmove_clock = clock;
+                self.m0_cosmic_ark_motion = false;
+            }
+            0x2b => {
+                self.hmp0 = 0;
+                self.hmp1 = 0;
+                self.hmm0 = 0;
+                self.hmm1 = 0;
+                self.hmbl = 0;
+            }
+            0x2c => self.collision = 0,
+            _ => {}
+        }
+        effect
+    }
+
+    fn set_enabled(&mut self, bit: u8, on: bool) {
+        if on {
+            self.enabled_objects |= bit;
+        } else {
+            self.enabled_objects &= !bit;
+        }
+    }
+
+    fn update_pf_enabled(&mut self) {
+        self.set_enabled(PF_BIT, self.pf != 0);
+    }
+
+    fn update_ball_enabled(&mut self) {
+        let on = if self.vdelbl { self.denabl } else { self.enabl };
+        self.set_enabled(BL_BIT, on);
+    }
+
+    /// Recomputes the displayed player graphics from GRPx, the delayed copies, VDELPx and REFPx.
+    fn update_players(&mut self) {
+        let reflect = &tables().reflect;
+        let g0 = if self.vdelp0 { self.dgrp0 } else { self.grp0 };
+        self.current_grp0 = if self.refp0 { reflect[g0 as usize] } else { g0 };
+        let g1 = if self.vdelp1 { self.dgrp1 } else { self.grp1 };
+        self.current_grp1 = if self.refp1 { reflect[g1 as usize] } else { g1 };
+        self.set_enabled(P0_BIT, self.current_grp0 != 0);
+        self.set_enabled(P1_BIT, self.current_grp1 != 0);
+    }
+}
+
+fn wrap160(p: i16) -> i16 {
+    if p >= 160 {
+        p - 160
+    } else if p < 0 {
+        p + 160
+    } else {
+        p
+    }
+}
+
+/// Where RESMPx leaves a missile: the middle of its player.
+fn missile_middle(nusiz: u8) -> i16 {
+    match nusiz & 0x07 {
+        0x05 => 8,
+        0x07 => 16,
+        _ => 4,
+    }
+}
+
+fn player_mask(enable: usize, nusiz: u8, pos: i16) -> usize {
+    Tables::player_row(enable, (nusiz & 0x07) as usize) + 160 - pos as usize
+}
+
+fn missile_mask_sized(nusiz: u8, size: u8, pos: i16) -> usize {
+    Tables::missile_row((nusiz & 0x07) as usize, size as usize) + 160 - pos as usize
+}
+
+fn missile_mask(nusiz: u8, pos: i16) -> usize {
+    missile_mask_sized(nusiz, (nusiz & 0x30) >> 4, pos)
+}
+
+fn ball_mask(ctrlpf: u8, pos: i16) -> usize {
+    Tables::ball_row(((ctrlpf & 0x30) >> 4) as usize) + 160 - pos as usize
+}
