@@ -7,6 +7,7 @@
 //! game over read from RAM by the game's settings, and complete save states.
 
 pub mod action;
+pub mod bench;
 pub mod games;
 pub mod trace;
 

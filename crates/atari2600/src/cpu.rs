@@ -393,7 +393,7 @@ impl Cpu {
     }
 
     /// Executes one instruction; false if it was a JAM.
-    #[inline]
+    #[inline(always)]
     pub fn step<B: Bus>(&mut self, bus: &mut B) -> bool {
         let op = self.fetch(bus);
         self.ir = op;

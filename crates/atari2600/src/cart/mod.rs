@@ -1,20 +1,14 @@
 //! Cartridges: the ROM image, its bank-switching scheme, and detection as Stella 2.x does it.
 //!
-//! Each scheme lives in its own file. A cartridge sees only the 4 KiB cartridge window of the
-//! bus (addresses with A12 set); bank switching happens on reads *and* writes of the hotspots,
-//! exactly as Stella's `peek`/`poke` do it.
+//! Each scheme's rules (hotspots, power-on bank, RAM ports) live in its own file. A cartridge
+//! sees only the 4 KiB cartridge window of the bus (addresses with A12 set); bank switching
+//! happens on reads *and* writes of the hotspots, exactly as Stella's `peek`/`poke` do it.
 
 mod f4;
 mod f6;
 mod f8;
 mod plain;
 mod superchip;
-
-pub use f4::F4;
-pub use f6::F6;
-pub use f8::F8;
-pub use plain::{Rom2K, Rom4K};
-pub use superchip::SuperChip;
 
 use crate::random::Mt19937;
 
@@ -214,14 +208,23 @@ pub fn detect(image: &[u8]) -> Result<CartKind, CartError> {
 }
 
 /// A cartridge plugged into the console.
+///
+/// Reads outside hotspots and RAM ports go straight to the current bank (the path every
+/// opcode fetch takes); the rest is decided by the scheme's own module.
 #[derive(Debug, Clone)]
-pub enum Cartridge {
-    K2(Rom2K),
-    K4(Rom4K),
-    F8(F8),
-    F6(F6),
-    F4(F4),
-    SuperChip(SuperChip),
+pub struct Cartridge {
+    image: Box<[u8]>,
+    kind: CartKind,
+    /// Current bank and its offset in `image`.
+    bank: usize,
+    base: usize,
+    /// Mask applied to window offsets (2K images are mirrored).
+    mask: u16,
+    /// Offsets in `fast_lo..fast_hi` are plain ROM reads of the current bank.
+    fast_lo: u16,
+    fast_hi: u16,
+    reset_bank: usize,
+    ram: [u8; 128],
 }
 
 impl Cartridge {
@@ -231,74 +234,110 @@ impl Cartridge {
         let kind = detect(image)?;
         let swapped =
             md5 == "bc24440b59092559a1ec26055fd1270e" || md5 == "75ee371ccfc4f43e7d9b8f24e1266b55";
-        Ok(match kind {
-            CartKind::K2 => Cartridge::K2(Rom2K::new(image)),
-            CartKind::K4 => Cartridge::K4(Rom4K::new(image)),
-            CartKind::F8 => Cartridge::F8(F8::new(image, swapped)),
-            CartKind::F6 => Cartridge::F6(F6::new(image)),
-            CartKind::F4 => Cartridge::F4(F4::new(image)),
-            CartKind::F8SC | CartKind::F6SC | CartKind::F4SC => {
-                Cartridge::SuperChip(SuperChip::new(image, kind))
-            }
+        let (mask, first_hotspot, reset_bank) = match kind {
+            CartKind::K2 | CartKind::K4 => (plain::mask(image.len()), 0x1000, 0),
+            CartKind::F8 => (0x0fff, f8::FIRST_HOTSPOT, f8::reset_bank(swapped)),
+            CartKind::F8SC => (0x0fff, f8::FIRST_HOTSPOT, 1),
+            CartKind::F6 | CartKind::F6SC => (0x0fff, f6::FIRST_HOTSPOT, 0),
+            CartKind::F4 | CartKind::F4SC => (0x0fff, f4::FIRST_HOTSPOT, 0),
+        };
+        let superchip = matches!(kind, CartKind::F8SC | CartKind::F6SC | CartKind::F4SC);
+        // Stella's install() maps bank 1 for F8 (of either kind) before the first reset.
+        let initial = if matches!(kind, CartKind::F8 | CartKind::F8SC) { 1 } else { 0 };
+        let len = if kind == CartKind::K2 { 2048 } else { image.len() };
+        Ok(Cartridge {
+            image: image[..len].into(),
+            kind,
+            bank: initial,
+            base: initial * 4096,
+            mask,
+            fast_lo: if superchip { superchip::PORTS_END } else { 0 },
+            fast_hi: first_hotspot,
+            reset_bank,
+            ram: [0; 128],
         })
     }
 
     pub fn kind(&self) -> CartKind {
-        match self {
-            Cartridge::K2(_) => CartKind::K2,
-            Cartridge::K4(_) => CartKind::K4,
-            Cartridge::F8(_) => CartKind::F8,
-            Cartridge::F6(_) => CartKind::F6,
-            Cartridge::F4(_) => CartKind::F4,
-            Cartridge::SuperChip(c) => c.kind(),
-        }
+        self.kind
+    }
+
+    fn superchip(&self) -> bool {
+        self.fast_lo != 0
+    }
+
+    fn select(&mut self, bank: usize) {
+        self.bank = bank;
+        self.base = bank * 4096;
     }
 
     /// Console reset: select the power-on bank; SuperChip RAM is refilled from the system RNG.
     pub fn reset(&mut self, rng: &mut Mt19937) {
-        match self {
-            Cartridge::K2(_) | Cartridge::K4(_) => {}
-            Cartridge::F8(c) => c.reset(),
-            Cartridge::F6(c) => c.reset(),
-            Cartridge::F4(c) => c.reset(),
-            Cartridge::SuperChip(c) => c.reset(rng),
+        if self.superchip() {
+            for b in self.ram.iter_mut() {
+                *b = rng.next_u32() as u8;
+            }
+        }
+        self.select(self.reset_bank);
+    }
+
+    fn hotspot(&mut self, offset: u16) {
+        let bank = match self.kind {
+            CartKind::K2 | CartKind::K4 => None,
+            CartKind::F8 | CartKind::F8SC => f8::hotspot(offset),
+            CartKind::F6 | CartKind::F6SC => f6::hotspot(offset),
+            CartKind::F4 | CartKind::F4SC => f4::hotspot(offset),
+        };
+        if let Some(b) = bank {
+            self.select(b);
         }
     }
 
     /// A read of the cartridge window (`addr & 0x1000` set).
     #[inline(always)]
     pub fn peek(&mut self, addr: u16) -> u8 {
-        match self {
-            Cartridge::K2(c) => c.peek(addr),
-            Cartridge::K4(c) => c.peek(addr),
-            Cartridge::F8(c) => c.peek(addr),
-            Cartridge::F6(c) => c.peek(addr),
-            Cartridge::F4(c) => c.peek(addr),
-            Cartridge::SuperChip(c) => c.peek(addr),
+        let offset = addr & 0x0fff;
+        if offset >= self.fast_lo && offset < self.fast_hi {
+            return self.image[self.base + (offset & self.mask) as usize];
         }
+        self.peek_slow(offset)
     }
 
-    /// A write to the cartridge window: ROM ignores it, hotspots switch banks.
-    #[inline(always)]
-    pub fn poke(&mut self, addr: u16, value: u8) {
-        match self {
-            Cartridge::K2(_) | Cartridge::K4(_) => {}
-            Cartridge::F8(c) => c.poke(addr),
-            Cartridge::F6(c) => c.poke(addr),
-            Cartridge::F4(c) => c.poke(addr),
-            Cartridge::SuperChip(c) => c.poke(addr, value),
+    #[cold]
+    fn peek_slow(&mut self, offset: u16) -> u8 {
+        if offset < self.fast_lo {
+            let (cell, write_port) = superchip::port(offset);
+            if !write_port {
+                return self.ram[cell];
+            }
+        } else {
+            self.hotspot(offset);
         }
+        self.image[self.base + (offset & self.mask) as usize]
+    }
+
+    /// A write to the cartridge window: ROM ignores it, hotspots switch banks, and the
+    /// SuperChip write port stores.
+    pub fn poke(&mut self, addr: u16, value: u8) {
+        let offset = addr & 0x0fff;
+        if offset < self.fast_lo {
+            let (cell, write_port) = superchip::port(offset);
+            if write_port {
+                self.ram[cell] = value;
+            }
+            return;
+        }
+        self.hotspot(offset);
     }
 
     /// The current bank (0 for unbanked cartridges).
     pub fn bank(&self) -> usize {
-        match self {
-            Cartridge::K2(_) | Cartridge::K4(_) => 0,
-            Cartridge::F8(c) => c.bank,
-            Cartridge::F6(c) => c.bank,
-            Cartridge::F4(c) => c.bank,
-            Cartridge::SuperChip(c) => c.bank,
-        }
+        self.bank
+    }
+
+    /// The SuperChip RAM (all zero for cartridges without one).
+    pub fn ram(&self) -> &[u8; 128] {
+        &self.ram
     }
 }
 
@@ -343,5 +382,73 @@ mod tests {
         // signatures count once.
         assert!(!search_for_bytes(&[0x85, 0x3f, 0x85, 0x3f, 0], &[0x85, 0x3f], 2));
         assert!(search_for_bytes(&[0x85, 0x3f, 0, 0x85, 0x3f, 0], &[0x85, 0x3f], 2));
+    }
+}
+
+#[cfg(test)]
+mod bank_tests {
+    use super::*;
+
+    fn numbered_banks(banks: usize) -> Vec<u8> {
+        let mut img = vec![0u8; banks * 4096];
+        for (b, bank) in img.chunks_mut(4096).enumerate() {
+            bank.fill(b as u8 + 1);
+            bank[0] = 0xa0 + b as u8; // no SuperChip pattern
+        }
+        img
+    }
+
+    #[test]
+    fn f8_switches_on_reads_and_writes() {
+        let mut c = Cartridge::new(&numbered_banks(2), "").unwrap();
+        assert_eq!(c.kind(), CartKind::F8);
+        c.reset(&mut Mt19937::new(1));
+        assert_eq!(c.peek(0x1100), 2);
+        c.peek(0x1ff8);
+        assert_eq!(c.peek(0x1100), 1);
+        c.poke(0x1ff9, 0);
+        assert_eq!(c.peek(0x1100), 2);
+    }
+
+    #[test]
+    fn f6_and_f4_select_every_bank() {
+        let mut c = Cartridge::new(&numbered_banks(4), "").unwrap();
+        assert_eq!(c.kind(), CartKind::F6);
+        for b in 0..4 {
+            c.peek(0x1ff6 + b as u16);
+            assert_eq!(c.bank(), b);
+            assert_eq!(c.peek(0x1200), b as u8 + 1);
+        }
+        let mut c = Cartridge::new(&numbered_banks(8), "").unwrap();
+        assert_eq!(c.kind(), CartKind::F4);
+        for b in 0..8 {
+            c.poke(0x1ff4 + b as u16, 0);
+            assert_eq!(c.peek(0x1800), b as u8 + 1);
+        }
+    }
+
+    #[test]
+    fn superchip_ram_ports() {
+        let mut img = vec![0xffu8; 8192];
+        img[300] = 1;
+        img[5000] = 2;
+        let mut c = Cartridge::new(&img, "").unwrap();
+        assert_eq!(c.kind(), CartKind::F8SC);
+        c.reset(&mut Mt19937::new(1));
+        c.poke(0x1005, 0x42);
+        assert_eq!(c.peek(0x1085), 0x42);
+        // Reading the write port gives the ROM underneath; writing the read port does nothing.
+        assert_eq!(c.peek(0x1005), 0xff);
+        c.poke(0x1085, 0x99);
+        assert_eq!(c.peek(0x1085), 0x42);
+    }
+
+    #[test]
+    fn two_k_is_mirrored() {
+        let mut img = vec![0u8; 2048];
+        img[0x10] = 7;
+        let mut c = Cartridge::new(&img, "").unwrap();
+        assert_eq!(c.peek(0x1010), 7);
+        assert_eq!(c.peek(0x1810), 7);
     }
 }

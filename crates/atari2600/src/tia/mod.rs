@@ -465,84 +465,115 @@ impl Tia {
 
     /// Draws `count` pixels from column `hpos` with the current registers, accumulating
     /// collisions (Stella's `updateFrameScanline`).
+    ///
+    /// The result is Stella's: each pixel's colour comes from the priority encoder, except in
+    /// Stella's playfield-only special case, which uses the score colours whenever score mode is
+    /// on, even with playfield priority. For speed, columns where no movable object can show
+    /// (where no collision is possible) are drawn four at a time as playfield or background, and
+    /// only the columns an object covers go through the encoder pixel by pixel.
     fn render(&mut self, count: usize, hpos: usize) {
         let start = self.frame_pos;
-        let end = start + count;
-        self.frame_pos = end;
-        let out = &mut self.current[start..end];
+        self.frame_pos = start + count;
         if self.vblank & 0x02 != 0 {
-            out.fill(0);
+            self.current[start..start + count].fill(0);
+            return;
+        }
+        let objects = self.enabled_objects;
+        if objects == 0 {
+            let bk = self.colors[0];
+            self.current[start..start + count].fill(bk);
             return;
         }
         let t = tables();
-        let [bk, pfc, p0c, p1c] = self.colors;
-        let objects = self.enabled_objects;
         let ps = self.playfield_priority_and_score;
-        if objects == 0 {
-            out.fill(bk);
-            return;
-        }
+        let end = hpos + count;
         let pf_mask = &t.playfield[self.pf_reflect];
+        let (pf, colors) = (self.pf, self.colors);
+        let busy = self.busy_columns(t, objects);
+        // `out` is indexed by column.
+        let out = &mut self.current[start - hpos..start + count];
         if objects == PF_BIT {
-            // Playfield only. Stella's special case uses the score colours whenever score mode
-            // is on, even with playfield priority (where its general path would not).
-            let score = ps & tables::SCORE_BIT != 0;
-            for (i, px) in out.iter_mut().enumerate() {
-                let x = hpos + i;
-                *px = if self.pf & pf_mask[x] != 0 {
-                    if score {
-                        if x < 80 {
-                            p0c
-                        } else {
-                            p1c
-                        }
-                    } else {
-                        pfc
-                    }
-                } else {
-                    bk
-                };
-            }
+            // Stella's playfield-only special case uses the score colours even with priority.
+            let ps = if ps & tables::SCORE_BIT != 0 { tables::SCORE_BIT } else { ps };
+            draw_playfield(out, hpos, end, pf_mask, pf, colors, &t.priority, ps);
             return;
         }
-        let p0 = &t.player[self.p0_mask + hpos..][..count];
-        let p1 = &t.player[self.p1_mask + hpos..][..count];
-        let m0 = &t.missile[self.m0_mask + hpos..][..count];
-        let m1 = &t.missile[self.m1_mask + hpos..][..count];
-        let bl = &t.ball[self.bl_mask + hpos..][..count];
-        let m0_on = objects & M0_BIT != 0;
-        let m1_on = objects & M1_BIT != 0;
-        let bl_on = objects & BL_BIT != 0;
-        let (g0, g1, pf) = (self.current_grp0, self.current_grp1, self.pf);
+        let p0 = &t.player[self.p0_mask..][..160];
+        let p1 = &t.player[self.p1_mask..][..160];
+        let m0 = &t.missile[self.m0_mask..][..160];
+        let m1 = &t.missile[self.m1_mask..][..160];
+        let bl = &t.ball[self.bl_mask..][..160];
+        let flag = |bit: u8| if objects & bit != 0 { bit } else { 0 };
+        let (m0_on, m1_on, bl_on) = (flag(M0_BIT), flag(M1_BIT), flag(BL_BIT));
+        let (g0, g1) = (self.current_grp0, self.current_grp1);
         let mut collision = 0u16;
-        for (i, px) in out.iter_mut().enumerate() {
-            let x = hpos + i;
-            let mut e = if pf & pf_mask[x] != 0 { PF_BIT } else { 0 };
-            if bl_on && bl[i] != 0 {
-                e |= BL_BIT;
+        let mut x = hpos;
+        while x < end {
+            let is_busy = bit(&busy, x);
+            let run_end = next_change(&busy, x, is_busy).min(end);
+            if !is_busy {
+                draw_playfield(out, x, run_end, pf_mask, pf, colors, &t.priority, ps);
+            } else {
+                // Which objects cover each pixel, one bit each, built a table at a time so the
+                // loops vectorise; then the encoder and the collision latch per pixel. A busy run
+                // never crosses column 80 (see next_change), so one half of the encoder serves.
+                let n = run_end - x;
+                let mut e = [0u8; 160];
+                let e = &mut e[..n];
+                for (ei, &m) in e.iter_mut().zip(&pf_mask[x..run_end]) {
+                    *ei = ((pf & m) != 0) as u8 * PF_BIT;
+                }
+                let mut add = |mask: &[u8], keep: u8, bit: u8| {
+                    for (ei, &m) in e.iter_mut().zip(&mask[x..run_end]) {
+                        *ei |= ((m & keep) != 0) as u8 * bit;
+                    }
+                };
+                if bl_on != 0 {
+                    add(bl, 0xff, BL_BIT);
+                }
+                if g1 != 0 {
+                    add(p1, g1, P1_BIT);
+                }
+                if m1_on != 0 {
+                    add(m1, 0xff, M1_BIT);
+                }
+                if g0 != 0 {
+                    add(p0, g0, P0_BIT);
+                }
+                if m0_on != 0 {
+                    add(m0, 0xff, M0_BIT);
+                }
+                let priority = &t.priority[(x >= 80) as usize];
+                for (px, &ei) in out[x..run_end].iter_mut().zip(e.iter()) {
+                    collision |= t.collision[(ei & 0x3f) as usize];
+                    *px = colors[(priority[(ei | ps) as usize] & 3) as usize];
+                }
             }
-            if g1 & p1[i] != 0 {
-                e |= P1_BIT;
-            }
-            if m1_on && m1[i] != 0 {
-                e |= M1_BIT;
-            }
-            if g0 & p0[i] != 0 {
-                e |= P0_BIT;
-            }
-            if m0_on && m0[i] != 0 {
-                e |= M0_BIT;
-            }
-            collision |= t.collision[e as usize];
-            let half = (x >= 80) as usize;
-            *px = match t.priority[half][(e | ps) as usize] {
-                0 => bk,
-                1 => pfc,
-                2 => p0c,
-                _ => p1c,
-            };
+            x = run_end;
         }
         self.collision |= collision;
+    }
+
+    /// Columns where some enabled movable object has a lit mask pixel, as a 160-bit set. Column
+    /// 80 always starts a new run, since the encoder differs between the two halves.
+    fn busy_columns(&self, t: &Tables, objects: u8) -> [u64; 3] {
+        let mut busy = [0u64; 3];
+        let mut add = |on: bool, rows_before: usize, offset: usize| {
+            if on {
+                let cols = t.lit_columns(rows_before, offset);
+                for (b, c) in busy.iter_mut().zip(cols) {
+                    *b |= c;
+                }
+            }
+        };
+        let missiles = Tables::PLAYER_ROWS;
+        let balls = Tables::PLAYER_ROWS + Tables::MISSILE_ROWS;
+        add(objects & P0_BIT != 0, 0, self.p0_mask);
+        add(objects & P1_BIT != 0, 0, self.p1_mask);
+        add(objects & M0_BIT != 0, missiles, self.m0_mask);
+        add(objects & M1_BIT != 0, missiles, self.m1_mask);
+        add(objects & BL_BIT != 0, balls, self.bl_mask);
+        busy
     }
 
     // ---------------------------------------------------------------- bus access
@@ -910,4 +941,83 @@ fn missile_mask(nusiz: u8, pos: i16) -> usize {
 
 fn ball_mask(ctrlpf: u8, pos: i16) -> usize {
     Tables::ball_row(((ctrlpf & 0x30) >> 4) as usize) + 160 - pos as usize
+}
+
+/// Whether column `x` is in the set.
+#[inline(always)]
+fn bit(set: &[u64; 3], x: usize) -> bool {
+    (set[x / 64] >> (x % 64)) & 1 != 0
+}
+
+/// Playfield or background for columns `from..to` of `out` (indexed by column), through the
+/// priority encoder with no object present. A playfield bit covers four aligned columns, so the
+/// pixels are written four at a time.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn draw_playfield(
+    out: &mut [u8],
+    from: usize,
+    to: usize,
+    pf_mask: &[u32; 160],
+    pf: u32,
+    colors: [u8; 4],
+    priority: &[[u8; 256]; 2],
+    ps: u8,
+) {
+    // Foreground (playfield) and background colour in each half of the line.
+    let colour = |half: usize, e: u8| colors[(priority[half][(e | ps) as usize] & 3) as usize];
+    let fg = [colour(0, PF_BIT), colour(1, PF_BIT)];
+    let bg = [colour(0, 0), colour(1, 0)];
+    let at = |x: usize| {
+        let half = (x >= 80) as usize;
+        if pf & pf_mask[x] != 0 {
+            fg[half]
+        } else {
+            bg[half]
+        }
+    };
+    let out = &mut out[..to];
+    let mut x = from;
+    while x < to && x % 4 != 0 {
+        out[x] = at(x);
+        x += 1;
+    }
+    while x + 4 <= to {
+        out[x..x + 4].copy_from_slice(&[at(x); 4]);
+        x += 4;
+    }
+    while x < to {
+        out[x] = at(x);
+        x += 1;
+    }
+}
+
+/// The first column after `x` (up to 160) whose membership differs from `member`; a run of
+/// members also ends at column 80.
+#[inline(always)]
+fn next_change(set: &[u64; 3], x: usize, member: bool) -> usize {
+    let change = first_change(set, x, member);
+    if member && x < 80 {
+        change.min(80)
+    } else {
+        change
+    }
+}
+
+#[inline(always)]
+fn first_change(set: &[u64; 3], x: usize, member: bool) -> usize {
+    let mut w = x / 64;
+    let flip = if member { u64::MAX } else { 0 };
+    // Bits that differ from `member`, at or after x.
+    let mut bits = (set[w] ^ flip) & (u64::MAX << (x % 64));
+    loop {
+        if bits != 0 {
+            return (w * 64 + bits.trailing_zeros() as usize).min(160);
+        }
+        w += 1;
+        if w == 3 {
+            return 160;
+        }
+        bits = set[w] ^ flip;
+    }
 }

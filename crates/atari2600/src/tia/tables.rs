@@ -18,8 +18,14 @@ pub const SCORE_BIT: u8 = 0x40;
 pub const PRIORITY_BIT: u8 = 0x80;
 
 pub const ROW: usize = 320;
+/// Zero bytes after the last row of each mask table, so the renderer can read whole 8-byte
+/// words past the end of a row.
+pub const PADDING: usize = 8;
 
 pub struct Tables {
+    /// For every 320-entry row of `player`, `missile` and `ball` (in that order of the three
+    /// tables' rows), the set of non-zero entries as a 320-bit set.
+    pub lit: Vec<[u64; 5]>,
     /// `[enable][mode][320]`: enable 1 is the "just reset" variant without the first copy.
     pub player: Vec<u8>,
     /// `[number][size][320]` followed by one all-zero row (Stella's disabled mask).
@@ -48,6 +54,25 @@ impl Tables {
     pub fn ball_row(size: usize) -> usize {
         size * ROW
     }
+    /// Rows of `player` and of `missile` (including the disabled row), for [`Tables::lit`].
+    pub const PLAYER_ROWS: usize = 2 * 8;
+    pub const MISSILE_ROWS: usize = 8 * 4 + 1;
+    /// The columns 0..160 at which the mask starting at `offset` (a row start plus the column
+    /// of its first pixel, as the TIA stores it) is non-zero, as a 160-bit set. `rows_before` is
+    /// the number of rows of the tables that precede this mask's table in `lit`.
+    pub fn lit_columns(&self, rows_before: usize, offset: usize) -> [u64; 3] {
+        let bits = &self.lit[rows_before + offset / ROW];
+        let k = offset % ROW;
+        let word = |i: usize| {
+            let bit = k + 64 * i;
+            let (w, s) = (bit / 64, bit % 64);
+            let lo = bits.get(w).copied().unwrap_or(0) >> s;
+            let hi = if s == 0 { 0 } else { bits.get(w + 1).copied().unwrap_or(0) << (64 - s) };
+            lo | hi
+        };
+        [word(0), word(1), word(2) & 0xffff_ffff]
+    }
+
     pub fn reset_when(&self, mode: usize, old_x: usize, new_x: usize) -> i8 {
         self.reset_when[(mode * 160 + old_x) * 160 + new_x]
     }
@@ -65,7 +90,7 @@ fn mirror(row: &mut [u8]) {
 }
 
 fn build() -> Tables {
-    let mut ball = vec![0u8; 4 * ROW];
+    let mut ball = vec![0u8; 4 * ROW + PADDING];
     for size in 0..4 {
         let row = &mut ball[size * ROW..(size + 1) * ROW];
         for x in 0..(160 + 8) {
@@ -80,7 +105,7 @@ fn build() -> Tables {
     let copies: [&[usize]; 8] =
         [&[0], &[0, 16], &[0, 32], &[0, 16, 32], &[0, 64], &[0], &[0, 32, 64], &[0]];
 
-    let mut missile = vec![0u8; (8 * 4 + 1) * ROW];
+    let mut missile = vec![0u8; (8 * 4 + 1) * ROW + PADDING];
     for (number, starts) in copies.iter().enumerate() {
         for size in 0..4 {
             let row = &mut missile[Tables::missile_row(number, size)..][..ROW];
@@ -93,7 +118,7 @@ fn build() -> Tables {
         }
     }
 
-    let mut player = vec![0u8; 2 * 8 * ROW];
+    let mut player = vec![0u8; 2 * 8 * ROW + PADDING];
     for enable in 0..2 {
         for mode in 0..8 {
             let row = &mut player[Tables::player_row(enable, mode)..][..ROW];
@@ -246,12 +271,30 @@ fn build() -> Tables {
         }
     }
 
+    let lit_of = |table: &[u8]| -> Vec<[u64; 5]> {
+        table
+            .chunks_exact(ROW)
+            .map(|row| {
+                let mut bits = [0u64; 5];
+                for (i, &v) in row.iter().enumerate() {
+                    if v != 0 {
+                        bits[i / 64] |= 1 << (i % 64);
+                    }
+                }
+                bits
+            })
+            .collect()
+    };
+    let mut lit = lit_of(&player);
+    lit.extend(lit_of(&missile));
+    lit.extend(lit_of(&ball));
+
     let mut reflect = [0u8; 256];
     for (i, r) in reflect.iter_mut().enumerate() {
         *r = (i as u8).reverse_bits();
     }
 
-    Tables { player, missile, ball, playfield, priority, collision, reset_when, reflect }
+    Tables { lit, player, missile, ball, playfield, priority, collision, reset_when, reflect }
 }
 
 /// `ourCompleteMotionTable`: how far HMOVE moves an object, by the CPU cycle within the line at
@@ -362,6 +405,24 @@ mod tests {
         assert_eq!(row[0], 0);
         assert_eq!(row[1], 0x80);
         assert_eq!(row[16], 0x01);
+    }
+
+    #[test]
+    fn lit_columns_match_the_masks() {
+        let t = tables();
+        for (pos, mode) in [(0usize, 0usize), (5, 3), (150, 6), (159, 7), (77, 1)] {
+            let offset = Tables::player_row(0, mode) + 160 - pos;
+            let bits = t.lit_columns(0, offset);
+            for x in 0..160 {
+                let lit = t.player[offset + x] != 0;
+                assert_eq!((bits[x / 64] >> (x % 64)) & 1 == 1, lit, "pos {pos} mode {mode} x {x}");
+            }
+        }
+        let offset = Tables::ball_row(3) + 160 - 158;
+        let bits = t.lit_columns(Tables::PLAYER_ROWS + Tables::MISSILE_ROWS, offset);
+        for x in 0..160 {
+            assert_eq!((bits[x / 64] >> (x % 64)) & 1 == 1, t.ball[offset + x] != 0);
+        }
     }
 
     #[test]
