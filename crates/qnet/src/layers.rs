@@ -1,0 +1,509 @@
+//! Forward and backward passes of each layer over a batch held by one thread.
+//!
+//! Layout: images between layers are NHWC (`[batch, height, width, channels]`), which makes
+//! every row of an im2col matrix a few contiguous runs of memory whatever the stride, and makes
+//! a convolution's output (`patches × channels`) come straight out of a matrix product. The
+//! observation itself stays NCHW `u8` and is unfolded by the first layer. Flat features are
+//! `[batch, features]` in PyTorch's order (the flatten layer reorders NHWC into CHW).
+
+use crate::gemm::{gemm, gemm_nt, Epilogue, Strided};
+
+/// PyTorch's `nn.LayerNorm` default epsilon.
+pub const LAYER_NORM_EPS: f32 = 1e-5;
+
+/// Patches unfolded and multiplied per block: a block of im2col rows (at most
+/// `PATCH_BLOCK × C·k·k` floats) stays in L2 between being written and being read.
+const PATCH_BLOCK: usize = 120;
+
+/// `x / 255.` exactly as PyTorch computes it for a `u8` tensor (an IEEE division in f32).
+fn scaled(v: u8) -> f32 {
+    f32::from(v) / 255.0
+}
+
+/// Input of a layer: the raw observation for the first layer, features after that.
+#[derive(Clone, Copy)]
+pub(crate) enum Input<'a> {
+    U8(&'a [u8]),
+    F32(&'a [f32]),
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Conv {
+    pub cin: usize,
+    pub h: usize,
+    pub w: usize,
+    pub cout: usize,
+    pub k: usize,
+    pub s: usize,
+    pub oh: usize,
+    pub ow: usize,
+    pub relu: bool,
+    /// Reads the NCHW u8 observation (im2col columns in PyTorch's (c, ky, kx) order) instead
+    /// of NHWC features (columns in (ky, kx, c) order).
+    pub from_u8: bool,
+    pub weight: usize,
+    pub bias: usize,
+    /// Offset in the net's derived views of `Wt[k·k·cin, cout]` (the weight as the right-hand
+    /// operand of the forward product, columns in im2col order) followed by
+    /// `Wp[cout, k·k·cin]` (the weight with its columns in im2col order, for the input gradient).
+    pub views: usize,
+}
+
+impl Conv {
+    pub fn kc(&self) -> usize {
+        self.cin * self.k * self.k
+    }
+    pub fn patches(&self) -> usize {
+        self.oh * self.ow
+    }
+    pub fn in_len(&self) -> usize {
+        self.cin * self.h * self.w
+    }
+    pub fn out_len(&self) -> usize {
+        self.cout * self.oh * self.ow
+    }
+    pub fn views_len(&self) -> usize {
+        2 * self.kc() * self.cout
+    }
+
+    /// Calls `f(col, torch)` for every column `col` of an im2col row, with `torch` the index
+    /// of the same (channel, ky, kx) in a PyTorch weight row `[cin, ky, kx]`. Loops, not
+    /// divisions: this runs over every convolution weight twice per update.
+    fn for_each_column(&self, mut f: impl FnMut(usize, usize)) {
+        let (k, cin) = (self.k, self.cin);
+        if self.from_u8 {
+            (0..self.kc()).for_each(|c| f(c, c));
+            return;
+        }
+        let mut col = 0;
+        for ky in 0..k {
+            for kx in 0..k {
+                for c in 0..cin {
+                    f(col, (c * k + ky) * k + kx);
+                    col += 1;
+                }
+            }
+        }
+    }
+
+    /// Rewrites the derived weight views from the PyTorch-layout parameters.
+    pub fn refresh_views(&self, params: &[f32], views: &mut [f32]) {
+        let kc = self.kc();
+        let w = &params[self.weight..self.weight + kc * self.cout];
+        let (wt, rest) =
+            views[self.views..self.views + 2 * kc * self.cout].split_at_mut(kc * self.cout);
+        // Two passes, each writing its view sequentially.
+        for o in 0..self.cout {
+            let (dst, src) = (&mut rest[o * kc..(o + 1) * kc], &w[o * kc..(o + 1) * kc]);
+            self.for_each_column(|col, t| dst[col] = src[t]);
+        }
+        for (col, row) in wt.chunks_exact_mut(self.cout).enumerate() {
+            let src = &rest[col..];
+            for (o, v) in row.iter_mut().enumerate() {
+                *v = src[o * kc];
+            }
+        }
+    }
+
+    /// Unfolds patches `p0..p0+rows` (over the whole batch) into `col`, compiled for AVX-512
+    /// where the CPU has it: the u8-to-f32 conversion of the first layer is then done 16 lanes
+    /// at a time instead of the 4 of baseline x86-64 (measured: a third of a batch-1 action's
+    /// non-matrix time).
+    fn im2col(&self, input: Input<'_>, p0: usize, rows: usize, col: &mut [f32]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx512f,avx512bw")]
+            fn wide(conv: &Conv, input: Input<'_>, p0: usize, rows: usize, col: &mut [f32]) {
+                conv.im2col_portable(input, p0, rows, col);
+            }
+            if crate::gemm::avx512_available() {
+                // SAFETY: `wide` only needs AVX-512F/BW, which the CPU has (checked above).
+                unsafe { wide(self, input, p0, rows, col) };
+                return;
+            }
+        }
+        self.im2col_portable(input, p0, rows, col);
+    }
+
+    #[inline(always)]
+    fn im2col_portable(&self, input: Input<'_>, p0: usize, rows: usize, col: &mut [f32]) {
+        let (kc, k, s, per_image) = (self.kc(), self.k, self.s, self.patches());
+        for (r, row) in col.chunks_exact_mut(kc).take(rows).enumerate() {
+            let p = p0 + r;
+            let (b, q) = (p / per_image, p % per_image);
+            let (oy, ox) = (q / self.ow, q % self.ow);
+            match input {
+                Input::U8(x) => {
+                    let image = &x[b * self.in_len()..(b + 1) * self.in_len()];
+                    for c in 0..self.cin {
+                        for ky in 0..k {
+                            let src = (c * self.h + oy * s + ky) * self.w + ox * s;
+                            let dst = &mut row[(c * k + ky) * k..(c * k + ky + 1) * k];
+                            for (d, &v) in dst.iter_mut().zip(&image[src..src + k]) {
+                                *d = scaled(v);
+                            }
+                        }
+                    }
+                }
+                Input::F32(x) => {
+                    let image = &x[b * self.in_len()..(b + 1) * self.in_len()];
+                    let run = k * self.cin;
+                    for ky in 0..k {
+                        let src = ((oy * s + ky) * self.w + ox * s) * self.cin;
+                        row[ky * run..(ky + 1) * run].copy_from_slice(&image[src..src + run]);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Adds patches `p0..p0+rows` of an im2col-shaped gradient back onto the NHWC input
+    /// gradient (the adjoint of `im2col`).
+    fn col2im(&self, dcol: &[f32], p0: usize, rows: usize, dx: &mut [f32]) {
+        let (kc, k, s, per_image) = (self.kc(), self.k, self.s, self.patches());
+        let run = k * self.cin;
+        for (r, row) in dcol.chunks_exact(kc).take(rows).enumerate() {
+            let p = p0 + r;
+            let (b, q) = (p / per_image, p % per_image);
+            let (oy, ox) = (q / self.ow, q % self.ow);
+            let image = &mut dx[b * self.in_len()..(b + 1) * self.in_len()];
+            for ky in 0..k {
+                let dst = ((oy * s + ky) * self.w + ox * s) * self.cin;
+                let src = &row[ky * run..(ky + 1) * run];
+                image[dst..dst + run].iter_mut().zip(src).for_each(|(d, v)| *d += v);
+            }
+        }
+    }
+
+    /// `out[n, oh, ow, cout]`. With `keep` the whole im2col matrix is written to `col` for the
+    /// backward pass; without it `col` only holds one block at a time.
+    #[allow(clippy::too_many_arguments)]
+    pub fn forward(
+        &self,
+        params: &[f32],
+        views: &[f32],
+        input: Input<'_>,
+        n: usize,
+        out: &mut [f32],
+        col: &mut [f32],
+        keep: bool,
+    ) {
+        self.forward_rows(params, views, input, 0, n * self.patches(), out, col, keep);
+    }
+
+    /// Output rows (patches over the whole batch) `first..first + rows` into `out`, which holds
+    /// just those rows: the part of a forward pass one thread takes.
+    #[allow(clippy::too_many_arguments)]
+    pub fn forward_rows(
+        &self,
+        params: &[f32],
+        views: &[f32],
+        input: Input<'_>,
+        first: usize,
+        rows: usize,
+        out: &mut [f32],
+        col: &mut [f32],
+        keep: bool,
+    ) {
+        let (kc, cout) = (self.kc(), self.cout);
+        let wt = &views[self.views..self.views + kc * cout];
+        let bias = &params[self.bias..self.bias + cout];
+        let epilogue = if self.relu { Epilogue::BiasRelu(bias) } else { Epilogue::Bias(bias) };
+        let mut done = 0;
+        while done < rows {
+            let block_rows = PATCH_BLOCK.min(rows - done);
+            let p0 = first + done;
+            let block = if keep {
+                &mut col[p0 * kc..(p0 + block_rows) * kc]
+            } else {
+                &mut col[..block_rows * kc]
+            };
+            self.im2col(input, p0, block_rows, block);
+            gemm(
+                block_rows,
+                cout,
+                kc,
+                Strided::rows(block, kc),
+                wt,
+                cout,
+                &mut out[done * cout..(done + block_rows) * cout],
+                cout,
+                false,
+                epilogue,
+            );
+            done += block_rows;
+        }
+    }
+
+    /// Gradients of the weight and bias (written, not added, into `grad`) and, when `dx` is
+    /// given, of the input. `dy` is the gradient of the output; with a fused ReLU it is masked
+    /// in place first. `col` is the im2col matrix kept by the forward pass.
+    #[allow(clippy::too_many_arguments)]
+    pub fn backward(
+        &self,
+        views: &[f32],
+        n: usize,
+        out: &[f32],
+        col: &[f32],
+        dy: &mut [f32],
+        dx: Option<&mut [f32]>,
+        grad: &mut [f32],
+        scratch: &mut [f32],
+    ) {
+        let (kc, cout) = (self.kc(), self.cout);
+        let total = n * self.patches();
+        let dy = &mut dy[..total * cout];
+        if self.relu {
+            relu_mask(&out[..total * cout], dy);
+        }
+        // dWᵀ[kc, cout] = colᵀ · dy, rows in im2col column order. (This orientation keeps the
+        // narrow `dy` rows as the vector operand, which stays in L1, and reads `col` once.)
+        let dwt = &mut scratch[..kc * cout];
+        gemm(
+            kc,
+            cout,
+            total,
+            Strided::transposed(col, kc),
+            dy,
+            cout,
+            dwt,
+            cout,
+            false,
+            Epilogue::None,
+        );
+        let gw = &mut grad[self.weight..self.weight + cout * kc];
+        self.for_each_column(|c, t| {
+            for o in 0..cout {
+                gw[o * kc + t] = dwt[c * cout + o];
+            }
+        });
+        column_sums(dy, cout, &mut grad[self.bias..self.bias + cout]);
+        if let Some(dx) = dx {
+            let dx = &mut dx[..n * self.in_len()];
+            dx.fill(0.0);
+            let wp = &views[self.views + kc * cout..self.views + 2 * kc * cout];
+            let mut p0 = 0;
+            while p0 < total {
+                let rows = PATCH_BLOCK.min(total - p0);
+                let dcol = &mut scratch[..rows * kc];
+                gemm(
+                    rows,
+                    kc,
+                    cout,
+                    Strided::rows(&dy[p0 * cout..], cout),
+                    wp,
+                    kc,
+                    dcol,
+                    kc,
+                    false,
+                    Epilogue::None,
+                );
+                self.col2im(dcol, p0, rows, dx);
+                p0 += rows;
+            }
+        }
+    }
+
+    /// Floats of scratch the backward pass needs.
+    pub fn scratch_len(&self) -> usize {
+        self.kc() * self.cout.max(PATCH_BLOCK)
+    }
+
+    /// Floats of `col` a forward pass over `n` images needs.
+    pub fn col_len(&self, n: usize, keep: bool) -> usize {
+        let rows = if keep { n * self.patches() } else { PATCH_BLOCK.min(n * self.patches()) };
+        rows * self.kc()
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Linear {
+    pub fin: usize,
+    pub fout: usize,
+    pub relu: bool,
+    pub weight: usize,
+    pub bias: usize,
+}
+
+impl Linear {
+    pub fn forward(&self, params: &[f32], x: &[f32], n: usize, out: &mut [f32]) {
+        let w = &params[self.weight..self.weight + self.fin * self.fout];
+        let bias = &params[self.bias..self.bias + self.fout];
+        let epilogue = if self.relu { Epilogue::BiasRelu(bias) } else { Epilogue::Bias(bias) };
+        gemm_nt(n, self.fout, self.fin, x, self.fin, w, self.fin, out, self.fout, false, epilogue);
+    }
+
+    /// Output features `first..first + out.len()` of a single sample: the part of a batch-1
+    /// forward pass one thread takes (each thread then streams only its rows of the weight).
+    pub fn forward_features(&self, params: &[f32], x: &[f32], first: usize, out: &mut [f32]) {
+        let cols = out.len();
+        let w = &params[self.weight + first * self.fin..self.weight + (first + cols) * self.fin];
+        let bias = &params[self.bias + first..self.bias + first + cols];
+        let epilogue = if self.relu { Epilogue::BiasRelu(bias) } else { Epilogue::Bias(bias) };
+        gemm_nt(1, cols, self.fin, x, self.fin, w, self.fin, out, cols, false, epilogue);
+    }
+
+    /// Writes the weight and bias gradients into `grad`; writes (or, with `add_dx`, adds) the
+    /// input gradient into `dx` when given.
+    #[allow(clippy::too_many_arguments)]
+    pub fn backward(
+        &self,
+        params: &[f32],
+        n: usize,
+        x: &[f32],
+        out: &[f32],
+        dy: &mut [f32],
+        dx: Option<(&mut [f32], bool)>,
+        grad: &mut [f32],
+    ) {
+        let (fin, fout) = (self.fin, self.fout);
+        let dy = &mut dy[..n * fout];
+        if self.relu {
+            relu_mask(&out[..n * fout], dy);
+        }
+        let gw = &mut grad[self.weight..self.weight + fin * fout];
+        gemm(fout, fin, n, Strided::transposed(dy, fout), x, fin, gw, fin, false, Epilogue::None);
+        column_sums(dy, fout, &mut grad[self.bias..self.bias + fout]);
+        if let Some((dx, add)) = dx {
+            let w = &params[self.weight..self.weight + fin * fout];
+            gemm(n, fin, fout, Strided::rows(dy, fout), w, fin, dx, fin, add, Epilogue::None);
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LayerNorm {
+    pub f: usize,
+    pub weight: usize,
+    pub bias: usize,
+}
+
+impl LayerNorm {
+    /// `stats` receives each sample's mean and 1/std for the backward pass.
+    pub fn forward(&self, params: &[f32], x: &[f32], n: usize, out: &mut [f32], stats: &mut [f32]) {
+        let f = self.f;
+        let gamma = &params[self.weight..self.weight + f];
+        let beta = &params[self.bias..self.bias + f];
+        for b in 0..n {
+            let xs = &x[b * f..(b + 1) * f];
+            let mean = xs.iter().map(|&v| f64::from(v)).sum::<f64>() / f as f64;
+            let var = xs.iter().map(|&v| (f64::from(v) - mean).powi(2)).sum::<f64>() / f as f64;
+            let (mean, rstd) =
+                (mean as f32, (1.0 / (var + f64::from(LAYER_NORM_EPS)).sqrt()) as f32);
+            stats[2 * b] = mean;
+            stats[2 * b + 1] = rstd;
+            let ys = &mut out[b * f..(b + 1) * f];
+            for (((y, &v), &g), &bt) in ys.iter_mut().zip(xs).zip(gamma).zip(beta) {
+                *y = (v - mean) * rstd * g + bt;
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    pub fn backward(
+        &self,
+        params: &[f32],
+        n: usize,
+        x: &[f32],
+        stats: &[f32],
+        dy: &[f32],
+        dx: &mut [f32],
+        grad: &mut [f32],
+    ) {
+        let f = self.f;
+        let gamma = &params[self.weight..self.weight + f];
+        debug_assert_eq!(self.bias, self.weight + f, "bias is stored right after the weight");
+        let (gw, gb) = grad[self.weight..self.weight + 2 * f].split_at_mut(f);
+        gw.fill(0.0);
+        gb.fill(0.0);
+        for b in 0..n {
+            let (mean, rstd) = (stats[2 * b], stats[2 * b + 1]);
+            let xs = &x[b * f..(b + 1) * f];
+            let dys = &dy[b * f..(b + 1) * f];
+            let mut sum_g = 0.0f64;
+            let mut sum_gx = 0.0f64;
+            for i in 0..f {
+                let xhat = (xs[i] - mean) * rstd;
+                let g = dys[i] * gamma[i];
+                gw[i] += dys[i] * xhat;
+                gb[i] += dys[i];
+                sum_g += f64::from(g);
+                sum_gx += f64::from(g * xhat);
+            }
+            let (mean_g, mean_gx) = ((sum_g / f as f64) as f32, (sum_gx / f as f64) as f32);
+            let dxs = &mut dx[b * f..(b + 1) * f];
+            for i in 0..f {
+                let xhat = (xs[i] - mean) * rstd;
+                dxs[i] = rstd * (dys[i] * gamma[i] - mean_g - xhat * mean_gx);
+            }
+        }
+    }
+}
+
+/// NHWC image (or the u8 NCHW observation) to flat CHW features.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Flatten {
+    pub c: usize,
+    pub h: usize,
+    pub w: usize,
+}
+
+impl Flatten {
+    pub fn len(&self) -> usize {
+        self.c * self.h * self.w
+    }
+
+    pub fn forward(&self, input: Input<'_>, n: usize, out: &mut [f32]) {
+        let (len, hw) = (self.len(), self.h * self.w);
+        match input {
+            Input::U8(x) => {
+                for (o, &v) in out[..n * len].iter_mut().zip(&x[..n * len]) {
+                    *o = scaled(v);
+                }
+            }
+            Input::F32(x) => {
+                for b in 0..n {
+                    let (src, dst) = (&x[b * len..(b + 1) * len], &mut out[b * len..(b + 1) * len]);
+                    for (i, pixel) in src.chunks_exact(self.c).enumerate() {
+                        for (c, &v) in pixel.iter().enumerate() {
+                            dst[c * hw + i] = v;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    pub fn backward(&self, n: usize, dy: &[f32], dx: &mut [f32]) {
+        let (len, hw) = (self.len(), self.h * self.w);
+        for b in 0..n {
+            let (src, dst) = (&dy[b * len..(b + 1) * len], &mut dx[b * len..(b + 1) * len]);
+            for (i, pixel) in dst.chunks_exact_mut(self.c).enumerate() {
+                for (c, v) in pixel.iter_mut().enumerate() {
+                    *v = src[c * hw + i];
+                }
+            }
+        }
+    }
+}
+
+pub(crate) fn relu_forward(x: &[f32], out: &mut [f32]) {
+    out.iter_mut().zip(x).for_each(|(o, &v)| *o = crate::gemm::relu(v));
+}
+
+/// Zeroes the gradient where the ReLU output was zero (`y > 0` exactly where its input was).
+pub(crate) fn relu_mask(y: &[f32], dy: &mut [f32]) {
+    dy.iter_mut().zip(y).for_each(|(d, &v)| {
+        if v <= 0.0 {
+            *d = 0.0
+        }
+    });
+}
+
+/// `out[j] = Σ_i m[i, j]` for a row-major matrix with `cols` columns.
+fn column_sums(m: &[f32], cols: usize, out: &mut [f32]) {
+    out.fill(0.0);
+    for row in m.chunks_exact(cols) {
+        out.iter_mut().zip(row).for_each(|(o, &v)| *o += v);
+    }
+}

@@ -1,0 +1,120 @@
+//! After warm-up, an update and an action allocate nothing on the heap, on any thread: this
+//! binary counts every allocation the process makes through a wrapping global allocator.
+//! (It holds a single test, so that no other test allocates while it measures.)
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use qnet::{
+    Batch, Head, Learner, LearnerConfig, Loss, NetSpec, OptimizerConfig, QNet, Rng, TargetRule,
+};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards every call to the system allocator unchanged; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_during(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    f();
+    ALLOCATIONS.load(Ordering::SeqCst) - before
+}
+
+#[test]
+fn updates_and_actions_do_not_allocate_after_warm_up() {
+    // The counter sees allocations (else the zeros below would prove nothing).
+    assert!(allocations_during(|| drop(std::hint::black_box(vec![1u8; 64]))) > 0);
+    let cases = [
+        (
+            NetSpec::nature(Head::Standard),
+            OptimizerConfig::adam(1e-4),
+            Loss::Huber,
+            TargetRule::Max,
+            None,
+        ),
+        (
+            NetSpec::nature(Head::Dueling),
+            OptimizerConfig::deepmind_nature(),
+            Loss::Mse,
+            TargetRule::Double,
+            Some(10.0),
+        ),
+        (
+            NetSpec::tiny([4, 12, 12], Head::Dueling),
+            OptimizerConfig::RmsProp {
+                lr: 1e-4,
+                alpha: 0.95,
+                eps: 0.01,
+                momentum: 0.9,
+                centered: true,
+            },
+            Loss::Huber,
+            TargetRule::Double,
+            Some(0.5),
+        ),
+    ];
+    for (spec, opt, loss, rule, clip) in cases {
+        let net = QNet::new(&spec, 4, 0).unwrap();
+        let len = net.obs_len();
+        let n = 32;
+        let mut rng = Rng::new(1);
+        let obs: Vec<u8> = (0..n * len).map(|_| rng.next_u64() as u8).collect();
+        let next: Vec<u8> = (0..n * len).map(|_| rng.next_u64() as u8).collect();
+        let actions: Vec<u32> = (0..n as u32).map(|i| i % 4).collect();
+        let rewards: Vec<f32> = (0..n).map(|i| i as f32 * 0.1 - 1.0).collect();
+        let dones: Vec<f32> = (0..n).map(|i| (i % 5 == 0) as u32 as f32).collect();
+        let batch = Batch {
+            obs: &obs,
+            actions: &actions,
+            rewards: &rewards,
+            dones: &dones,
+            next_obs: &next,
+        };
+        let config = LearnerConfig { threads: 2, batch_size: n, max_grad_norm: clip };
+        let mut learner = Learner::new(net, opt, config).unwrap();
+        let mut q = vec![0.0; 8 * 4];
+        let mut acts = [0usize; 8];
+        // Warm-up: the first call of each kind may size buffers.
+        learner.update(&batch, 0.99, loss, rule).unwrap();
+        learner.online_mut().greedy_action(&obs[..len]).unwrap();
+        learner.online_mut().q_values(&obs[..8 * len], 8, &mut q).unwrap();
+
+        let during_updates = allocations_during(|| {
+            for _ in 0..3 {
+                learner.update(&batch, 0.99, loss, rule).unwrap();
+            }
+            learner.sync_target();
+        });
+        let during_acts = allocations_during(|| {
+            let net = learner.online_mut();
+            for i in 0..20 {
+                net.greedy_action(&obs[(i % n) * len..(i % n + 1) * len]).unwrap();
+            }
+            net.q_values(&obs[..8 * len], 8, &mut q).unwrap();
+            net.greedy_actions(&obs[..8 * len], 8, &mut acts).unwrap();
+        });
+        assert_eq!(during_updates, 0, "{:?}: allocations during 3 updates", spec.head);
+        assert_eq!(during_acts, 0, "{:?}: allocations during 20 actions", spec.head);
+    }
+}
