@@ -213,16 +213,13 @@ pub fn detect(image: &[u8]) -> Result<CartKind, CartError> {
 /// opcode fetch takes); the rest is decided by the scheme's own module.
 #[derive(Debug, Clone)]
 pub struct Cartridge {
-    image: Box<[u8]>,
+    /// The ROM as 4 KiB banks (a 2K image is stored mirrored, as the window shows it).
+    banks: Box<[[u8; 4096]]>,
     kind: CartKind,
-    /// Current bank and its offset in `image`.
     bank: usize,
-    base: usize,
-    /// Mask applied to window offsets (2K images are mirrored).
-    mask: u16,
-    /// Offsets in `fast_lo..fast_hi` are plain ROM reads of the current bank.
+    /// Offsets in `fast_lo..fast_lo + fast_len` are plain ROM reads of the current bank.
     fast_lo: u16,
-    fast_hi: u16,
+    fast_len: u16,
     reset_bank: usize,
     ram: [u8; 128],
 }
@@ -234,25 +231,35 @@ impl Cartridge {
         let kind = detect(image)?;
         let swapped =
             md5 == "bc24440b59092559a1ec26055fd1270e" || md5 == "75ee371ccfc4f43e7d9b8f24e1266b55";
-        let (mask, first_hotspot, reset_bank) = match kind {
-            CartKind::K2 | CartKind::K4 => (plain::mask(image.len()), 0x1000, 0),
-            CartKind::F8 => (0x0fff, f8::FIRST_HOTSPOT, f8::reset_bank(swapped)),
-            CartKind::F8SC => (0x0fff, f8::FIRST_HOTSPOT, 1),
-            CartKind::F6 | CartKind::F6SC => (0x0fff, f6::FIRST_HOTSPOT, 0),
-            CartKind::F4 | CartKind::F4SC => (0x0fff, f4::FIRST_HOTSPOT, 0),
+        let (first_hotspot, reset_bank) = match kind {
+            CartKind::K2 | CartKind::K4 => (0x1000, 0),
+            CartKind::F8 => (f8::FIRST_HOTSPOT, f8::reset_bank(swapped)),
+            CartKind::F8SC => (f8::FIRST_HOTSPOT, 1),
+            CartKind::F6 | CartKind::F6SC => (f6::FIRST_HOTSPOT, 0),
+            CartKind::F4 | CartKind::F4SC => (f4::FIRST_HOTSPOT, 0),
         };
         let superchip = matches!(kind, CartKind::F8SC | CartKind::F6SC | CartKind::F4SC);
         // Stella's install() maps bank 1 for F8 (of either kind) before the first reset.
         let initial = if matches!(kind, CartKind::F8 | CartKind::F8SC) { 1 } else { 0 };
-        let len = if kind == CartKind::K2 { 2048 } else { image.len() };
+        let banks: Box<[[u8; 4096]]> = if kind == CartKind::K2 {
+            Box::new([plain::mirrored(image)])
+        } else {
+            image
+                .chunks_exact(4096)
+                .map(|b| {
+                    let mut bank = [0u8; 4096];
+                    bank.copy_from_slice(b);
+                    bank
+                })
+                .collect()
+        };
+        let fast_lo = if superchip { superchip::PORTS_END } else { 0 };
         Ok(Cartridge {
-            image: image[..len].into(),
+            banks,
             kind,
             bank: initial,
-            base: initial * 4096,
-            mask,
-            fast_lo: if superchip { superchip::PORTS_END } else { 0 },
-            fast_hi: first_hotspot,
+            fast_lo,
+            fast_len: first_hotspot - fast_lo,
             reset_bank,
             ram: [0; 128],
         })
@@ -268,7 +275,6 @@ impl Cartridge {
 
     fn select(&mut self, bank: usize) {
         self.bank = bank;
-        self.base = bank * 4096;
     }
 
     /// Console reset: select the power-on bank; SuperChip RAM is refilled from the system RNG.
@@ -297,8 +303,8 @@ impl Cartridge {
     #[inline(always)]
     pub fn peek(&mut self, addr: u16) -> u8 {
         let offset = addr & 0x0fff;
-        if offset >= self.fast_lo && offset < self.fast_hi {
-            return self.image[self.base + (offset & self.mask) as usize];
+        if offset.wrapping_sub(self.fast_lo) < self.fast_len {
+            return self.banks[self.bank][offset as usize];
         }
         self.peek_slow(offset)
     }
@@ -313,7 +319,7 @@ impl Cartridge {
         } else {
             self.hotspot(offset);
         }
-        self.image[self.base + (offset & self.mask) as usize]
+        self.banks[self.bank][offset as usize]
     }
 
     /// A write to the cartridge window: ROM ignores it, hotspots switch banks, and the

@@ -1,11 +1,10 @@
-//! 2K and 4K cartridges: plain ROM, no bank switching. A 2K image is mirrored in the upper
-//! half of the 4 KiB window.
+//! 2K and 4K cartridges: plain ROM, no bank switching. A 2K image appears twice in the 4 KiB
+//! window (A11 is not decoded).
 
-/// Address mask of the ROM within the window.
-pub fn mask(size: usize) -> u16 {
-    if size == 2048 {
-        0x07ff
-    } else {
-        0x0fff
-    }
+/// The 4 KiB window of a 2K cartridge.
+pub fn mirrored(image: &[u8]) -> [u8; 4096] {
+    let mut window = [0u8; 4096];
+    window[..2048].copy_from_slice(&image[..2048]);
+    window[2048..].copy_from_slice(&image[..2048]);
+    window
 }

@@ -127,6 +127,9 @@ pub struct Tia {
     m0_cosmic_ark_counter: u32,
     dump_enabled: bool,
     dump_disabled_cycle: i32,
+
+    /// The last `busy_columns` result and the mask offsets and objects it was computed from.
+    busy_cache: ([u32; 6], [u64; 3]),
 }
 
 impl Tia {
@@ -199,6 +202,7 @@ impl Tia {
             m0_cosmic_ark_counter: 0,
             dump_enabled: false,
             dump_disabled_cycle: 0,
+            busy_cache: ([u32::MAX; 6], [0; 3]),
         };
         t.reset(0, false);
         t
@@ -485,78 +489,93 @@ impl Tia {
             return;
         }
         let t = tables();
-        let ps = self.playfield_priority_and_score;
+        let mut ps = self.playfield_priority_and_score;
         let end = hpos + count;
-        let pf_mask = &t.playfield[self.pf_reflect];
-        let (pf, colors) = (self.pf, self.colors);
-        let busy = self.busy_columns(t, objects);
-        // `out` is indexed by column.
-        let out = &mut self.current[start - hpos..start + count];
+        let line = start - hpos;
+        let groups = playfield_groups(self.pf, self.pf_reflect != 0);
         if objects == PF_BIT {
             // Stella's playfield-only special case uses the score colours even with priority.
-            let ps = if ps & tables::SCORE_BIT != 0 { tables::SCORE_BIT } else { ps };
-            draw_playfield(out, hpos, end, pf_mask, pf, colors, &t.priority, ps);
+            if ps & tables::SCORE_BIT != 0 {
+                ps = tables::SCORE_BIT;
+            }
+            let pens = Pens::new(self.colors, &t.priority, ps);
+            draw_playfield(&mut self.current, line, hpos, end, groups, &pens);
             return;
         }
-        let p0 = &t.player[self.p0_mask..][..160];
-        let p1 = &t.player[self.p1_mask..][..160];
-        let m0 = &t.missile[self.m0_mask..][..160];
-        let m1 = &t.missile[self.m1_mask..][..160];
-        let bl = &t.ball[self.bl_mask..][..160];
-        let flag = |bit: u8| if objects & bit != 0 { bit } else { 0 };
-        let (m0_on, m1_on, bl_on) = (flag(M0_BIT), flag(M1_BIT), flag(BL_BIT));
-        let (g0, g1) = (self.current_grp0, self.current_grp1);
+        let pens = Pens::new(self.colors, &t.priority, ps);
+        let busy = self.busy_columns(t, objects);
         let mut collision = 0u16;
         let mut x = hpos;
         while x < end {
             let is_busy = bit(&busy, x);
             let run_end = next_change(&busy, x, is_busy).min(end);
-            if !is_busy {
-                draw_playfield(out, x, run_end, pf_mask, pf, colors, &t.priority, ps);
+            if is_busy {
+                collision |= self.draw_objects(t, line, x, run_end, ps);
             } else {
-                // Which objects cover each pixel, one bit each, built a table at a time so the
-                // loops vectorise; then the encoder and the collision latch per pixel. A busy run
-                // never crosses column 80 (see next_change), so one half of the encoder serves.
-                let n = run_end - x;
-                let mut e = [0u8; 160];
-                let e = &mut e[..n];
-                for (ei, &m) in e.iter_mut().zip(&pf_mask[x..run_end]) {
-                    *ei = ((pf & m) != 0) as u8 * PF_BIT;
-                }
-                let mut add = |mask: &[u8], keep: u8, bit: u8| {
-                    for (ei, &m) in e.iter_mut().zip(&mask[x..run_end]) {
-                        *ei |= ((m & keep) != 0) as u8 * bit;
-                    }
-                };
-                if bl_on != 0 {
-                    add(bl, 0xff, BL_BIT);
-                }
-                if g1 != 0 {
-                    add(p1, g1, P1_BIT);
-                }
-                if m1_on != 0 {
-                    add(m1, 0xff, M1_BIT);
-                }
-                if g0 != 0 {
-                    add(p0, g0, P0_BIT);
-                }
-                if m0_on != 0 {
-                    add(m0, 0xff, M0_BIT);
-                }
-                let priority = &t.priority[(x >= 80) as usize];
-                for (px, &ei) in out[x..run_end].iter_mut().zip(e.iter()) {
-                    collision |= t.collision[(ei & 0x3f) as usize];
-                    *px = colors[(priority[(ei | ps) as usize] & 3) as usize];
-                }
+                draw_playfield(&mut self.current, line, x, run_end, groups, &pens);
             }
             x = run_end;
         }
         self.collision |= collision;
     }
 
+    /// Columns `from..to` of the line starting at `line`, where movable objects may show:
+    /// which objects cover each pixel is built one object at a time (so the loops vectorise),
+    /// then each pixel goes through the priority encoder and the collision table. The run never
+    /// crosses column 80 (see `next_change`), so one half of the encoder serves it. Returns the
+    /// collisions seen.
+    fn draw_objects(&mut self, t: &Tables, line: usize, from: usize, to: usize, ps: u8) -> u16 {
+        let objects = self.enabled_objects;
+        let pf_mask = &t.playfield[self.pf_reflect][from..to];
+        let mut e = [0u8; 160];
+        let e = &mut e[..to - from];
+        for (ei, &m) in e.iter_mut().zip(pf_mask) {
+            *ei = ((self.pf & m) != 0) as u8 * PF_BIT;
+        }
+        let mut add = |table: &[u8], offset: usize, keep: u8, bit: u8| {
+            for (ei, &m) in e.iter_mut().zip(&table[offset + from..offset + to]) {
+                *ei |= ((m & keep) != 0) as u8 * bit;
+            }
+        };
+        if objects & BL_BIT != 0 {
+            add(&t.ball, self.bl_mask, 0xff, BL_BIT);
+        }
+        if objects & P1_BIT != 0 {
+            add(&t.player, self.p1_mask, self.current_grp1, P1_BIT);
+        }
+        if objects & M1_BIT != 0 {
+            add(&t.missile, self.m1_mask, 0xff, M1_BIT);
+        }
+        if objects & P0_BIT != 0 {
+            add(&t.player, self.p0_mask, self.current_grp0, P0_BIT);
+        }
+        if objects & M0_BIT != 0 {
+            add(&t.missile, self.m0_mask, 0xff, M0_BIT);
+        }
+        let priority = &t.priority[(from >= 80) as usize];
+        let colors = self.colors;
+        let mut collision = 0u16;
+        for (px, &ei) in self.current[line + from..line + to].iter_mut().zip(e.iter()) {
+            collision |= t.collision[(ei & 0x3f) as usize];
+            *px = colors[(priority[(ei | ps) as usize] & 3) as usize];
+        }
+        collision
+    }
+
     /// Columns where some enabled movable object has a lit mask pixel, as a 160-bit set. Column
     /// 80 always starts a new run, since the encoder differs between the two halves.
-    fn busy_columns(&self, t: &Tables, objects: u8) -> [u64; 3] {
+    fn busy_columns(&mut self, t: &Tables, objects: u8) -> [u64; 3] {
+        let key = [
+            self.p0_mask as u32,
+            self.p1_mask as u32,
+            self.m0_mask as u32,
+            self.m1_mask as u32,
+            self.bl_mask as u32,
+            objects as u32,
+        ];
+        if self.busy_cache.0 == key {
+            return self.busy_cache.1;
+        }
         let mut busy = [0u64; 3];
         let mut add = |on: bool, rows_before: usize, offset: usize| {
             if on {
@@ -573,6 +592,7 @@ impl Tia {
         add(objects & M0_BIT != 0, missiles, self.m0_mask);
         add(objects & M1_BIT != 0, missiles, self.m1_mask);
         add(objects & BL_BIT != 0, balls, self.bl_mask);
+        self.busy_cache = (key, busy);
         busy
     }
 
@@ -949,46 +969,56 @@ fn bit(set: &[u64; 3], x: usize) -> bool {
     (set[x / 64] >> (x % 64)) & 1 != 0
 }
 
-/// Playfield or background for columns `from..to` of `out` (indexed by column), through the
-/// priority encoder with no object present. A playfield bit covers four aligned columns, so the
-/// pixels are written four at a time.
+/// The playfield as 40 four-pixel groups, bit `g` set when group `g` (columns 4g..4g+3) shows
+/// playfield: PF0 D4-D7, PF1 D7-D0 and PF2 D0-D7 on the left half, the same again on the right
+/// half, or mirrored there when `reflect` is set. (Stella's `ourPlayfieldTable`, per group.)
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn draw_playfield(
-    out: &mut [u8],
-    from: usize,
-    to: usize,
-    pf_mask: &[u32; 160],
-    pf: u32,
-    colors: [u8; 4],
-    priority: &[[u8; 256]; 2],
-    ps: u8,
-) {
-    // Foreground (playfield) and background colour in each half of the line.
-    let colour = |half: usize, e: u8| colors[(priority[half][(e | ps) as usize] & 3) as usize];
-    let fg = [colour(0, PF_BIT), colour(1, PF_BIT)];
-    let bg = [colour(0, 0), colour(1, 0)];
-    let at = |x: usize| {
-        let half = (x >= 80) as usize;
-        if pf & pf_mask[x] != 0 {
-            fg[half]
-        } else {
-            bg[half]
-        }
-    };
-    let out = &mut out[..to];
-    let mut x = from;
-    while x < to && x % 4 != 0 {
-        out[x] = at(x);
-        x += 1;
+fn playfield_groups(pf: u32, reflect: bool) -> u64 {
+    let pf1 = ((pf >> 4) & 0xff) as u8;
+    let left = (pf & 0x0000f) as u64 | ((pf1.reverse_bits() as u64) << 4) | (pf & 0xff000) as u64;
+    let right = if reflect { (left as u32).reverse_bits() as u64 >> 12 } else { left };
+    left | (right << 20)
+}
+
+/// The playfield and background colours of each half of the line, replicated over eight
+/// bytes, as the priority encoder gives them with no object present.
+struct Pens {
+    fg: [u64; 2],
+    bg: [u64; 2],
+}
+
+impl Pens {
+    fn new(colors: [u8; 4], priority: &[[u8; 256]; 2], ps: u8) -> Pens {
+        let pen = |half: usize, e: u8| {
+            colors[(priority[half][(e | ps) as usize] & 3) as usize] as u64 * 0x0101_0101_0101_0101
+        };
+        Pens { fg: [pen(0, PF_BIT), pen(1, PF_BIT)], bg: [pen(0, 0), pen(1, 0)] }
     }
-    while x + 4 <= to {
-        out[x..x + 4].copy_from_slice(&[at(x); 4]);
-        x += 4;
-    }
+}
+
+/// Playfield or background for columns `from..to` of the line starting at `line` in `buf`.
+/// Each aligned 8-column word holds two playfield groups and lies in one half of the line;
+/// partial words keep the bytes outside `from..to`.
+#[inline(always)]
+fn draw_playfield(buf: &mut [u8], line: usize, from: usize, to: usize, groups: u64, pens: &Pens) {
+    const GROUP_PAIR: [u64; 4] = [0, 0x0000_0000_ffff_ffff, 0xffff_ffff_0000_0000, u64::MAX];
+    let mut x = from & !7;
     while x < to {
-        out[x] = at(x);
-        x += 1;
+        let half = (x >= 80) as usize;
+        let lit = GROUP_PAIR[((groups >> (x / 4)) & 3) as usize];
+        let word = pens.bg[half] ^ ((pens.bg[half] ^ pens.fg[half]) & lit);
+        let dst: &mut [u8; 8] = (&mut buf[line + x..line + x + 8]).try_into().expect("8 bytes");
+        let first = from.saturating_sub(x);
+        let last = (to - x).min(8);
+        if first == 0 && last == 8 {
+            *dst = word.to_le_bytes();
+        } else {
+            // Bytes first..last of the word are ours.
+            let keep = (u64::MAX >> (64 - 8 * (last - first))) << (8 * first);
+            let old = u64::from_le_bytes(*dst);
+            *dst = ((old & !keep) | (word & keep)).to_le_bytes();
+        }
+        x += 8;
     }
 }
 
@@ -1019,5 +1049,28 @@ fn first_change(set: &[u64; 3], x: usize, member: bool) -> usize {
             return 160;
         }
         bits = set[w] ^ flip;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn playfield_groups_match_stellas_table() {
+        let t = tables();
+        for reflect in [false, true] {
+            for pf in [0x00001u32, 0x00010, 0x00800, 0x01000, 0x80000, 0xabcde, 0xfffff, 0x5a5a5] {
+                let groups = playfield_groups(pf, reflect);
+                for x in 0..160 {
+                    let want = pf & t.playfield[reflect as usize][x] != 0;
+                    assert_eq!(
+                        (groups >> (x / 4)) & 1 != 0,
+                        want,
+                        "pf {pf:05x} reflect {reflect} x {x}"
+                    );
+                }
+            }
+        }
     }
 }
