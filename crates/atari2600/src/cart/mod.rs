@@ -136,7 +136,7 @@ pub fn detect(image: &[u8]) -> Result<CartKind, CartError> {
     if size == 0 {
         return Err(CartError::Empty);
     }
-    if size % 8448 == 0 {
+    if size.is_multiple_of(8448) {
         return unsupported("AR (Supercharger)");
     }
     if size == 2048 || (size == 4096 && image[..2048] == image[2048..]) {
