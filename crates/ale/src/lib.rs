@@ -263,6 +263,12 @@ impl Ale {
         self.game.lives()
     }
 
+    /// The action player A is really applying: the last requested one, unless sticky actions
+    /// kept the one before.
+    pub fn applied_action(&self) -> Action {
+        self.d.player_a
+    }
+
     pub fn episode_frame_number(&self) -> u64 {
         self.d.episode_frame_number
     }

@@ -3,9 +3,11 @@
 //! This binary only parses the command line and hands each subcommand to the crate that does
 //! the work; see the workspace README for the tour.
 
+mod bench;
 mod emulate;
 mod game;
 mod output;
+mod reference;
 mod roms;
 
 use clap::{Parser, Subcommand};
@@ -23,6 +25,8 @@ enum Command {
     Roms(roms::RomsArgs),
     /// Play ALE action ids one frame each and write ALE's per-frame trace (RAM, screen, reward).
     Emulate(emulate::EmulateArgs),
+    /// Measure throughput (emulator, ...) beside the Python references when installed.
+    Bench(bench::BenchArgs),
 }
 
 fn main() {
@@ -30,6 +34,7 @@ fn main() {
     let result = match cli.command {
         Command::Roms(args) => roms::run(args),
         Command::Emulate(args) => emulate::run(args),
+        Command::Bench(args) => bench::run(args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -130,6 +130,8 @@ pub struct Tia {
 
     /// The last `busy_columns` result and the mask offsets and objects it was computed from.
     busy_cache: ([u32; 6], [u64; 3]),
+    /// The furthest clock an access asked Stella to draw to while drawing was deferred.
+    pending_clock: i32,
 }
 
 impl Tia {
@@ -203,6 +205,7 @@ impl Tia {
             dump_enabled: false,
             dump_disabled_cycle: 0,
             busy_cache: ([u32::MAX; 6], [0; 3]),
+            pending_clock: i32::MIN,
         };
         t.reset(0, false);
         t
@@ -299,6 +302,7 @@ impl Tia {
         self.clock_stop_display = self.clock_when_frame_started + stop_offset;
         self.clock_at_last_update = self.clock_when_frame_started;
         self.clocks_to_end_of_scanline = CLOCKS_PER_LINE;
+        self.pending_clock = i32::MIN;
         self.vsync_finish_clock = 0x7fff_ffff;
         self.scanline_count_for_last_frame = 0;
         self.current_scanline = 0;
@@ -343,6 +347,7 @@ impl Tia {
         self.clock_at_last_update = self.clock_start_display;
         self.clocks_to_end_of_scanline = CLOCKS_PER_LINE;
         self.frame_pos = 0;
+        self.pending_clock = i32::MIN;
         if self.pal {
             let odd = self.scanline_count_for_last_frame & 1 != 0;
             for c in self.colors.iter_mut() {
@@ -360,6 +365,8 @@ impl Tia {
     pub fn finish_update(&mut self, cycles: u32) {
         self.current_scanline = self.frame_clocks(cycles) / 228;
         if self.partial_frame {
+            // The grey-out applies to what Stella had drawn by now: catch up first.
+            self.update_frame(self.pending_clock);
             if !self.frame_greyed {
                 self.grey_out_frame(cycles);
             }
@@ -405,12 +412,13 @@ impl Tia {
         loop {
             let mut clocks_to_update;
             let mut clocks_from_start = CLOCKS_PER_LINE - self.clocks_to_end_of_scanline;
-            if clock > self.clock_at_last_update + self.clocks_to_end_of_scanline {
+            if clock > self.clock_at_last_update.wrapping_add(self.clocks_to_end_of_scanline) {
                 clocks_to_update = self.clocks_to_end_of_scanline;
                 self.clocks_to_end_of_scanline = CLOCKS_PER_LINE;
-                self.clock_at_last_update += clocks_to_update;
+                self.clock_at_last_update =
+                    self.clock_at_last_update.wrapping_add(clocks_to_update);
             } else {
-                clocks_to_update = clock - self.clock_at_last_update;
+                clocks_to_update = clock.wrapping_sub(self.clock_at_last_update);
                 self.clocks_to_end_of_scanline -= clocks_to_update;
                 self.clock_at_last_update = clock;
             }
@@ -441,6 +449,15 @@ impl Tia {
                 break;
             }
         }
+    }
+
+    /// Stella brings the picture up to date on every TIA access. Drawing from the last update
+    /// to `clock` with unchanged registers gives the same pixels and collisions whether done
+    /// now or as part of a later update, so accesses that change nothing visible only record
+    /// how far Stella would have drawn; the next visible change (or a partial frame's grey-out)
+    /// draws up to there with the same registers.
+    fn defer(&mut self, clock: i32) {
+        self.pending_clock = self.pending_clock.max(clock);
     }
 
     /// What Stella recomputes when the beam wraps to a new line.
@@ -601,7 +618,15 @@ impl Tia {
     /// A read of a TIA register. `noise` is the data bus left by the previous access: the
     /// bits the TIA does not drive.
     pub fn peek(&mut self, addr: u16, cycles: u32, noise: u8, input: &Input) -> u8 {
-        self.update_frame(cycles.wrapping_mul(3) as i32);
+        let clock = cycles.wrapping_mul(3) as i32;
+        if addr & 0x0f < 0x08 {
+            // Collision latches must include every pixel up to now.
+            self.update_frame(clock);
+        } else {
+            // The input ports do not depend on the picture: drawing can wait for the next
+            // access that does (see `defer`).
+            self.defer(clock);
+        }
         let noise = noise & 0x3f;
         let c = self.collision;
         let bits = |hi: u16, lo: u16| {
@@ -657,23 +682,30 @@ impl Tia {
         let mut delay = POKE_DELAY[addr] as i32;
         if delay == -1 {
             const D: [i32; 4] = [4, 5, 2, 3];
-            let x = (clock - self.clock_when_frame_started) % 228;
+            let x = clock.wrapping_sub(self.clock_when_frame_started).rem_euclid(228);
             delay = D[((x / 3) & 3) as usize];
         }
-        self.update_frame(clock + delay);
-
-        let mut effect = PokeEffect::default();
-        if (clock - self.clock_when_frame_started) / 228 > self.max_scanlines {
-            effect.stop = true;
-            self.partial_frame = false;
+        let target = clock.wrapping_add(delay);
+        if affects_picture(addr) {
+            self.update_frame(target);
+        } else {
+            self.defer(target);
         }
 
-        let hpos = (clock - self.clock_when_frame_started) % 228;
+        let mut effect = PokeEffect::default();
+        if clock.wrapping_sub(self.clock_when_frame_started) / 228 > self.max_scanlines {
+            effect.stop = true;
+            self.partial_frame = false;
+            self.update_frame(target);
+        }
+
+        // Never negative in a real frame; rem_euclid keeps a runaway frame (clock wrapped) in range.
+        let hpos = clock.wrapping_sub(self.clock_when_frame_started).rem_euclid(228);
         match addr {
             0x00 => {
                 self.vsync = value;
                 if self.vsync & 0x02 != 0 {
-                    self.vsync_finish_clock = clock + 228;
+                    self.vsync_finish_clock = clock.wrapping_add(228);
                 } else if clock >= self.vsync_finish_clock {
                     self.vsync_finish_clock = 0x7fff_ffff;
                     effect.stop = true;
@@ -754,7 +786,7 @@ impl Tia {
                     newx as usize,
                 );
                 if when == 1 {
-                    self.update_frame(clock + 11);
+                    self.update_frame(clock.wrapping_add(11));
                 }
                 self.posp0 = newx;
                 self.p0_mask = player_mask(if when >= 0 { 1 } else { 0 }, self.nusiz0, self.posp0);
@@ -767,28 +799,28 @@ impl Tia {
                     newx as usize,
                 );
                 if when == 1 {
-                    self.update_frame(clock + 11);
+                    self.update_frame(clock.wrapping_add(11));
                 }
                 self.posp1 = newx;
                 self.p1_mask = player_mask(if when >= 0 { 1 } else { 0 }, self.nusiz1, self.posp1);
             }
             0x12 => {
                 self.posm0 = if hpos < HBLANK { 2 } else { ((hpos - HBLANK) + 4) % 160 } as i16;
-                if clock - self.last_hmove_clock == 20 * 3 && hpos == 69 {
+                if clock.wrapping_sub(self.last_hmove_clock) == 20 * 3 && hpos == 69 {
                     self.posm0 = 8;
                 }
                 self.m0_mask = missile_mask(self.nusiz0, self.posm0);
             }
             0x13 => {
                 self.posm1 = if hpos < HBLANK { 2 } else { ((hpos - HBLANK) + 4) % 160 } as i16;
-                if clock - self.last_hmove_clock == 3 * 3 && hpos == 18 {
+                if clock.wrapping_sub(self.last_hmove_clock) == 3 * 3 && hpos == 18 {
                     self.posm1 = 3;
                 }
                 self.m1_mask = missile_mask(self.nusiz1, self.posm1);
             }
             0x14 => {
                 self.posbl = if hpos < HBLANK { 2 } else { ((hpos - HBLANK) + 4) % 160 } as i16;
-                let since = clock - self.last_hmove_clock;
+                let since = clock.wrapping_sub(self.last_hmove_clock);
                 if since == 18 * 3 && (hpos == 60 || hpos == 69) {
                     self.posbl = 10;
                 } else if since == 3 * 3 && hpos == 18 {
@@ -831,7 +863,8 @@ impl Tia {
                 let tmp = value >> 4;
                 // Cosmic Ark's starfield: HMM0 changed from 7 to 6 exactly 21 cycles after
                 // HMOVE makes Stella move missile 0 on every line.
-                if clock == self.last_hmove_clock + 21 * 3 && self.hmm0 == 7 && tmp == 6 {
+                if clock == self.last_hmove_clock.wrapping_add(21 * 3) && self.hmm0 == 7 && tmp == 6
+                {
                     self.m0_cosmic_ark_motion = true;
                     self.m0_cosmic_ark_counter = 0;
                 }
@@ -926,6 +959,13 @@ impl Tia {
         self.set_enabled(P0_BIT, self.current_grp0 != 0);
         self.set_enabled(P1_BIT, self.current_grp1 != 0);
     }
+}
+
+/// Whether writing TIA register `addr` can change pixels or collisions from now on. WSYNC,
+/// RSYNC, the audio registers, the motion registers (which act only through HMOVE) and HMCLR do
+/// not.
+fn affects_picture(addr: usize) -> bool {
+    !matches!(addr, 0x02 | 0x03 | 0x15..=0x1a | 0x20..=0x24 | 0x2b | 0x2d..=0x3f)
 }
 
 fn wrap160(p: i16) -> i16 {

@@ -1,0 +1,147 @@
+//! Replays ale-py 0.12.1's own traces (tools/ale_traces.py) and requires every frame to match:
+//! RAM, screen, reward, lives and game over, for the seven games of the DQN paper, across
+//! several episodes with ALE's reset after each game over.
+
+use std::path::Path;
+
+use ale::trace::{frame_line, RESET_LINE};
+use ale::{Action, Ale, AleSettings};
+
+fn rom(id: &str) -> atari_roms::Rom {
+    atari_roms::RomDir::default_location()
+        .load_or_install(id, |msg| eprintln!("{msg}"))
+        .unwrap_or_else(|e| panic!("cannot get the {id} ROM: {e}"))
+}
+
+fn trace(id: &str) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/traces/{id}.jsonl.z"));
+    let z = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let raw = miniz_oxide::inflate::decompress_to_vec_zlib(&z).expect("a zlib stream");
+    String::from_utf8(raw).expect("UTF-8")
+}
+
+/// The value of `"key": value` in one of our trace lines.
+fn field<'a>(line: &'a str, key: &str) -> &'a str {
+    let tag = format!("\"{key}\": ");
+    let start = line.find(&tag).map(|i| i + tag.len()).unwrap_or(line.len());
+    let rest = &line[start..];
+    let end = rest.find([',', '}']).unwrap_or(rest.len());
+    rest[..end].trim_matches('"')
+}
+
+/// Names the first field that differs between two frame lines, with detail for RAM.
+fn first_difference(ours: &str, theirs: &str) -> String {
+    for key in ["f", "a", "r", "l", "t", "ram", "scr"] {
+        let (a, b) = (field(ours, key), field(theirs, key));
+        if a != b {
+            if key == "ram" {
+                let byte =
+                    a.as_bytes().chunks(2).zip(b.as_bytes().chunks(2)).position(|(x, y)| x != y);
+                if let Some(i) = byte {
+                    return format!(
+                        "RAM[0x{:02x}] (address 0x{:02x}): ours {} vs ALE {}",
+                        i,
+                        0x80 + i,
+                        &a[2 * i..2 * i + 2],
+                        &b[2 * i..2 * i + 2]
+                    );
+                }
+            }
+            return format!("field '{key}': ours {a} vs ALE {b}");
+        }
+    }
+    format!("lines differ: ours {ours} vs ALE {theirs}")
+}
+
+fn replay(id: &str) {
+    let settings =
+        AleSettings { random_seed: 0, repeat_action_probability: 0.0, ..Default::default() };
+    replay_with(id, id, settings);
+}
+
+/// Replays the trace `trace_name` on game `id` with these ALE settings.
+fn replay_with(id: &str, trace_name: &str, settings: AleSettings) {
+    let rom = rom(id);
+    let expected = trace(trace_name);
+    let mut ale = Ale::new(&rom.bytes, &rom.md5, settings).expect("the game starts");
+    let mut frames = 0;
+    let mut resets = 0;
+    for line in expected.lines() {
+        if line == RESET_LINE {
+            assert!(
+                ale.is_terminal(),
+                "{id}: ALE reset after frame {frames} but the game is not over here"
+            );
+            ale.reset_game().expect("reset");
+            resets += 1;
+            continue;
+        }
+        let a: u8 = field(line, "a").parse().expect("an action id");
+        let reward = ale.act(Action::from_id(a).expect("a valid id"), 1.0);
+        let ours = frame_line(&ale, frames, a, reward);
+        assert!(
+            ours == line,
+            "{id}: frame {frames} differs from ALE: {}",
+            first_difference(&ours, line)
+        );
+        frames += 1;
+    }
+    assert!(frames >= 5000, "{id}: only {frames} frames in the trace");
+    assert!(resets >= 1, "{id}: the trace never reaches game over");
+    eprintln!("{id}: {frames} frames and {resets} game overs identical to ALE");
+}
+
+#[test]
+fn breakout() {
+    replay("breakout");
+}
+
+#[test]
+fn pong() {
+    replay("pong");
+}
+
+#[test]
+fn space_invaders() {
+    replay("space_invaders");
+}
+
+#[test]
+fn enduro() {
+    replay("enduro");
+}
+
+#[test]
+fn qbert() {
+    replay("qbert");
+}
+
+#[test]
+fn seaquest() {
+    replay("seaquest");
+}
+
+#[test]
+fn beam_rider() {
+    replay("beam_rider");
+}
+
+/// Sticky actions must draw ALE's `std::mt19937` exactly as ALE does: the same frames repeat.
+#[test]
+fn breakout_with_sticky_actions() {
+    let settings =
+        AleSettings { random_seed: 7, repeat_action_probability: 0.25, ..Default::default() };
+    replay_with("breakout", "breakout_sticky", settings);
+}
+
+#[test]
+fn a_corrupted_trace_is_reported_with_frame_and_field() {
+    let ours =
+        "{\"f\": 3, \"a\": 1, \"r\": 0, \"l\": 5, \"t\": false, \"ram\": \"00ff\", \"scr\": \"x\"}";
+    let theirs =
+        "{\"f\": 3, \"a\": 1, \"r\": 0, \"l\": 5, \"t\": false, \"ram\": \"00fe\", \"scr\": \"x\"}";
+    let d = first_difference(ours, theirs);
+    assert!(d.contains("RAM[0x01] (address 0x81)"), "{d}");
+    let theirs = theirs.replace("\"l\": 5", "\"l\": 4");
+    assert!(first_difference(ours, &theirs).contains("field 'l'"));
+}
