@@ -40,15 +40,18 @@ impl Throughput {
 }
 
 /// Plays uniformly random actions from the full action set (sticky actions off, reset on game
-/// over, like ALE's own benchmark loop) for about `duration`.
+/// over, like ALE's own benchmark loop) for about `duration`. With `draw` false no frame is
+/// drawn, since none is looked at; emulation is otherwise unchanged.
 pub fn random_play(
     rom: &[u8],
     md5: &str,
     duration: Duration,
     seed: u64,
+    draw: bool,
 ) -> Result<Throughput, AleError> {
     let settings = AleSettings { repeat_action_probability: 0.0, ..Default::default() };
     let mut ale = Ale::new(rom, md5, settings)?;
+    ale.set_drawing(draw);
     let mut rng = XorShift::new(seed);
     let start = Instant::now();
     let mut frames = 0u64;

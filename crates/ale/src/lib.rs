@@ -281,9 +281,27 @@ impl Ale {
         self.console.ram()
     }
 
-    /// The screen as colour register values, 160 wide.
+    /// The screen as colour register values, 160 wide. Exact when the last frame was drawn
+    /// (always, unless [`Ale::set_drawing`] turned drawing off); see [`Ale::screen_exact`].
     pub fn screen(&self) -> &[u8] {
         self.console.screen()
+    }
+
+    /// The screen of the last frame, drawn now if it was emulated without drawing.
+    pub fn screen_exact(&self) -> std::borrow::Cow<'_, [u8]> {
+        self.console.screen_exact()
+    }
+
+    /// Whether the frames emulated from now on are drawn. Frame-skipping callers that only
+    /// look at some frames turn drawing off for the others: emulation (RAM, collisions,
+    /// rewards) is unchanged, and the screens they do look at stay exact.
+    pub fn set_drawing(&mut self, draw: bool) {
+        self.console.set_drawing(draw);
+    }
+
+    /// Whether the last frame was drawn, so that [`Ale::screen`] shows it.
+    pub fn frame_drawn(&self) -> bool {
+        self.console.frame_drawn()
     }
 
     pub fn screen_height(&self) -> usize {

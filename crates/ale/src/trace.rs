@@ -24,7 +24,7 @@ pub fn frame_line(ale: &Ale, index: usize, action: u8, reward: i32) -> String {
         "{{\"f\": {index}, \"a\": {action}, \"r\": {reward}, \"l\": {}, \"t\": {}, \"ram\": \"{ram}\", \"scr\": \"{:x}\"}}",
         ale.lives(),
         ale.is_terminal(),
-        md5::compute(ale.screen()),
+        md5::compute(ale.screen_exact()),
     )
 }
 

@@ -54,13 +54,21 @@ fn first_difference(ours: &str, theirs: &str) -> String {
 }
 
 fn replay(id: &str) {
-    let settings =
-        AleSettings { random_seed: 0, repeat_action_probability: 0.0, ..Default::default() };
-    replay_with(id, id, settings);
+    replay_with(id, id, settings_no_sticky(), |_| true);
+    // Frame skipping: only every fourth frame drawn, the others emulated without drawing and
+    // drawn after the fact from their recorded TIA accesses when their screen is asked for.
+    replay_with(id, id, settings_no_sticky(), |f| f % 4 == 3);
+    // An irregular pattern, so that undrawn frames fall on resets and short frames too.
+    replay_with(id, id, settings_no_sticky(), |f| (f * 7 + f / 5) % 3 == 0);
 }
 
-/// Replays the trace `trace_name` on game `id` with these ALE settings.
-fn replay_with(id: &str, trace_name: &str, settings: AleSettings) {
+fn settings_no_sticky() -> AleSettings {
+    AleSettings { random_seed: 0, repeat_action_probability: 0.0, ..Default::default() }
+}
+
+/// Replays the trace `trace_name` on game `id` with these ALE settings, drawing frame `f`
+/// only when `draw(f)` (the screens of the others are asked for with `screen_exact`).
+fn replay_with(id: &str, trace_name: &str, settings: AleSettings, draw: impl Fn(usize) -> bool) {
     let rom = rom(id);
     let expected = trace(trace_name);
     let mut ale = Ale::new(&rom.bytes, &rom.md5, settings).expect("the game starts");
@@ -77,6 +85,7 @@ fn replay_with(id: &str, trace_name: &str, settings: AleSettings) {
             continue;
         }
         let a: u8 = field(line, "a").parse().expect("an action id");
+        ale.set_drawing(draw(frames));
         let reward = ale.act(Action::from_id(a).expect("a valid id"), 1.0);
         let ours = frame_line(&ale, frames, a, reward);
         assert!(
@@ -131,7 +140,7 @@ fn beam_rider() {
 fn breakout_with_sticky_actions() {
     let settings =
         AleSettings { random_seed: 7, repeat_action_probability: 0.25, ..Default::default() };
-    replay_with("breakout", "breakout_sticky", settings);
+    replay_with("breakout", "breakout_sticky", settings, |_| true);
 }
 
 #[test]

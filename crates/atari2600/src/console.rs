@@ -116,14 +116,31 @@ impl Console {
             self.bus.reset_cycles();
             self.bus.tia.start_frame(clocks);
         }
-        self.bus.tia.partial_frame = true;
+        self.bus.tia.begin_update();
         self.cpu.execute(&mut self.bus, INSTRUCTIONS_PER_UPDATE);
         self.bus.tia.finish_update(self.bus.cycles);
     }
 
-    /// The screen: `height` rows of 160 colour register values.
+    /// The screen: `height` rows of 160 colour register values. Exact when the last frame was
+    /// drawn (see [`Console::set_drawing`]); [`Console::screen_exact`] always is.
     pub fn screen(&self) -> &[u8] {
         self.bus.tia.screen()
+    }
+
+    /// The screen, drawing the last frame now if it was emulated without drawing.
+    pub fn screen_exact(&self) -> std::borrow::Cow<'_, [u8]> {
+        self.bus.tia.screen_exact()
+    }
+
+    /// Whether the frames that start from now on are drawn (the default). Frames nobody looks
+    /// at can be emulated without drawing, exactly otherwise (see [`crate::tia::Tia::set_drawing`]).
+    pub fn set_drawing(&mut self, draw: bool) {
+        self.bus.tia.set_drawing(draw);
+    }
+
+    /// Whether the last frame was drawn, i.e. [`Console::screen`] shows it.
+    pub fn frame_drawn(&self) -> bool {
+        self.bus.tia.frame_drawn()
     }
 
     pub fn ram(&self) -> &[u8; 128] {

@@ -1,4 +1,8 @@
 //! `atari-dqn bench emulator`: our emulator against ALE's, game by game.
+//!
+//! Two figures for ours: every frame drawn, the same work as ALE's `act` (which always draws);
+//! and no frame drawn, as a frame-skipping caller that never looks at these screens gets it
+//! (emulation, collisions and rewards unchanged; see `Ale::set_drawing`).
 
 use std::time::Duration;
 
@@ -19,7 +23,7 @@ pub struct EmulatorArgs {
     /// Games to measure (ALE ids, comma-separated).
     #[arg(long, value_delimiter = ',', default_values_t = GAMES.iter().map(|s| s.to_string()).collect::<Vec<_>>())]
     games: Vec<String>,
-    /// Seconds of emulation per game and per emulator.
+    /// Seconds of emulation per game and per measurement.
     #[arg(long, default_value_t = 5.0)]
     seconds: f64,
     /// Skip ALE even when ale-py is installed.
@@ -28,6 +32,10 @@ pub struct EmulatorArgs {
     /// One JSON line per game instead of a table.
     #[arg(long)]
     json: bool,
+}
+
+fn ratio(ours: f64, theirs: Option<f64>) -> String {
+    theirs.map_or("-".into(), |t| format!("{:.2}x", ours / t))
 }
 
 pub fn run(args: EmulatorArgs) -> Result<()> {
@@ -39,19 +47,22 @@ pub fn run(args: EmulatorArgs) -> Result<()> {
             reference::python().to_string_lossy()
         );
     }
-    let mut out = String::new();
     if !args.json {
-        out += &format!(
-            "{:<16} {:>14} {:>14} {:>8}\n",
-            "game", "ours frames/s", "ALE frames/s", "ratio"
-        );
+        emit(&format!(
+            "frames/s on one core, random actions\n{:<16} {:>10} {:>10} {:>10} {:>8} {:>8}\n",
+            "game", "drawn", "undrawn", "ALE", "drawn", "undrawn"
+        ))?;
     }
+    let duration = Duration::from_secs_f64(args.seconds);
     for game in &args.games {
         let rom = store.load_or_install(game, |m| eprintln!("note: {m}"))?;
-        let ours =
-            ale::bench::random_play(&rom.bytes, &rom.md5, Duration::from_secs_f64(args.seconds), 0)
-                .with_context(|| format!("cannot run {game}"))?
-                .per_second();
+        let play = |draw| {
+            ale::bench::random_play(&rom.bytes, &rom.md5, duration, 0, draw)
+                .with_context(|| format!("cannot run {game}"))
+                .map(|t| t.per_second())
+        };
+        let drawn = play(true)?;
+        let undrawn = play(false)?;
         let theirs = if reference {
             let line = reference::run_script(
                 "tools/ale_bench.py",
@@ -62,20 +73,25 @@ pub fn run(args: EmulatorArgs) -> Result<()> {
         } else {
             None
         };
-        if args.json {
-            let ale = theirs.map_or("null".into(), |t| format!("{t:.1}"));
-            let ratio = theirs.map_or("null".into(), |t| format!("{:.3}", ours / t));
-            out += &format!(
-                "{{\"game\": \"{game}\", \"frames_per_s\": {ours:.1}, \"ale_frames_per_s\": {ale}, \"ratio\": {ratio}}}\n"
-            );
-        } else {
-            let (ale, ratio) = match theirs {
-                Some(t) => (format!("{t:.0}"), format!("{:.2}x", ours / t)),
-                None => ("-".into(), "-".into()),
+        let line = if args.json {
+            let num = |v: Option<f64>, digits: usize| {
+                v.map_or("null".into(), |v| format!("{v:.digits$}"))
             };
-            out += &format!("{game:<16} {ours:>14.0} {ale:>14} {ratio:>8}\n");
-        }
-        emit(&std::mem::take(&mut out))?;
+            format!(
+                "{{\"game\": \"{game}\", \"frames_per_s\": {drawn:.1}, \"frames_per_s_undrawn\": {undrawn:.1}, \"ale_frames_per_s\": {}, \"ratio\": {}, \"ratio_undrawn\": {}}}\n",
+                num(theirs, 1),
+                num(theirs.map(|t| drawn / t), 3),
+                num(theirs.map(|t| undrawn / t), 3),
+            )
+        } else {
+            format!(
+                "{game:<16} {drawn:>10.0} {undrawn:>10.0} {:>10} {:>8} {:>8}\n",
+                theirs.map_or("-".into(), |t| format!("{t:.0}")),
+                ratio(drawn, theirs),
+                ratio(undrawn, theirs),
+            )
+        };
+        emit(&line)?;
     }
     Ok(())
 }

@@ -12,6 +12,9 @@ mod superchip;
 
 use crate::random::Mt19937;
 
+/// The most 4 KiB banks a supported scheme has (F4).
+const MAX_BANKS: usize = 8;
+
 /// The bank-switching schemes this emulator knows, named as Stella names them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CartKind {
@@ -213,8 +216,10 @@ pub fn detect(image: &[u8]) -> Result<CartKind, CartError> {
 /// opcode fetch takes); the rest is decided by the scheme's own module.
 #[derive(Debug, Clone)]
 pub struct Cartridge {
-    /// The ROM as 4 KiB banks (a 2K image is stored mirrored, as the window shows it).
-    banks: Box<[[u8; 4096]]>,
+    /// The ROM as up to eight 4 KiB banks (a 2K image is stored mirrored, as the window shows
+    /// it). Held inline and indexed with `bank & 7`, so that the read every opcode fetch takes
+    /// needs neither a pointer chase nor a bounds check.
+    banks: [[u8; 4096]; MAX_BANKS],
     kind: CartKind,
     bank: usize,
     /// Offsets in `fast_lo..fast_lo + fast_len` are plain ROM reads of the current bank.
@@ -241,18 +246,14 @@ impl Cartridge {
         let superchip = matches!(kind, CartKind::F8SC | CartKind::F6SC | CartKind::F4SC);
         // Stella's install() maps bank 1 for F8 (of either kind) before the first reset.
         let initial = if matches!(kind, CartKind::F8 | CartKind::F8SC) { 1 } else { 0 };
-        let banks: Box<[[u8; 4096]]> = if kind == CartKind::K2 {
-            Box::new([plain::mirrored(image)])
+        let mut banks = [[0u8; 4096]; MAX_BANKS];
+        if kind == CartKind::K2 {
+            banks[0] = plain::mirrored(image);
         } else {
-            image
-                .chunks_exact(4096)
-                .map(|b| {
-                    let mut bank = [0u8; 4096];
-                    bank.copy_from_slice(b);
-                    bank
-                })
-                .collect()
-        };
+            for (bank, b) in banks.iter_mut().zip(image.chunks_exact(4096)) {
+                bank.copy_from_slice(b);
+            }
+        }
         let fast_lo = if superchip { superchip::PORTS_END } else { 0 };
         Ok(Cartridge {
             banks,
@@ -304,7 +305,7 @@ impl Cartridge {
     pub fn peek(&mut self, addr: u16) -> u8 {
         let offset = addr & 0x0fff;
         if offset.wrapping_sub(self.fast_lo) < self.fast_len {
-            return self.banks[self.bank][offset as usize];
+            return self.banks[self.bank & (MAX_BANKS - 1)][offset as usize];
         }
         self.peek_slow(offset)
     }
@@ -319,7 +320,7 @@ impl Cartridge {
         } else {
             self.hotspot(offset);
         }
-        self.banks[self.bank][offset as usize]
+        self.banks[self.bank & (MAX_BANKS - 1)][offset as usize]
     }
 
     /// A write to the cartridge window: ROM ignores it, hotspots switch banks, and the

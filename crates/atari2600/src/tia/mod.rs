@@ -132,7 +132,43 @@ pub struct Tia {
     busy_cache: ([u32; 6], [u64; 3]),
     /// The furthest clock an access asked Stella to draw to while drawing was deferred.
     pending_clock: i32,
+
+    /// Whether frames starting from now are drawn (see [`Tia::set_drawing`]).
+    draw_next: bool,
+    /// Whether the frame being emulated is drawn; latched when it starts.
+    drawing: bool,
+    /// Which of the two buffers `current` is (they swap at every frame).
+    current_id: usize,
+    /// How far into `current` this frame has written (pixels and HMOVE blanks).
+    written_end: usize,
+    /// Frames emulated without drawing, per buffer, that the buffer still depends on.
+    undrawn: [Vec<Undrawn>; 2],
 }
+
+/// A frame emulated without drawing it: enough to draw it later, exactly, if a later frame
+/// turns out to leave some of its pixels on screen.
+#[derive(Debug, Clone)]
+struct Undrawn {
+    /// The TIA as the frame started (without frame buffers).
+    start: Box<Tia>,
+    /// Every TIA access of the frame, in order.
+    log: Vec<Event>,
+    /// How far into the buffer the frame wrote; known once it ended.
+    written_end: usize,
+    ended: bool,
+}
+
+/// A TIA access, as recorded for an undrawn frame.
+#[derive(Debug, Clone, Copy)]
+enum Event {
+    Begin,
+    Peek { addr: u16, cycles: u32 },
+    Poke { addr: u16, value: u8, cycles: u32, last_access_was_read: bool },
+    Finish { cycles: u32 },
+}
+
+/// Undrawn frames kept per buffer before the oldest is drawn anyway.
+const MAX_UNDRAWN: usize = 4;
 
 impl Tia {
     pub fn new(geometry: Geometry, allow_hmove_blanks: bool) -> Self {
@@ -206,6 +242,11 @@ impl Tia {
             dump_disabled_cycle: 0,
             busy_cache: ([u32::MAX; 6], [0; 3]),
             pending_clock: i32::MIN,
+            draw_next: true,
+            drawing: true,
+            current_id: 0,
+            written_end: 0,
+            undrawn: [Vec::new(), Vec::new()],
         };
         t.reset(0, false);
         t
@@ -294,6 +335,8 @@ impl Tia {
     fn frame_reset(&mut self, cycles: u32) {
         self.current.fill(0);
         self.previous.fill(0);
+        self.undrawn = [Vec::new(), Vec::new()];
+        self.written_end = 0;
         self.frame_pos = 0;
         let start_offset = 228 * self.geometry.ystart as i32;
         let stop_offset = start_offset + 228 * self.geometry.height as i32;
@@ -339,6 +382,8 @@ impl Tia {
     /// `startFrame`, after the console rewound the system clock to 0.
     pub fn start_frame(&mut self, clocks_into_line: u32) {
         std::mem::swap(&mut self.current, &mut self.previous);
+        self.current_id ^= 1;
+        self.written_end = 0;
         self.clock_when_frame_started = -(clocks_into_line as i32);
         let start_offset = 228 * self.geometry.ystart as i32;
         let stop_offset = start_offset + 228 * self.geometry.height as i32;
@@ -359,15 +404,127 @@ impl Tia {
             }
         }
         self.frame_greyed = false;
+        self.drawing = self.draw_next;
+        if !self.drawing {
+            let start = Box::new(self.without_buffers());
+            let log = Vec::with_capacity(2048);
+            self.undrawn[self.current_id].push(Undrawn {
+                start,
+                log,
+                written_end: 0,
+                ended: false,
+            });
+        }
+    }
+
+    /// Whether the frames that start from now on are drawn. A frame that is not drawn is still
+    /// emulated exactly (collisions included) but its pixels are not computed: callers that
+    /// will not look at a frame's screen (frame skipping) save most of the TIA's work. The
+    /// screen stays exact: when a later frame leaves pixels of an undrawn one on screen (a
+    /// frame that ends early), that frame is drawn then from its recorded TIA accesses.
+    pub fn set_drawing(&mut self, draw: bool) {
+        self.draw_next = draw;
+    }
+
+    /// Whether the frame last emulated was drawn, so that [`Tia::screen`] shows it.
+    pub fn frame_drawn(&self) -> bool {
+        self.drawing
+    }
+
+    /// A copy of the TIA without its frame buffers or undrawn frames (cheap to make).
+    fn without_buffers(&mut self) -> Tia {
+        let current = std::mem::take(&mut self.current);
+        let previous = std::mem::take(&mut self.previous);
+        let undrawn = std::mem::take(&mut self.undrawn);
+        let copy = self.clone();
+        self.current = current;
+        self.previous = previous;
+        self.undrawn = undrawn;
+        copy
+    }
+
+    fn record(&mut self, event: Event) {
+        if let Some(u) = self.undrawn[self.current_id].last_mut() {
+            u.log.push(event);
+        }
+    }
+
+    /// Replays an undrawn frame onto `buf`, drawing it.
+    fn replay(frame: &Undrawn, buf: &mut Vec<u8>) {
+        let mut tia = (*frame.start).clone();
+        tia.current = std::mem::take(buf);
+        tia.previous = vec![0; BUFFER_LEN];
+        tia.drawing = true;
+        let input = Input::default();
+        for &event in &frame.log {
+            match event {
+                Event::Begin => tia.begin_update(),
+                Event::Peek { addr, cycles } => {
+                    tia.peek(addr, cycles, 0, &input);
+                }
+                Event::Poke { addr, value, cycles, last_access_was_read } => {
+                    tia.poke(addr, value, cycles, last_access_was_read);
+                }
+                Event::Finish { cycles } => tia.finish_update(cycles),
+            }
+        }
+        *buf = std::mem::take(&mut tia.current);
+    }
+
+    /// Makes the current buffer exact beyond `keep` (what the current, drawn, frame wrote) by
+    /// drawing the undrawn frames it still depends on.
+    fn resolve(&mut self, keep: usize) {
+        let frames = std::mem::take(&mut self.undrawn[self.current_id]);
+        let full = self.full_len();
+        if frames.is_empty() || keep >= full {
+            return;
+        }
+        let mut scratch = self.current.clone();
+        for f in &frames {
+            Self::replay(f, &mut scratch);
+        }
+        self.current[keep..full].copy_from_slice(&scratch[keep..full]);
+    }
+
+    /// Bytes of the buffer that make up the screen.
+    fn full_len(&self) -> usize {
+        (self.geometry.height as usize * 160).min(BUFFER_LEN)
+    }
+
+    /// The screen of the last frame, exact even if that frame was not drawn (then it is drawn
+    /// now, into a copy).
+    pub fn screen_exact(&self) -> std::borrow::Cow<'_, [u8]> {
+        if self.drawing {
+            return std::borrow::Cow::Borrowed(self.screen());
+        }
+        let mut scratch = self.current.clone();
+        for f in &self.undrawn[self.current_id] {
+            Self::replay(f, &mut scratch);
+        }
+        scratch.truncate(self.full_len());
+        std::borrow::Cow::Owned(scratch)
+    }
+
+    /// Start of one `TIA::update` call (a run of the CPU towards the end of the frame).
+    pub fn begin_update(&mut self) {
+        if !self.drawing {
+            self.record(Event::Begin);
+        }
+        self.partial_frame = true;
     }
 
     /// The end of `TIA::update`, once the CPU has run.
     pub fn finish_update(&mut self, cycles: u32) {
+        if !self.drawing {
+            self.record(Event::Finish { cycles });
+        }
         self.current_scanline = self.frame_clocks(cycles) / 228;
         if self.partial_frame {
             // The grey-out applies to what Stella had drawn by now: catch up first.
             self.update_frame(self.pending_clock);
-            if !self.frame_greyed {
+            if !self.frame_greyed && self.drawing {
+                // Greying transforms what is on screen, so that must be exact first.
+                self.resolve(self.written_end);
                 self.grey_out_frame(cycles);
             }
             self.frame_greyed = true;
@@ -375,6 +532,33 @@ impl Tia {
             self.scanline_count_for_last_frame = self.current_scanline;
             self.frame_counter = self.frame_counter.wrapping_add(1);
             self.frame_greyed = false;
+            self.end_of_frame();
+        }
+    }
+
+    /// Bookkeeping of undrawn frames when a frame ends.
+    fn end_of_frame(&mut self) {
+        if self.drawing {
+            self.resolve(self.written_end);
+            return;
+        }
+        let written_end = self.written_end;
+        let frames = &mut self.undrawn[self.current_id];
+        if let Some(last) = frames.last_mut() {
+            last.written_end = written_end;
+            last.ended = true;
+        }
+        // An earlier undrawn frame is irrelevant once a later one overwrote all it wrote.
+        let n = frames.len();
+        let mut i = 0;
+        frames.retain(|f| {
+            i += 1;
+            i == n || !(f.ended && f.written_end <= written_end)
+        });
+        if frames.len() > MAX_UNDRAWN {
+            // The buffer is exact as of before the oldest: draw that one into it for good.
+            let oldest = frames.remove(0);
+            Self::replay(&oldest, &mut self.current);
         }
     }
 
@@ -437,7 +621,10 @@ impl Tia {
             if self.hmove_blank_enabled && clocks_from_start < HBLANK + 8 {
                 let blanks = (HBLANK + 8 - clocks_from_start) as usize;
                 let end = (old_pos + blanks).min(BUFFER_LEN);
-                self.current[old_pos..end].fill(0);
+                if self.drawing {
+                    self.current[old_pos..end].fill(0);
+                }
+                self.written_end = self.written_end.max(end);
                 if clocks_to_update + clocks_from_start >= HBLANK + 8 {
                     self.hmove_blank_enabled = false;
                 }
@@ -495,6 +682,11 @@ impl Tia {
     fn render(&mut self, count: usize, hpos: usize) {
         let start = self.frame_pos;
         self.frame_pos = start + count;
+        self.written_end = self.written_end.max(self.frame_pos);
+        if !self.drawing {
+            self.collide(count, hpos);
+            return;
+        }
         if self.vblank & 0x02 != 0 {
             self.current[start..start + count].fill(0);
             return;
@@ -536,17 +728,55 @@ impl Tia {
         self.collision |= collision;
     }
 
+    /// What `render` does to the collision latches, without drawing: only columns covered by
+    /// movable objects can collide.
+    fn collide(&mut self, count: usize, hpos: usize) {
+        let objects = self.enabled_objects;
+        if self.vblank & 0x02 != 0 || objects & !PF_BIT == 0 {
+            return;
+        }
+        let t = tables();
+        let busy = self.busy_columns(t, objects);
+        let end = hpos + count;
+        let mut collision = 0u16;
+        let mut x = hpos;
+        while x < end {
+            let is_busy = bit(&busy, x);
+            let run_end = next_change(&busy, x, is_busy).min(end);
+            if is_busy {
+                let e = self.object_bits(t, x, run_end);
+                for &ei in &e[..run_end - x] {
+                    collision |= t.collision[(ei & 0x3f) as usize];
+                }
+            }
+            x = run_end;
+        }
+        self.collision |= collision;
+    }
+
     /// Columns `from..to` of the line starting at `line`, where movable objects may show:
-    /// which objects cover each pixel is built one object at a time (so the loops vectorise),
-    /// then each pixel goes through the priority encoder and the collision table. The run never
+    /// each pixel goes through the priority encoder and the collision table. The run never
     /// crosses column 80 (see `next_change`), so one half of the encoder serves it. Returns the
     /// collisions seen.
     fn draw_objects(&mut self, t: &Tables, line: usize, from: usize, to: usize, ps: u8) -> u16 {
+        let e = self.object_bits(t, from, to);
+        let priority = &t.priority[(from >= 80) as usize];
+        let colors = self.colors;
+        let mut collision = 0u16;
+        for (px, &ei) in self.current[line + from..line + to].iter_mut().zip(e.iter()) {
+            collision |= t.collision[(ei & 0x3f) as usize];
+            *px = colors[(priority[(ei | ps) as usize] & 3) as usize];
+        }
+        collision
+    }
+
+    /// Which objects (Stella's bits, playfield included) cover each of columns `from..to`,
+    /// starting at index 0. Built a table at a time, so the loops vectorise.
+    fn object_bits(&self, t: &Tables, from: usize, to: usize) -> [u8; 160] {
         let objects = self.enabled_objects;
-        let pf_mask = &t.playfield[self.pf_reflect][from..to];
-        let mut e = [0u8; 160];
-        let e = &mut e[..to - from];
-        for (ei, &m) in e.iter_mut().zip(pf_mask) {
+        let mut bits = [0u8; 160];
+        let e = &mut bits[..to - from];
+        for (ei, &m) in e.iter_mut().zip(&t.playfield[self.pf_reflect][from..to]) {
             *ei = ((self.pf & m) != 0) as u8 * PF_BIT;
         }
         let mut add = |table: &[u8], offset: usize, keep: u8, bit: u8| {
@@ -569,14 +799,7 @@ impl Tia {
         if objects & M0_BIT != 0 {
             add(&t.missile, self.m0_mask, 0xff, M0_BIT);
         }
-        let priority = &t.priority[(from >= 80) as usize];
-        let colors = self.colors;
-        let mut collision = 0u16;
-        for (px, &ei) in self.current[line + from..line + to].iter_mut().zip(e.iter()) {
-            collision |= t.collision[(ei & 0x3f) as usize];
-            *px = colors[(priority[(ei | ps) as usize] & 3) as usize];
-        }
-        collision
+        bits
     }
 
     /// Columns where some enabled movable object has a lit mask pixel, as a 160-bit set. Column
@@ -618,6 +841,9 @@ impl Tia {
     /// A read of a TIA register. `noise` is the data bus left by the previous access: the
     /// bits the TIA does not drive.
     pub fn peek(&mut self, addr: u16, cycles: u32, noise: u8, input: &Input) -> u8 {
+        if !self.drawing {
+            self.record(Event::Peek { addr, cycles });
+        }
         let clock = cycles.wrapping_mul(3) as i32;
         if addr & 0x0f < 0x08 {
             // Collision latches must include every pixel up to now.
@@ -677,6 +903,9 @@ impl Tia {
         cycles: u32,
         last_access_was_read: bool,
     ) -> PokeEffect {
+        if !self.drawing {
+            self.record(Event::Poke { addr, value, cycles, last_access_was_read });
+        }
         let addr = (addr & 0x3f) as usize;
         let clock = cycles.wrapping_mul(3) as i32;
         let mut delay = POKE_DELAY[addr] as i32;
