@@ -26,6 +26,21 @@ pub trait Bus {
     fn stop_requested(&self) -> bool;
     /// Clears a stop request before a new run.
     fn clear_stop(&mut self);
+    /// For the timer-polling loop `LDA addr; BNE *-3` at `pc`, whose next read of `addr` would
+    /// happen at the current cycle plus `first_read`: how many iterations, `period` cycles
+    /// apart, would read a value of 2 or more without side effects, so that the loop certainly
+    /// goes round again. `None` (the default) when `pc` or `addr` are not such a loop.
+    fn idle_iterations(
+        &mut self,
+        _pc: u16,
+        _addr: u16,
+        _first_read: u32,
+        _period: u32,
+    ) -> Option<(u32, u8)> {
+        None
+    }
+    /// Sets the data bus as a skipped stretch of execution would have left it.
+    fn set_data_bus(&mut self, _value: u8) {}
 }
 
 /// Base cycle counts per opcode (Stella's `ourInstructionProcessorCycleTable`).
@@ -380,7 +395,9 @@ impl Cpu {
             return false;
         }
         bus.clear_stop();
-        for _ in 0..count {
+        let mut left = count;
+        while left > 0 {
+            left -= 1;
             if !self.step(bus) {
                 self.jammed = true;
                 return false;
@@ -388,8 +405,38 @@ impl Cpu {
             if bus.stop_requested() {
                 break;
             }
+            // A taken `BNE *-3` may close a loop that polls the RIOT timer; its iterations
+            // until the timer is about to reach zero are skipped at once (see `skip_idle_loop`).
+            if self.ir == 0xd0 && left >= 2 {
+                left -= self.skip_idle_loop(bus, left / 2) * 2;
+            }
         }
         true
+    }
+
+    /// `LDA abs; BNE *-3` waiting for INTIM to reach zero is a large share of what Atari games
+    /// execute. While the value read is 2 or more, each iteration only reads the timer (which
+    /// has no side effect before it expires) and branches back: skipping them all at once,
+    /// with the cycles, registers, flags and data bus they would have left, is exact. Returns
+    /// the iterations skipped (at most `max`).
+    fn skip_idle_loop<B: Bus>(&mut self, bus: &mut B, max: u32) -> u32 {
+        let pc = self.pc;
+        // Branch back by 5 bytes, from PC + 5 (the BNE's end) to the LDA at PC.
+        let period = if (pc ^ pc.wrapping_add(5)) & 0xff00 != 0 { 8 } else { 7 };
+        let Some((n, last)) = bus.idle_iterations(pc, 0, 4, period) else {
+            return 0;
+        };
+        let n = n.min(max);
+        if n == 0 {
+            return 0;
+        }
+        bus.add_cycles(n * period);
+        bus.set_data_bus(0xfb); // the BNE's operand, the last byte each iteration fetches
+        self.a = last;
+        self.set_nz(last);
+        self.ir = 0xd0;
+        self.last_access_was_read = true;
+        n
     }
 
     /// Executes one instruction; false if it was a JAM.

@@ -78,6 +78,33 @@ impl Riot {
         }
     }
 
+    /// How many timer reads at `first`, `first + period`, ... return 2 or more, and the value
+    /// of the last of them. Such reads have no side effect (the timer has not expired), which
+    /// is what lets the CPU skip a polling loop exactly. Only for intervals of 8 cycles or more,
+    /// where consecutive reads cannot jump over a value.
+    pub fn steady_reads(&self, first: u32, period: u32) -> Option<(u32, u8)> {
+        if self.interval_shift < 3 || period == 0 {
+            return None;
+        }
+        let d0 = first.wrapping_sub(1).wrapping_sub(self.cycles_when_timer_set);
+        if d0 >= 1 << 30 {
+            return None;
+        }
+        // value(d) = timer - (d >> shift) - 1 >= 2  <=>  d <= ((timer - 2) << shift) - 1
+        let timer = self.timer as i64;
+        if timer < 3 {
+            return Some((0, 0));
+        }
+        let max_d = ((timer - 2) << self.interval_shift) - 1;
+        if (d0 as i64) > max_d {
+            return Some((0, 0));
+        }
+        let n = ((max_d - d0 as i64) / period as i64 + 1) as u32;
+        let last_d = d0 as i64 + (n as i64 - 1) * period as i64;
+        let last = (timer - (last_d >> self.interval_shift) - 1) as u8;
+        Some((n, last))
+    }
+
     fn read_timer(&mut self, cycles: u32) -> u8 {
         let delta = cycles.wrapping_sub(1).wrapping_sub(self.cycles_when_timer_set);
         let timer = self.timer as i32 - (delta >> self.interval_shift) as i32 - 1;
@@ -153,6 +180,40 @@ mod tests {
         // Reading the timer after it expired latches the interrupt and stops reporting it.
         let _ = r.peek(0x284, 10, &mut input);
         assert_eq!(r.peek(0x285, 11, &mut input), 0x00);
+    }
+
+    #[test]
+    fn steady_reads_agree_with_reading() {
+        let mut input = Input::default();
+        for (shift_addr, value) in [(0x295u16, 5u8), (0x296, 40), (0x297, 3), (0x296, 2)] {
+            for start in [0u32, 3, 17] {
+                for period in [7u32, 8] {
+                    let mut r = riot();
+                    r.poke(shift_addr, value, start);
+                    let first = start + 4;
+                    let (n, last) = r.steady_reads(first, period).unwrap();
+                    let mut seen = 0;
+                    let mut got_last = 0;
+                    loop {
+                        let v = r.clone().peek(0x284, first + seen * period, &mut input);
+                        if v < 2 {
+                            break;
+                        }
+                        got_last = v;
+                        seen += 1;
+                    }
+                    assert_eq!(
+                        (n, if n > 0 { last } else { 0 }),
+                        (seen, got_last),
+                        "{shift_addr:x} {value} {start} {period}"
+                    );
+                }
+            }
+        }
+        // TIM1T counts too fast to skip safely.
+        let mut r = riot();
+        r.poke(0x294, 100, 0);
+        assert_eq!(r.steady_reads(4, 7), None);
     }
 
     #[test]

@@ -310,6 +310,14 @@ impl Cartridge {
         self.peek_slow(offset)
     }
 
+    /// The byte a read of `addr` returns, if that read is a plain ROM read (no hotspot, no RAM
+    /// port): for looking at code without touching the machine.
+    pub fn rom_byte(&self, addr: u16) -> Option<u8> {
+        let offset = addr & 0x0fff;
+        (addr & 0x1000 != 0 && offset.wrapping_sub(self.fast_lo) < self.fast_len)
+            .then(|| self.banks[self.bank & (MAX_BANKS - 1)][offset as usize])
+    }
+
     #[cold]
     fn peek_slow(&mut self, offset: u16) -> u8 {
         if offset < self.fast_lo {
