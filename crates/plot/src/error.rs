@@ -1,0 +1,20 @@
+use std::io;
+use std::path::PathBuf;
+
+/// Why a chart could not be saved. Each variant names the file or directory involved.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    #[error(
+        "cannot create a file in {dir}: {source}; check that the directory exists and is \
+         writable, or choose another output path"
+    )]
+    Create { dir: PathBuf, source: io::Error },
+
+    #[error("writing {path} failed: {source}; check free disk space and permissions")]
+    Io { path: PathBuf, source: io::Error },
+
+    #[error(
+        "{path}: the image has no pixels, and a PNG needs at least one; render a larger chart"
+    )]
+    Empty { path: PathBuf },
+}
