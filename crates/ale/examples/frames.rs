@@ -11,6 +11,7 @@ fn main() {
         ale::AleSettings { repeat_action_probability: 0.0, ..Default::default() },
     )
     .unwrap();
+    ale.set_drawing(std::env::args().nth(3).is_none());
     let mut rng = ale::bench::XorShift::new(0);
     for _ in 0..n {
         ale.act(ale::ALL_ACTIONS[rng.below(18) as usize], 1.0);

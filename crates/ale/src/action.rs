@@ -1,9 +1,10 @@
 //! ALE's action ids: the 18 joystick actions of player A, and RESET.
 
 /// One of ALE's 18 player-A actions (`PLAYER_A_NOOP` .. `PLAYER_A_DOWNLEFTFIRE`), by id.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
 #[repr(u8)]
 pub enum Action {
+    #[default]
     Noop = 0,
     Fire = 1,
     Up = 2,

@@ -12,6 +12,7 @@ pub mod games;
 pub mod trace;
 
 use atari2600::bus::SystemBus;
+use atari2600::state::{Persist, StateError};
 use atari2600::{CartError, Console, Mt19937, Palette};
 
 pub use action::{Action, ALL_ACTIONS};
@@ -82,7 +83,7 @@ pub struct AleState {
 }
 
 /// The parts of the environment that change while playing.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 struct Dynamic {
     player_a: Action,
     player_b: Action,
@@ -92,6 +93,29 @@ struct Dynamic {
     right_paddle: i32,
     frame_number: u64,
     episode_frame_number: u64,
+}
+
+atari2600::persist_fields!(Dynamic {
+    player_a,
+    player_b,
+    paddle_a_strength,
+    paddle_b_strength,
+    left_paddle,
+    right_paddle,
+    frame_number,
+    episode_frame_number,
+});
+
+impl atari2600::state::Persist for Action {
+    fn save(&self, out: &mut Vec<u8>) {
+        self.id().save(out);
+    }
+    fn load(&mut self, input: &mut &[u8]) -> Result<(), StateError> {
+        let mut id = 0u8;
+        id.load(input)?;
+        *self = Action::from_id(id).ok_or(StateError::Invalid("unknown action"))?;
+        Ok(())
+    }
 }
 
 /// What ALE sets on the console for one frame, player A's and player B's part.
@@ -330,6 +354,35 @@ impl Ale {
             rng: self.rng.clone(),
             dynamic: self.d.clone(),
         }
+    }
+
+    /// The complete state (emulator, game settings, sticky-action RNG, counters, mode and
+    /// difficulty) as bytes, for resuming exactly later. The ROM is not included.
+    pub fn save_state(&self) -> Vec<u8> {
+        let mut out = Vec::new();
+        self.console.save_state().save(&mut out);
+        self.game.save(&mut out);
+        self.rng.save(&mut out);
+        self.d.save(&mut out);
+        self.mode.save(&mut out);
+        self.settings.difficulty.save(&mut out);
+        out
+    }
+
+    /// Restores a state written by [`Ale::save_state`] for the same ROM and settings.
+    pub fn load_state(&mut self, mut bytes: &[u8]) -> Result<(), StateError> {
+        let mut console = Vec::<u8>::new();
+        console.load(&mut bytes)?;
+        self.console.load_state(&console)?;
+        self.game.load(&mut bytes)?;
+        self.rng.load(&mut bytes)?;
+        self.d.load(&mut bytes)?;
+        self.mode.load(&mut bytes)?;
+        self.settings.difficulty.load(&mut bytes)?;
+        if !bytes.is_empty() {
+            return Err(StateError::TrailingBytes(bytes.len()));
+        }
+        Ok(())
     }
 
     /// `restoreState`.

@@ -121,3 +121,5 @@ impl cpu::Bus for SystemBus {
         self.data_bus = value;
     }
 }
+
+crate::persist_fields!(SystemBus { cycles, data_bus, riot, tia, cart, input, rng, stop });

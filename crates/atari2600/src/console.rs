@@ -7,6 +7,7 @@ use crate::input::Input;
 use crate::properties::{Format, Properties};
 use crate::random::Mt19937;
 use crate::riot::Riot;
+use crate::state::{Persist, StateError};
 use crate::tia::{Geometry, Tia};
 
 /// ALE's `system_random_seed`: the seed of the RNG that fills RAM and the timer at power-on.
@@ -22,6 +23,8 @@ pub struct Console {
     pub bus: SystemBus,
     properties: Properties,
     pal: bool,
+    /// The ROM's MD5, which a saved state must match.
+    md5: String,
 }
 
 impl Console {
@@ -54,7 +57,8 @@ impl Console {
             input.jacks = [1, 0];
         }
         let bus = SystemBus::new(riot, tia, cart, input, rng);
-        let mut console = Console { cpu: Cpu::default(), bus, properties, pal: false };
+        let mut console =
+            Console { cpu: Cpu::default(), bus, properties, pal: false, md5: md5.to_string() };
 
         let format = match console.properties.format {
             Format::AutoDetect => {
@@ -83,6 +87,33 @@ impl Console {
         }
         console.system_reset();
         Ok(console)
+    }
+
+    /// The complete machine state (everything but the ROM) as bytes.
+    pub fn save_state(&self) -> Vec<u8> {
+        let mut out = Vec::new();
+        self.md5.save(&mut out);
+        self.cpu.save(&mut out);
+        self.bus.save(&mut out);
+        self.pal.save(&mut out);
+        out
+    }
+
+    /// Restores a state written by [`Console::save_state`] for the same ROM. On error the
+    /// console may be partly overwritten; load into a fresh one if that matters.
+    pub fn load_state(&mut self, mut bytes: &[u8]) -> Result<(), StateError> {
+        let mut md5 = String::new();
+        md5.load(&mut bytes)?;
+        if md5 != self.md5 {
+            return Err(StateError::WrongRom { found: md5, expected: self.md5.clone() });
+        }
+        self.cpu.load(&mut bytes)?;
+        self.bus.load(&mut bytes)?;
+        self.pal.load(&mut bytes)?;
+        if !bytes.is_empty() {
+            return Err(StateError::TrailingBytes(bytes.len()));
+        }
+        Ok(())
     }
 
     pub fn properties(&self) -> &Properties {

@@ -1002,6 +1002,24 @@ fn high_plus_one(addr: u16) -> u8 {
     ((addr >> 8) as u8).wrapping_add(1)
 }
 
+crate::persist_fields!(Cpu {
+    a,
+    x,
+    y,
+    sp,
+    pc,
+    ir,
+    n,
+    v,
+    b,
+    d,
+    i,
+    not_z,
+    c,
+    last_access_was_read,
+    jammed
+});
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -6,6 +6,8 @@
 //! representation, rather than a simplified one, is what makes paddle games exact: which
 //! paddle drives which pin depends on the port and on the "swap paddles" property.
 
+use crate::state::Persist;
+
 /// A controller type, per port.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Controller {
@@ -207,6 +209,47 @@ impl Input {
         self.switches
     }
 }
+
+crate::persist_fields!(Stick { up, down, left, right, fire });
+
+impl Persist for Controller {
+    fn save(&self, out: &mut Vec<u8>) {
+        let code: u8 = match self {
+            Controller::Joystick => 0,
+            Controller::Paddles { swap: false } => 1,
+            Controller::Paddles { swap: true } => 2,
+        };
+        code.save(out);
+    }
+    fn load(&mut self, input: &mut &[u8]) -> Result<(), crate::state::StateError> {
+        let mut code = 0u8;
+        code.load(input)?;
+        *self = match code {
+            0 => Controller::Joystick,
+            1 => Controller::Paddles { swap: false },
+            2 => Controller::Paddles { swap: true },
+            _ => return Err(crate::state::StateError::Invalid("unknown controller")),
+        };
+        Ok(())
+    }
+}
+
+crate::persist_fields!(Input {
+    ports,
+    jacks,
+    sticks,
+    paddle_resistance,
+    paddle_fire,
+    reset,
+    select,
+    color,
+    black_white,
+    left_difficulty_a,
+    left_difficulty_b,
+    right_difficulty_a,
+    right_difficulty_b,
+    switches,
+});
 
 #[cfg(test)]
 mod tests {

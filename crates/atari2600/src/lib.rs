@@ -11,7 +11,8 @@
 //! - [`bus`]: address decoding and the clock;
 //! - [`console`]: power-on, reset and frame stepping;
 //! - [`input`], [`properties`], [`palette`], [`random`]: controllers, per-game properties,
-//!   colours and Stella's RNG.
+//!   colours and Stella's RNG;
+//! - [`state`]: the machine state as bytes, for save states and exact resumption.
 
 pub mod bus;
 pub mod cart;
@@ -24,6 +25,7 @@ pub mod properties;
 mod properties_table;
 pub mod random;
 pub mod riot;
+pub mod state;
 pub mod tia;
 
 pub use cart::{CartError, CartKind};

@@ -73,6 +73,21 @@ impl Mt19937 {
     }
 }
 
+impl crate::state::Persist for Mt19937 {
+    fn save(&self, out: &mut Vec<u8>) {
+        self.state.save(out);
+        self.index.save(out);
+    }
+    fn load(&mut self, input: &mut &[u8]) -> Result<(), crate::state::StateError> {
+        self.state.load(input)?;
+        self.index.load(input)?;
+        if self.index > N {
+            return Err(crate::state::StateError::Invalid("the RNG index is out of range"));
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

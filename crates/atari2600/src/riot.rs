@@ -149,6 +149,17 @@ impl Riot {
     }
 }
 
+crate::persist_fields!(Riot {
+    ram,
+    timer,
+    interval_shift,
+    cycles_when_timer_set,
+    cycles_when_interrupt_reset,
+    timer_read_after_interrupt,
+    ddra,
+    ddrb,
+});
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -77,3 +77,5 @@ impl Game for BeamRider {
         Box::new(self.clone())
     }
 }
+
+atari2600::persist_fields!(BeamRider { reward, score, terminal, lives });

@@ -68,3 +68,5 @@ impl Game for Breakout {
         Box::new(self.clone())
     }
 }
+
+atari2600::persist_fields!(Breakout { reward, score, terminal, started, lives });

@@ -70,3 +70,5 @@ impl Game for Enduro {
         Box::new(self.clone())
     }
 }
+
+atari2600::persist_fields!(Enduro { reward, score, terminal });

@@ -58,7 +58,8 @@ pub struct ModeSelect {
 }
 
 /// The game-specific part of ALE.
-pub trait Game: Send + Sync + std::fmt::Debug {
+/// `Persist` saves the game's own state (score, lives, ...) with the emulator's.
+pub trait Game: atari2600::state::Persist + Send + Sync + std::fmt::Debug {
     /// ALE's ROM id, e.g. `breakout`.
     fn id(&self) -> &'static str;
     /// Reads the frame's outcome from RAM (ALE calls this after every emulated frame).

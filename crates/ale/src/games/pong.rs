@@ -64,3 +64,5 @@ impl Game for Pong {
         Box::new(self.clone())
     }
 }
+
+atari2600::persist_fields!(Pong { reward, score, terminal });

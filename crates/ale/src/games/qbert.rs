@@ -69,3 +69,5 @@ impl Game for QBert {
         Box::new(self.clone())
     }
 }
+
+atari2600::persist_fields!(QBert { reward, score, terminal, last_lives, lives });

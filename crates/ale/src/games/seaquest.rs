@@ -55,3 +55,5 @@ impl Game for Seaquest {
         Box::new(self.clone())
     }
 }
+
+atari2600::persist_fields!(Seaquest { reward, score, terminal, lives });

@@ -74,3 +74,5 @@ impl Game for SpaceInvaders {
         Box::new(self.clone())
     }
 }
+
+atari2600::persist_fields!(SpaceInvaders { reward, score, terminal, lives });

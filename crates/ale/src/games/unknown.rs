@@ -29,3 +29,10 @@ impl Game for Unknown {
         Box::new(self.clone())
     }
 }
+
+impl atari2600::state::Persist for Unknown {
+    fn save(&self, _: &mut Vec<u8>) {}
+    fn load(&mut self, _: &mut &[u8]) -> Result<(), atari2600::state::StateError> {
+        Ok(())
+    }
+}

@@ -356,6 +356,9 @@ impl Cartridge {
     }
 }
 
+// The ROM is not saved: only what changes (the bank, the SuperChip RAM).
+crate::persist_fields!(Cartridge { bank, ram });
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1321,6 +1321,160 @@ fn first_change(set: &[u64; 3], x: usize, member: bool) -> usize {
     }
 }
 
+crate::persist_fields!(Geometry { ystart, height });
+
+impl crate::state::Blank for Tia {
+    fn blank() -> Self {
+        Tia::new(Geometry::default(), true)
+    }
+}
+
+impl crate::state::Blank for Undrawn {
+    fn blank() -> Self {
+        Undrawn {
+            start: crate::state::Blank::blank(),
+            log: Vec::new(),
+            written_end: 0,
+            ended: false,
+        }
+    }
+}
+
+crate::persist_fields!(Undrawn { start, log, written_end, ended });
+
+impl crate::state::Blank for Event {
+    fn blank() -> Self {
+        Event::Begin
+    }
+}
+
+impl crate::state::Persist for Event {
+    fn save(&self, out: &mut Vec<u8>) {
+        match *self {
+            Event::Begin => 0u8.save(out),
+            Event::Peek { addr, cycles } => {
+                1u8.save(out);
+                addr.save(out);
+                cycles.save(out);
+            }
+            Event::Poke { addr, value, cycles, last_access_was_read } => {
+                2u8.save(out);
+                addr.save(out);
+                value.save(out);
+                cycles.save(out);
+                last_access_was_read.save(out);
+            }
+            Event::Finish { cycles } => {
+                3u8.save(out);
+                cycles.save(out);
+            }
+        }
+    }
+    fn load(&mut self, input: &mut &[u8]) -> Result<(), crate::state::StateError> {
+        let mut code = 0u8;
+        code.load(input)?;
+        let (mut addr, mut value, mut cycles, mut read) = (0u16, 0u8, 0u32, false);
+        *self = match code {
+            0 => Event::Begin,
+            1 => {
+                addr.load(input)?;
+                cycles.load(input)?;
+                Event::Peek { addr, cycles }
+            }
+            2 => {
+                addr.load(input)?;
+                value.load(input)?;
+                cycles.load(input)?;
+                read.load(input)?;
+                Event::Poke { addr, value, cycles, last_access_was_read: read }
+            }
+            3 => {
+                cycles.load(input)?;
+                Event::Finish { cycles }
+            }
+            _ => return Err(crate::state::StateError::Invalid("unknown TIA event")),
+        };
+        Ok(())
+    }
+}
+
+crate::persist_fields!(Tia {
+    geometry,
+    allow_hmove_blanks,
+    pal,
+    current,
+    previous,
+    frame_pos,
+    frame_greyed,
+    partial_frame,
+    frame_counter,
+    clock_when_frame_started,
+    clock_start_display,
+    clock_stop_display,
+    clock_at_last_update,
+    clocks_to_end_of_scanline,
+    scanline_count_for_last_frame,
+    current_scanline,
+    vsync_finish_clock,
+    max_scanlines,
+    enabled_objects,
+    vsync,
+    vblank,
+    nusiz0,
+    nusiz1,
+    playfield_priority_and_score,
+    colors,
+    ctrlpf,
+    refp0,
+    refp1,
+    pf,
+    grp0,
+    grp1,
+    dgrp0,
+    dgrp1,
+    enam0,
+    enam1,
+    enabl,
+    denabl,
+    hmp0,
+    hmp1,
+    hmm0,
+    hmm1,
+    hmbl,
+    vdelp0,
+    vdelp1,
+    vdelbl,
+    resmp0,
+    resmp1,
+    collision,
+    posp0,
+    posp1,
+    posm0,
+    posm1,
+    posbl,
+    current_grp0,
+    current_grp1,
+    bl_mask,
+    m0_mask,
+    m1_mask,
+    p0_mask,
+    p1_mask,
+    pf_reflect,
+    last_hmove_clock,
+    hmove_blank_enabled,
+    m0_cosmic_ark_motion,
+    m0_cosmic_ark_counter,
+    dump_enabled,
+    dump_disabled_cycle,
+    busy_cache,
+    pending_clock,
+    draw_next,
+    drawing,
+    current_id,
+    written_end,
+    undrawn,
+});
+
 #[cfg(test)]
 mod tests {
     use super::*;
