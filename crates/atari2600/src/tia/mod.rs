@@ -744,8 +744,10 @@ impl Tia {
             let is_busy = bit(&busy, x);
             let run_end = next_change(&busy, x, is_busy).min(end);
             if is_busy {
-                let e = self.object_bits(t, x, run_end);
-                for &ei in &e[..run_end - x] {
+                let mut e = [0u8; 160];
+                let e = &mut e[..run_end - x];
+                self.object_bits(t, x, e);
+                for &ei in e.iter() {
                     collision |= t.collision[(ei & 0x3f) as usize];
                 }
             }
@@ -759,7 +761,9 @@ impl Tia {
     /// crosses column 80 (see `next_change`), so one half of the encoder serves it. Returns the
     /// collisions seen.
     fn draw_objects(&mut self, t: &Tables, line: usize, from: usize, to: usize, ps: u8) -> u16 {
-        let e = self.object_bits(t, from, to);
+        let mut e = [0u8; 160];
+        let e = &mut e[..to - from];
+        self.object_bits(t, from, e);
         let priority = &t.priority[(from >= 80) as usize];
         let colors = self.colors;
         let mut collision = 0u16;
@@ -770,12 +774,11 @@ impl Tia {
         collision
     }
 
-    /// Which objects (Stella's bits, playfield included) cover each of columns `from..to`,
-    /// starting at index 0. Built a table at a time, so the loops vectorise.
-    fn object_bits(&self, t: &Tables, from: usize, to: usize) -> [u8; 160] {
+    /// Which objects (Stella's bits, playfield included) cover each of the columns from `from`
+    /// on, one per element of `e`. Built a table at a time, so the loops vectorise.
+    fn object_bits(&self, t: &Tables, from: usize, e: &mut [u8]) {
         let objects = self.enabled_objects;
-        let mut bits = [0u8; 160];
-        let e = &mut bits[..to - from];
+        let to = from + e.len();
         for (ei, &m) in e.iter_mut().zip(&t.playfield[self.pf_reflect][from..to]) {
             *ei = ((self.pf & m) != 0) as u8 * PF_BIT;
         }
@@ -799,7 +802,6 @@ impl Tia {
         if objects & M0_BIT != 0 {
             add(&t.missile, self.m0_mask, 0xff, M0_BIT);
         }
-        bits
     }
 
     /// Columns where some enabled movable object has a lit mask pixel, as a 160-bit set. Column
@@ -922,14 +924,16 @@ impl Tia {
         }
 
         let mut effect = PokeEffect::default();
-        if clock.wrapping_sub(self.clock_when_frame_started) / 228 > self.max_scanlines {
+        // `(clock - frame start) / 228 > max_scanlines`, without the division.
+        if clock.wrapping_sub(self.clock_when_frame_started) >= (self.max_scanlines + 1) * 228 {
             effect.stop = true;
             self.partial_frame = false;
             self.update_frame(target);
         }
 
-        // Never negative in a real frame; rem_euclid keeps a runaway frame (clock wrapped) in range.
-        let hpos = clock.wrapping_sub(self.clock_when_frame_started).rem_euclid(228);
+        // The beam position, for the registers whose effect depends on it. Never negative in a
+        // real frame; rem_euclid keeps a runaway frame (clock wrapped) in range.
+        let hpos = || clock.wrapping_sub(self.clock_when_frame_started).rem_euclid(228);
         match addr {
             0x00 => {
                 self.vsync = value;
@@ -982,7 +986,7 @@ impl Tia {
             0x0a => {
                 self.ctrlpf = value;
                 self.playfield_priority_and_score = (self.ctrlpf & 0x06) << 5;
-                if hpos < HBLANK + 79 {
+                if hpos() < HBLANK + 79 {
                     self.pf_reflect = (self.ctrlpf & 0x01) as usize;
                 }
                 self.bl_mask = ball_mask(self.ctrlpf, self.posbl);
@@ -1008,7 +1012,8 @@ impl Tia {
                 self.update_pf_enabled();
             }
             0x10 => {
-                let newx = if hpos < HBLANK { 3 } else { ((hpos - HBLANK) + 5) % 160 } as i16;
+                let h = hpos();
+                let newx = if h < HBLANK { 3 } else { ((h - HBLANK) + 5) % 160 } as i16;
                 let when = tables().reset_when(
                     (self.nusiz0 & 7) as usize,
                     self.posp0 as usize,
@@ -1021,7 +1026,8 @@ impl Tia {
                 self.p0_mask = player_mask(if when >= 0 { 1 } else { 0 }, self.nusiz0, self.posp0);
             }
             0x11 => {
-                let newx = if hpos < HBLANK { 3 } else { ((hpos - HBLANK) + 5) % 160 } as i16;
+                let h = hpos();
+                let newx = if h < HBLANK { 3 } else { ((h - HBLANK) + 5) % 160 } as i16;
                 let when = tables().reset_when(
                     (self.nusiz1 & 7) as usize,
                     self.posp1 as usize,
@@ -1034,29 +1040,32 @@ impl Tia {
                 self.p1_mask = player_mask(if when >= 0 { 1 } else { 0 }, self.nusiz1, self.posp1);
             }
             0x12 => {
-                self.posm0 = if hpos < HBLANK { 2 } else { ((hpos - HBLANK) + 4) % 160 } as i16;
-                if clock.wrapping_sub(self.last_hmove_clock) == 20 * 3 && hpos == 69 {
+                let h = hpos();
+                self.posm0 = if h < HBLANK { 2 } else { ((h - HBLANK) + 4) % 160 } as i16;
+                if clock.wrapping_sub(self.last_hmove_clock) == 20 * 3 && h == 69 {
                     self.posm0 = 8;
                 }
                 self.m0_mask = missile_mask(self.nusiz0, self.posm0);
             }
             0x13 => {
-                self.posm1 = if hpos < HBLANK { 2 } else { ((hpos - HBLANK) + 4) % 160 } as i16;
-                if clock.wrapping_sub(self.last_hmove_clock) == 3 * 3 && hpos == 18 {
+                let h = hpos();
+                self.posm1 = if h < HBLANK { 2 } else { ((h - HBLANK) + 4) % 160 } as i16;
+                if clock.wrapping_sub(self.last_hmove_clock) == 3 * 3 && h == 18 {
                     self.posm1 = 3;
                 }
                 self.m1_mask = missile_mask(self.nusiz1, self.posm1);
             }
             0x14 => {
-                self.posbl = if hpos < HBLANK { 2 } else { ((hpos - HBLANK) + 4) % 160 } as i16;
+                let h = hpos();
+                self.posbl = if h < HBLANK { 2 } else { ((h - HBLANK) + 4) % 160 } as i16;
                 let since = clock.wrapping_sub(self.last_hmove_clock);
-                if since == 18 * 3 && (hpos == 60 || hpos == 69) {
+                if since == 18 * 3 && (h == 60 || h == 69) {
                     self.posbl = 10;
-                } else if since == 3 * 3 && hpos == 18 {
+                } else if since == 3 * 3 && h == 18 {
                     self.posbl = 3;
-                } else if since == 7 * 3 && hpos == 30 {
+                } else if since == 7 * 3 && h == 30 {
                     self.posbl = 6;
-                } else if since == 6 * 3 && hpos == 27 {
+                } else if since == 6 * 3 && h == 27 {
                     self.posbl = 5;
                 }
                 self.bl_mask = ball_mask(self.ctrlpf, self.posbl);
@@ -1130,7 +1139,7 @@ impl Tia {
                 self.set_enabled(M1_BIT, self.enam1 && !self.resmp1);
             }
             0x2a => {
-                let x = (hpos / 3) as usize;
+                let x = (hpos() / 3) as usize;
                 if self.allow_hmove_blanks && tables::hmove_blank_enabled(x) {
                     self.hmove_blank_enabled = true;
                 }
