@@ -103,12 +103,11 @@ impl cpu::Bus for SystemBus {
         period: u32,
     ) -> Option<(u32, u8)> {
         // The code must be plain ROM reading `LDA $0284/$0286 (or a mirror); BNE *-3`.
-        let code: Option<Vec<u8>> =
-            (0..5).map(|i| self.cart.rom_byte(pc.wrapping_add(i))).collect();
-        let code = code?;
-        if code[0] != 0xad || code[3] != 0xd0 || code[4] != 0xfb {
+        let byte = |i: u16| self.cart.rom_byte(pc.wrapping_add(i));
+        if byte(0)? != 0xad || byte(3)? != 0xd0 || byte(4)? != 0xfb {
             return None;
         }
+        let code = [0xad, byte(1)?, byte(2)?];
         let addr = u16::from_le_bytes([code[1], code[2]]) & 0x1fff;
         let is_timer = addr & 0x1280 == 0x0280 && matches!(addr & 0x07, 0x04 | 0x06);
         if !is_timer {

@@ -110,6 +110,8 @@ pub struct Cpu {
     pub last_access_was_read: bool,
     /// Set by a JAM opcode; the CPU then executes nothing until the next reset.
     pub jammed: bool,
+    /// The last branch was taken back by 5 bytes (a possible timer-polling loop).
+    branched_back_5: bool,
 }
 
 impl Default for Cpu {
@@ -130,6 +132,7 @@ impl Default for Cpu {
             c: false,
             last_access_was_read: true,
             jammed: false,
+            branched_back_5: false,
         }
     }
 }
@@ -381,6 +384,7 @@ impl Cpu {
     #[inline(always)]
     fn branch<B: Bus>(&mut self, bus: &mut B, taken: bool) {
         let offset = self.fetch(bus);
+        self.branched_back_5 = taken && offset == 0xfb;
         if taken {
             let target = self.pc.wrapping_add(offset as i8 as u16);
             bus.add_cycles(if (self.pc ^ target) & 0xff00 != 0 { 2 } else { 1 });
@@ -407,7 +411,7 @@ impl Cpu {
             }
             // A taken `BNE *-3` may close a loop that polls the RIOT timer; its iterations
             // until the timer is about to reach zero are skipped at once (see `skip_idle_loop`).
-            if self.ir == 0xd0 && left >= 2 {
+            if self.ir == 0xd0 && self.branched_back_5 && left >= 2 {
                 left -= self.skip_idle_loop(bus, left / 2) * 2;
             }
         }
@@ -1017,7 +1021,8 @@ crate::persist_fields!(Cpu {
     not_z,
     c,
     last_access_was_read,
-    jammed
+    jammed,
+    branched_back_5
 });
 
 #[cfg(test)]

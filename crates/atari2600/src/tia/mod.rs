@@ -593,6 +593,11 @@ impl Tia {
         if clock > self.clock_stop_display {
             clock = self.clock_stop_display;
         }
+        // Within one update the registers do not change, so once a whole line has been drawn
+        // after a line start (which settles the per-line state), every further whole line is the
+        // same line again: its pixels are copied and its collisions are already latched.
+        let mut settled = false;
+        let mut last_whole_line: Option<usize> = None;
         loop {
             let mut clocks_to_update;
             let mut clocks_from_start = CLOCKS_PER_LINE - self.clocks_to_end_of_scanline;
@@ -606,6 +611,7 @@ impl Tia {
                 self.clocks_to_end_of_scanline -= clocks_to_update;
                 self.clock_at_last_update = clock;
             }
+            let whole_line = clocks_from_start == 0 && clocks_to_update == CLOCKS_PER_LINE;
             // Skip the part of the update that falls in horizontal blank.
             if clocks_from_start < HBLANK {
                 let tmp = (HBLANK - clocks_from_start).min(clocks_to_update);
@@ -613,9 +619,25 @@ impl Tia {
                 clocks_to_update -= tmp;
             }
             let old_pos = self.frame_pos;
-            if clocks_to_update != 0 {
-                self.render(clocks_to_update as usize, (clocks_from_start - HBLANK) as usize);
+            let repeat = whole_line && !self.hmove_blank_enabled && !self.m0_cosmic_ark_motion;
+            match last_whole_line {
+                Some(prev) if repeat => {
+                    if self.drawing {
+                        self.current.copy_within(prev..prev + 160, old_pos);
+                    }
+                    self.frame_pos = old_pos + 160;
+                    self.written_end = self.written_end.max(self.frame_pos);
+                }
+                _ => {
+                    if clocks_to_update != 0 {
+                        self.render(
+                            clocks_to_update as usize,
+                            (clocks_from_start - HBLANK) as usize,
+                        );
+                    }
+                }
             }
+            last_whole_line = (repeat && settled).then_some(old_pos);
             // HMOVE blanks: Stella writes colour 0 from where this update started up to
             // column 8, whatever the length of the update.
             if self.hmove_blank_enabled && clocks_from_start < HBLANK + 8 {
@@ -631,6 +653,7 @@ impl Tia {
             }
             if self.clocks_to_end_of_scanline == CLOCKS_PER_LINE {
                 self.start_scanline();
+                settled = true;
             }
             if self.clock_at_last_update >= clock {
                 break;
