@@ -14,6 +14,16 @@
 //! - the undocumented opcodes follow Stella's formulas (64doc.txt), including decimal-mode ARR
 //!   and SBC's table lookups; the twelve JAM opcodes halt the CPU for good.
 
+/// What one instruction did, for the run loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stepped {
+    Done,
+    /// A JAM opcode: the CPU halts.
+    Jam,
+    /// A BNE taken back by 5 bytes: possibly a timer-polling loop (see `Cpu::skip_idle_loop`).
+    BackBy5,
+}
+
 /// What the CPU sees of the machine: the system bus plus the clock.
 pub trait Bus {
     /// Reads a byte (a read can have side effects: bank switching, timer flags).
@@ -106,12 +116,8 @@ pub struct Cpu {
     /// Stella keeps Z inverted: `not_z` is true when the last result was non-zero.
     pub not_z: bool,
     pub c: bool,
-    /// Whether the most recent bus access was a read (WSYNC only halts after a read).
-    pub last_access_was_read: bool,
     /// Set by a JAM opcode; the CPU then executes nothing until the next reset.
     pub jammed: bool,
-    /// The last branch was taken back by 5 bytes (a possible timer-polling loop).
-    branched_back_5: bool,
 }
 
 impl Default for Cpu {
@@ -130,9 +136,7 @@ impl Default for Cpu {
             i: false,
             not_z: true,
             c: false,
-            last_access_was_read: true,
             jammed: false,
-            branched_back_5: false,
         }
     }
 }
@@ -186,15 +190,14 @@ impl Cpu {
 
     #[inline(always)]
     fn peek<B: Bus>(&mut self, bus: &mut B, addr: u16) -> u8 {
-        let v = bus.peek(addr);
-        self.last_access_was_read = true;
-        v
+        bus.peek(addr)
     }
 
+    /// A write that follows a read within the instruction, which is every write but the
+    /// second and third pushes of JSR and BRK (see `push_after_write`).
     #[inline(always)]
     fn poke<B: Bus>(&mut self, bus: &mut B, addr: u16, value: u8) {
-        bus.poke(addr, value, self.last_access_was_read);
-        self.last_access_was_read = false;
+        bus.poke(addr, value, true);
     }
 
     #[inline(always)]
@@ -276,6 +279,14 @@ impl Cpu {
     #[inline(always)]
     fn push<B: Bus>(&mut self, bus: &mut B, v: u8) {
         self.poke(bus, 0x0100 + self.sp as u16, v);
+        self.sp = self.sp.wrapping_sub(1);
+    }
+
+    /// A push right after another write (JSR's and BRK's later pushes): the TIA sees that the
+    /// CPU's previous access was not a read, so WSYNC would not halt it.
+    #[inline(always)]
+    fn push_after_write<B: Bus>(&mut self, bus: &mut B, v: u8) {
+        bus.poke(0x0100 + self.sp as u16, v, false);
         self.sp = self.sp.wrapping_sub(1);
     }
 
@@ -381,15 +392,17 @@ impl Cpu {
         }
     }
 
+    /// A branch; returns whether it was taken back by 5 bytes (to the start of a possible
+    /// `LDA abs; BNE` polling loop).
     #[inline(always)]
-    fn branch<B: Bus>(&mut self, bus: &mut B, taken: bool) {
+    fn branch<B: Bus>(&mut self, bus: &mut B, taken: bool) -> bool {
         let offset = self.fetch(bus);
-        self.branched_back_5 = taken && offset == 0xfb;
         if taken {
             let target = self.pc.wrapping_add(offset as i8 as u16);
             bus.add_cycles(if (self.pc ^ target) & 0xff00 != 0 { 2 } else { 1 });
             self.pc = target;
         }
+        taken && offset == 0xfb
     }
 
     /// Runs up to `count` instructions, or until a device requests a stop (the TIA does at the
@@ -402,17 +415,22 @@ impl Cpu {
         let mut left = count;
         while left > 0 {
             left -= 1;
-            if !self.step(bus) {
-                self.jammed = true;
-                return false;
+            match self.step(bus) {
+                Stepped::Done => {}
+                Stepped::Jam => {
+                    self.jammed = true;
+                    return false;
+                }
+                // A taken `BNE *-3` may close a loop that polls the RIOT timer; its iterations
+                // until the timer is about to reach zero are skipped at once.
+                Stepped::BackBy5 => {
+                    if left >= 2 {
+                        left -= self.skip_idle_loop(bus, left / 2) * 2;
+                    }
+                }
             }
             if bus.stop_requested() {
                 break;
-            }
-            // A taken `BNE *-3` may close a loop that polls the RIOT timer; its iterations
-            // until the timer is about to reach zero are skipped at once (see `skip_idle_loop`).
-            if self.ir == 0xd0 && self.branched_back_5 && left >= 2 {
-                left -= self.skip_idle_loop(bus, left / 2) * 2;
             }
         }
         true
@@ -439,13 +457,12 @@ impl Cpu {
         self.a = last;
         self.set_nz(last);
         self.ir = 0xd0;
-        self.last_access_was_read = true;
         n
     }
 
-    /// Executes one instruction; false if it was a JAM.
+    /// Executes one instruction.
     #[inline(always)]
-    pub fn step<B: Bus>(&mut self, bus: &mut B) -> bool {
+    pub fn step<B: Bus>(&mut self, bus: &mut B) -> Stepped {
         let op = self.fetch(bus);
         self.ir = op;
         bus.add_cycles(CYCLES[op as usize] as u32);
@@ -688,14 +705,32 @@ impl Cpu {
             0xb8 => self.v = false,
 
             // ---- branches
-            0x10 => self.branch(bus, !self.n),
-            0x30 => self.branch(bus, self.n),
-            0x50 => self.branch(bus, !self.v),
-            0x70 => self.branch(bus, self.v),
-            0x90 => self.branch(bus, !self.c),
-            0xb0 => self.branch(bus, self.c),
-            0xd0 => self.branch(bus, self.not_z),
-            0xf0 => self.branch(bus, !self.not_z),
+            0x10 => {
+                self.branch(bus, !self.n);
+            }
+            0x30 => {
+                self.branch(bus, self.n);
+            }
+            0x50 => {
+                self.branch(bus, !self.v);
+            }
+            0x70 => {
+                self.branch(bus, self.v);
+            }
+            0x90 => {
+                self.branch(bus, !self.c);
+            }
+            0xb0 => {
+                self.branch(bus, self.c);
+            }
+            0xd0 => {
+                if self.branch(bus, self.not_z) {
+                    return Stepped::BackBy5;
+                }
+            }
+            0xf0 => {
+                self.branch(bus, !self.not_z);
+            }
 
             // ---- jumps, subroutines, stack
             0x4c => self.pc = self.abs(bus),
@@ -715,7 +750,7 @@ impl Cpu {
                 let low = self.fetch(bus) as u16;
                 self.peek(bus, 0x0100 + self.sp as u16);
                 self.push(bus, (self.pc >> 8) as u8);
-                self.push(bus, self.pc as u8);
+                self.push_after_write(bus, self.pc as u8);
                 let hi = self.peek(bus, self.pc) as u16;
                 self.pc = low | (hi << 8);
             }
@@ -743,8 +778,8 @@ impl Cpu {
                 self.fetch(bus);
                 self.b = true;
                 self.push(bus, (self.pc >> 8) as u8);
-                self.push(bus, self.pc as u8);
-                self.push(bus, self.ps());
+                self.push_after_write(bus, self.pc as u8);
+                self.push_after_write(bus, self.ps());
                 self.i = true;
                 let lo = self.peek(bus, 0xfffe) as u16;
                 let hi = self.peek(bus, 0xffff) as u16;
@@ -901,9 +936,9 @@ impl Cpu {
             0xf3 => self.isb_at(bus, |c, b| c.indy(b, false)),
 
             // JAM (KIL): 02 12 22 32 42 52 62 72 92 B2 D2 F2.
-            _ => return false,
+            _ => return Stepped::Jam,
         }
-        true
+        Stepped::Done
     }
 
     /// The immediate operand's address (`operandAddress = PC++`).
@@ -1006,24 +1041,7 @@ fn high_plus_one(addr: u16) -> u8 {
     ((addr >> 8) as u8).wrapping_add(1)
 }
 
-crate::persist_fields!(Cpu {
-    a,
-    x,
-    y,
-    sp,
-    pc,
-    ir,
-    n,
-    v,
-    b,
-    d,
-    i,
-    not_z,
-    c,
-    last_access_was_read,
-    jammed,
-    branched_back_5
-});
+crate::persist_fields!(Cpu { a, x, y, sp, pc, ir, n, v, b, d, i, not_z, c, jammed });
 
 #[cfg(test)]
 mod tests {
@@ -1068,7 +1086,7 @@ mod tests {
         let mut cpu = Cpu::default();
         cpu.reset(&mut bus);
         for _ in 0..steps {
-            assert!(cpu.step(&mut bus));
+            assert_eq!(cpu.step(&mut bus), Stepped::Done);
         }
         (cpu, bus)
     }
@@ -1208,7 +1226,7 @@ mod tests {
                 cpu.a = 0x99;
                 cpu.x = 0xff;
                 cpu.y = 0x80;
-                let ok = cpu.step(&mut bus);
+                let ok = cpu.step(&mut bus) != Stepped::Jam;
                 assert_eq!(ok, !jams.contains(&op), "opcode {op:02x}");
                 if ok {
                     assert!(bus.cycles >= CYCLES[op as usize] as u32);
