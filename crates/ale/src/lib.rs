@@ -13,10 +13,11 @@ pub mod trace;
 
 use atari2600::bus::SystemBus;
 use atari2600::state::{Persist, StateError};
-use atari2600::{CartError, Console, Mt19937, Palette};
+use atari2600::{CartError, Console, Mt19937};
 
 pub use action::{Action, ALL_ACTIONS};
 pub use games::Game;
+pub use atari2600::Palette;
 
 use games::Ram;
 
@@ -311,9 +312,15 @@ impl Ale {
         self.console.screen()
     }
 
-    /// The screen of the last frame, drawn now if it was emulated without drawing.
-    pub fn screen_exact(&self) -> std::borrow::Cow<'_, [u8]> {
+    /// The screen of the last frame, drawn now if it was emulated without drawing (after
+    /// which [`Ale::screen`] is exact too, until the next frame).
+    pub fn screen_exact(&mut self) -> &[u8] {
         self.console.screen_exact()
+    }
+
+    /// [`Ale::screen_exact`] with the palette to read it with.
+    pub fn screen_exact_and_palette(&mut self) -> (&[u8], &Palette) {
+        (self.console.screen_exact(), &self.palette)
     }
 
     /// Whether the frames emulated from now on are drawn. Frame-skipping callers that only

@@ -15,16 +15,22 @@ use crate::{Action, Ale, AleError};
 pub const RESET_LINE: &str = "{\"reset\": true}";
 
 /// Formats one frame's line (without the newline).
-pub fn frame_line(ale: &Ale, index: usize, action: u8, reward: i32) -> String {
+pub fn frame_line(ale: &mut Ale, index: usize, action: u8, reward: i32) -> String {
+    let screen = md5::compute(ale.screen_exact());
+    format!("{}, \"scr\": \"{screen:x}\"}}", frame_line_without_screen(ale, index, action, reward))
+}
+
+/// The start of a frame's line, up to the screen's digest (for comparing frames whose screen
+/// nobody looks at: asking for it would draw it).
+pub fn frame_line_without_screen(ale: &Ale, index: usize, action: u8, reward: i32) -> String {
     let mut ram = String::with_capacity(256);
     for b in ale.ram() {
         let _ = write!(ram, "{b:02x}");
     }
     format!(
-        "{{\"f\": {index}, \"a\": {action}, \"r\": {reward}, \"l\": {}, \"t\": {}, \"ram\": \"{ram}\", \"scr\": \"{:x}\"}}",
+        "{{\"f\": {index}, \"a\": {action}, \"r\": {reward}, \"l\": {}, \"t\": {}, \"ram\": \"{ram}\"",
         ale.lives(),
         ale.is_terminal(),
-        md5::compute(ale.screen_exact()),
     )
 }
 

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use ale::trace::{frame_line, RESET_LINE};
+use ale::trace::{frame_line, frame_line_without_screen, RESET_LINE};
 use ale::{Action, Ale, AleSettings};
 
 fn rom(id: &str) -> atari_roms::Rom {
@@ -60,6 +60,9 @@ fn replay(id: &str) {
     replay_with(id, id, settings_no_sticky(), |f| f % 4 == 3);
     // An irregular pattern, so that undrawn frames fall on resets and short frames too.
     replay_with(id, id, settings_no_sticky(), |f| (f * 7 + f / 5) % 3 == 0);
+    // Undrawn frames nobody looks at: their pixels reach the screen only through the drawn
+    // frames that still show some of them.
+    replay_looking(id, id, settings_no_sticky(), |f| f % 4 == 3, false);
 }
 
 fn settings_no_sticky() -> AleSettings {
@@ -69,6 +72,17 @@ fn settings_no_sticky() -> AleSettings {
 /// Replays the trace `trace_name` on game `id` with these ALE settings, drawing frame `f`
 /// only when `draw(f)` (the screens of the others are asked for with `screen_exact`).
 fn replay_with(id: &str, trace_name: &str, settings: AleSettings, draw: impl Fn(usize) -> bool) {
+    replay_looking(id, trace_name, settings, draw, true);
+}
+
+/// [`replay_with`], comparing the screens of undrawn frames only if `look_undrawn`.
+fn replay_looking(
+    id: &str,
+    trace_name: &str,
+    settings: AleSettings,
+    draw: impl Fn(usize) -> bool,
+    look_undrawn: bool,
+) {
     let rom = rom(id);
     let expected = trace(trace_name);
     let mut ale = Ale::new(&rom.bytes, &rom.md5, settings).expect("the game starts");
@@ -87,7 +101,12 @@ fn replay_with(id: &str, trace_name: &str, settings: AleSettings, draw: impl Fn(
         let a: u8 = field(line, "a").parse().expect("an action id");
         ale.set_drawing(draw(frames));
         let reward = ale.act(Action::from_id(a).expect("a valid id"), 1.0);
-        let ours = frame_line(&ale, frames, a, reward);
+        let (ours, line) = if ale.frame_drawn() || look_undrawn {
+            (frame_line(&mut ale, frames, a, reward), line)
+        } else {
+            let theirs = &line[..line.find(", \"scr\"").expect("a screen digest")];
+            (frame_line_without_screen(&ale, frames, a, reward), theirs)
+        };
         assert!(
             ours == line,
             "{id}: frame {frames} differs from ALE: {}",

@@ -159,7 +159,7 @@ impl Console {
     }
 
     /// The screen, drawing the last frame now if it was emulated without drawing.
-    pub fn screen_exact(&self) -> std::borrow::Cow<'_, [u8]> {
+    pub fn screen_exact(&mut self) -> &[u8] {
         self.bus.tia.screen_exact()
     }
 

@@ -48,6 +48,13 @@ fn short_frames_rom() -> Vec<u8> {
 }
 
 fn compare_with_pattern(rom: &[u8], draw: impl Fn(usize) -> bool) {
+    compare_looking(rom, &draw, true);
+    compare_looking(rom, &draw, false);
+}
+
+/// Compares every drawn screen, and the screens of undrawn frames if `look_undrawn` (asking
+/// for one draws the frames it depends on for good, so not asking is a different path).
+fn compare_looking(rom: &[u8], draw: &impl Fn(usize) -> bool, look_undrawn: bool) {
     let mut reference = Console::new(rom, "").expect("a 4K cartridge");
     let mut lazy = Console::new(rom, "").expect("a 4K cartridge");
     for f in 0..400 {
@@ -57,9 +64,9 @@ fn compare_with_pattern(rom: &[u8], draw: impl Fn(usize) -> bool) {
         assert_eq!(lazy.ram(), reference.ram(), "frame {f}: RAM (collisions) differ");
         if lazy.frame_drawn() {
             assert_eq!(lazy.screen(), reference.screen(), "frame {f}: drawn screen differs");
-        } else {
+        } else if look_undrawn {
             assert_eq!(
-                &*lazy.screen_exact(),
+                lazy.screen_exact(),
                 reference.screen(),
                 "frame {f}: undrawn screen differs"
             );

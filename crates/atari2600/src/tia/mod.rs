@@ -143,6 +143,11 @@ pub struct Tia {
     written_end: usize,
     /// Frames emulated without drawing, per buffer, that the buffer still depends on.
     undrawn: [Vec<Undrawn>; 2],
+    /// Records of undrawn frames no longer needed, kept so that recording allocates nothing
+    /// once warmed up. Not part of the state.
+    spare: Vec<Undrawn>,
+    /// A buffer for drawing undrawn frames beside the current one. Not part of the state.
+    scratch: Vec<u8>,
 }
 
 /// A frame emulated without drawing it: enough to draw it later, exactly, if a later frame
@@ -170,8 +175,32 @@ enum Event {
 /// Undrawn frames kept per buffer before the oldest is drawn anyway.
 const MAX_UNDRAWN: usize = 4;
 
+/// Records kept ready for undrawn frames: at most `MAX_UNDRAWN` stay per buffer between
+/// frames, plus the one a frame end is about to trim.
+const RECORDS: usize = 2 * (MAX_UNDRAWN + 1);
+
+/// TIA accesses a record has room for before it grows (a busy frame makes a few thousand).
+const EVENTS_PER_RECORD: usize = 4096;
+
 impl Tia {
     pub fn new(geometry: Geometry, allow_hmove_blanks: bool) -> Self {
+        let mut t = Tia::bare(geometry, allow_hmove_blanks);
+        // Everything undrawn frames need is allocated now, so that emulating never allocates.
+        t.undrawn = [Vec::with_capacity(RECORDS), Vec::with_capacity(RECORDS)];
+        t.spare = (0..RECORDS)
+            .map(|_| Undrawn {
+                start: Box::new(Tia::bare(geometry, allow_hmove_blanks)),
+                log: Vec::with_capacity(EVENTS_PER_RECORD),
+                written_end: 0,
+                ended: false,
+            })
+            .collect();
+        t.scratch = vec![0; BUFFER_LEN];
+        t
+    }
+
+    /// A TIA with its frame buffers but without the records of undrawn frames.
+    fn bare(geometry: Geometry, allow_hmove_blanks: bool) -> Self {
         let mut t = Tia {
             geometry,
             allow_hmove_blanks,
@@ -247,6 +276,8 @@ impl Tia {
             current_id: 0,
             written_end: 0,
             undrawn: [Vec::new(), Vec::new()],
+            spare: Vec::new(),
+            scratch: Vec::new(),
         };
         t.reset(0, false);
         t
@@ -335,7 +366,10 @@ impl Tia {
     fn frame_reset(&mut self, cycles: u32) {
         self.current.fill(0);
         self.previous.fill(0);
-        self.undrawn = [Vec::new(), Vec::new()];
+        for id in 0..2 {
+            let frames = std::mem::take(&mut self.undrawn[id]);
+            self.recycle(id, frames);
+        }
         self.written_end = 0;
         self.frame_pos = 0;
         let start_offset = 228 * self.geometry.ystart as i32;
@@ -406,15 +440,26 @@ impl Tia {
         self.frame_greyed = false;
         self.drawing = self.draw_next;
         if !self.drawing {
-            let start = Box::new(self.without_buffers());
-            let log = Vec::with_capacity(2048);
-            self.undrawn[self.current_id].push(Undrawn {
-                start,
-                log,
+            let mut record = self.spare.pop().unwrap_or_else(|| Undrawn {
+                start: Box::new(Tia::bare(self.geometry, self.allow_hmove_blanks)),
+                log: Vec::with_capacity(EVENTS_PER_RECORD),
                 written_end: 0,
                 ended: false,
             });
+            self.copy_registers_into(&mut record.start);
+            record.log.clear();
+            record.written_end = 0;
+            record.ended = false;
+            self.undrawn[self.current_id].push(record);
         }
+    }
+
+    /// Keeps the records of undrawn frames no longer needed for reuse, and hands the emptied
+    /// list (with its capacity) back to buffer `id`, whose list it was taken from.
+    fn recycle(&mut self, id: usize, mut frames: Vec<Undrawn>) {
+        self.spare.append(&mut frames);
+        debug_assert!(self.undrawn[id].is_empty());
+        self.undrawn[id] = frames;
     }
 
     /// Whether the frames that start from now on are drawn. A frame that is not drawn is still
@@ -431,16 +476,21 @@ impl Tia {
         self.drawing
     }
 
-    /// A copy of the TIA without its frame buffers or undrawn frames (cheap to make).
-    fn without_buffers(&mut self) -> Tia {
+    /// Copies the TIA into `dst` without its frame buffers, undrawn frames or spares: the
+    /// registers and clocks a replay starts from. Allocates nothing (the vectors left out are
+    /// empty in the copy).
+    fn copy_registers_into(&mut self, dst: &mut Tia) {
         let current = std::mem::take(&mut self.current);
         let previous = std::mem::take(&mut self.previous);
         let undrawn = std::mem::take(&mut self.undrawn);
-        let copy = self.clone();
+        let spare = std::mem::take(&mut self.spare);
+        let scratch = std::mem::take(&mut self.scratch);
+        dst.clone_from(self);
         self.current = current;
         self.previous = previous;
         self.undrawn = undrawn;
-        copy
+        self.spare = spare;
+        self.scratch = scratch;
     }
 
     fn record(&mut self, event: Event) {
@@ -451,9 +501,11 @@ impl Tia {
 
     /// Replays an undrawn frame onto `buf`, drawing it.
     fn replay(frame: &Undrawn, buf: &mut Vec<u8>) {
+        // The clone allocates nothing: the start state's vectors are all empty. A frame's
+        // accesses only draw into `current` (buffers swap at frame starts, which the log of
+        // one frame does not contain), so `previous` can stay empty.
         let mut tia = (*frame.start).clone();
         tia.current = std::mem::take(buf);
-        tia.previous = vec![0; BUFFER_LEN];
         tia.drawing = true;
         let input = Input::default();
         for &event in &frame.log {
@@ -476,14 +528,17 @@ impl Tia {
     fn resolve(&mut self, keep: usize) {
         let frames = std::mem::take(&mut self.undrawn[self.current_id]);
         let full = self.full_len();
-        if frames.is_empty() || keep >= full {
-            return;
+        if !frames.is_empty() && keep < full {
+            let mut scratch = std::mem::take(&mut self.scratch);
+            scratch.clear();
+            scratch.extend_from_slice(&self.current);
+            for f in &frames {
+                Self::replay(f, &mut scratch);
+            }
+            self.current[keep..full].copy_from_slice(&scratch[keep..full]);
+            self.scratch = scratch;
         }
-        let mut scratch = self.current.clone();
-        for f in &frames {
-            Self::replay(f, &mut scratch);
-        }
-        self.current[keep..full].copy_from_slice(&scratch[keep..full]);
+        self.recycle(self.current_id, frames);
     }
 
     /// Bytes of the buffer that make up the screen.
@@ -491,18 +546,28 @@ impl Tia {
         (self.geometry.height as usize * 160).min(BUFFER_LEN)
     }
 
-    /// The screen of the last frame, exact even if that frame was not drawn (then it is drawn
-    /// now, into a copy).
-    pub fn screen_exact(&self) -> std::borrow::Cow<'_, [u8]> {
-        if self.drawing {
-            return std::borrow::Cow::Borrowed(self.screen());
+    /// The screen of the last frame, exact even if that frame was not drawn: then the frames
+    /// the buffer depends on are drawn into it now, for good (as if they had been drawn as
+    /// they ran). A frame still running stays recorded, so that the rest of it can be drawn
+    /// later; replaying it again redraws the same pixels.
+    pub fn screen_exact(&mut self) -> &[u8] {
+        if !self.drawing {
+            let mut frames = std::mem::take(&mut self.undrawn[self.current_id]);
+            let mut buf = std::mem::take(&mut self.current);
+            for f in &frames {
+                Self::replay(f, &mut buf);
+            }
+            self.current = buf;
+            let running = match frames.last() {
+                Some(f) if !f.ended => frames.pop(),
+                _ => None,
+            };
+            self.recycle(self.current_id, frames);
+            if let Some(f) = running {
+                self.undrawn[self.current_id].push(f);
+            }
         }
-        let mut scratch = self.current.clone();
-        for f in &self.undrawn[self.current_id] {
-            Self::replay(f, &mut scratch);
-        }
-        scratch.truncate(self.full_len());
-        std::borrow::Cow::Owned(scratch)
+        self.screen()
     }
 
     /// Start of one `TIA::update` call (a run of the CPU towards the end of the frame).
@@ -549,16 +614,19 @@ impl Tia {
             last.ended = true;
         }
         // An earlier undrawn frame is irrelevant once a later one overwrote all it wrote.
-        let n = frames.len();
         let mut i = 0;
-        frames.retain(|f| {
-            i += 1;
-            i == n || !(f.ended && f.written_end <= written_end)
-        });
+        while i + 1 < frames.len() {
+            if frames[i].ended && frames[i].written_end <= written_end {
+                self.spare.push(frames.remove(i));
+            } else {
+                i += 1;
+            }
+        }
         if frames.len() > MAX_UNDRAWN {
             // The buffer is exact as of before the oldest: draw that one into it for good.
             let oldest = frames.remove(0);
             Self::replay(&oldest, &mut self.current);
+            self.spare.push(oldest);
         }
     }
 
@@ -1357,7 +1425,7 @@ crate::persist_fields!(Geometry { ystart, height });
 
 impl crate::state::Blank for Tia {
     fn blank() -> Self {
-        Tia::new(Geometry::default(), true)
+        Tia::bare(Geometry::default(), true)
     }
 }
 
