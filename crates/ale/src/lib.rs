@@ -16,8 +16,8 @@ use atari2600::state::{Persist, StateError};
 use atari2600::{CartError, Console, Mt19937};
 
 pub use action::{Action, ALL_ACTIONS};
-pub use games::Game;
 pub use atari2600::Palette;
+pub use games::Game;
 
 use games::Ram;
 
