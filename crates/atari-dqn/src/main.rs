@@ -6,9 +6,11 @@
 mod bench;
 mod emulate;
 mod game;
+mod observe;
 mod output;
 mod reference;
 mod roms;
+mod train;
 
 use clap::{Parser, Subcommand};
 
@@ -25,6 +27,10 @@ enum Command {
     Roms(roms::RomsArgs),
     /// Play ALE action ids one frame each and write ALE's per-frame trace (RAM, screen, reward).
     Emulate(emulate::EmulateArgs),
+    /// Play minimal-action-set indices through Gymnasium's AtariPreprocessing; write observation MD5s.
+    Observe(observe::ObserveArgs),
+    /// Train a DQN agent (presets from configs/; --resume continues a run).
+    Train(train::TrainArgs),
     /// Measure throughput (emulator, ...) beside the Python references when installed.
     Bench(bench::BenchArgs),
 }
@@ -34,6 +40,8 @@ fn main() {
     let result = match cli.command {
         Command::Roms(args) => roms::run(args),
         Command::Emulate(args) => emulate::run(args),
+        Command::Observe(args) => observe::run(args),
+        Command::Train(args) => train::run(args),
         Command::Bench(args) => bench::run(args),
     };
     if let Err(e) = result {

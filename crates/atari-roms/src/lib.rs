@@ -166,7 +166,10 @@ fn check(path: &Path, bytes: &[u8], claimed: Option<&'static RomInfo>) -> Result
 /// Whether `size` can be a cartridge image: a whole number of 2 KiB banks, a smaller power of
 /// two (mirrored into 2 KiB), or one of the odd DPC sizes (Pitfall II).
 fn plausible_size(size: usize) -> bool {
-    size.is_multiple_of(2048) || (size < 2048 && size.is_power_of_two()) || size == 10495 || size == 10240
+    size.is_multiple_of(2048)
+        || (size < 2048 && size.is_power_of_two())
+        || size == 10495
+        || size == 10240
 }
 
 /// Reads a ROM given by path. A supported ROM is accepted; an unknown one only with

@@ -127,6 +127,12 @@ macro_rules! blank_default {
 }
 blank_default!(u8, u16, u32, u64, i8, i16, i32, i64, f32, f64, bool, usize);
 
+impl<T> Blank for Option<T> {
+    fn blank() -> Self {
+        None
+    }
+}
+
 impl<T: Blank> Blank for Box<T> {
     fn blank() -> Self {
         Box::new(T::blank())

@@ -1,6 +1,9 @@
 //! `atari-dqn bench ...`: throughput of each part, beside its reference when installed.
 
 mod emulator;
+mod env;
+mod learner;
+mod train;
 
 use anyhow::Result;
 use clap::{Args, Subcommand};
@@ -15,10 +18,19 @@ pub struct BenchArgs {
 enum BenchWhat {
     /// Emulated frames per second on one core under random actions, beside ALE (ale-py).
     Emulator(emulator::EmulatorArgs),
+    /// Environment steps per second of the preprocessing pipeline in a vector env, beside ale-py's AtariVectorEnv.
+    Env(env::EnvArgs),
+    /// DQN updates/s and batch-1 actions/s of the Nature CNN, beside PyTorch.
+    Learner(learner::LearnerArgs),
+    /// Full DQN training steps per second on Breakout, beside CleanRL's dqn_atari.py loop.
+    Train(train::TrainBenchArgs),
 }
 
 pub fn run(args: BenchArgs) -> Result<()> {
     match args.what {
         BenchWhat::Emulator(a) => emulator::run(a),
+        BenchWhat::Env(a) => env::run(a),
+        BenchWhat::Learner(a) => learner::run(a),
+        BenchWhat::Train(a) => train::run(a),
     }
 }

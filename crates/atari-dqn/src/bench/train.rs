@@ -1,0 +1,147 @@
+//! `atari-dqn bench train`: full DQN training steps per second on Breakout after learning
+//! starts, beside CleanRL's `dqn_atari.py` loop doing the same work (`tools/train_bench_cleanrl.py`).
+//!
+//! Both run CleanRL's pipeline and loop with one environment: the memory fills for
+//! `--learning-starts` steps (untimed), then `--steps` steps are timed, each with a batch-1
+//! greedy action (ε has decayed to 0.01 by then), an environment step, a store, and every
+//! fourth step an update (batch 32, Nature CNN, MSE loss, Adam), on 2 threads.
+
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use atari_env::{Preset, RomImage};
+use clap::Args;
+use dqn::{AtariVector, Config, ProgressBar, Trainer};
+
+use crate::output::emit;
+use crate::reference;
+
+const CLEANRL_BENCH: &str = include_str!("../../../../tools/train_bench_cleanrl.py");
+const BUFFER: u64 = 20_000;
+
+#[derive(Args)]
+pub struct TrainBenchArgs {
+    /// Steps timed after learning starts.
+    #[arg(long, default_value_t = 2_000)]
+    steps: u64,
+    /// Steps before learning starts (not timed).
+    #[arg(long, default_value_t = 5_000)]
+    learning_starts: u64,
+    /// Rounds; each runs ours and the reference back to back.
+    #[arg(long, default_value_t = 1)]
+    rounds: usize,
+    /// Skip the PyTorch reference even when it is installed.
+    #[arg(long)]
+    no_reference: bool,
+    /// One JSON line instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+fn ours(rom: &RomImage, learning_starts: u64, steps: u64) -> Result<f64> {
+    let mut config = Config::preset("cleanrl")?;
+    config.apply_overrides(&[
+        format!("learning_starts={learning_starts}"),
+        format!("exploration_steps={learning_starts}"),
+        format!("total_steps={}", learning_starts + steps),
+        format!("buffer_size={BUFFER}"),
+        format!("checkpoint_every={}", 10 * (learning_starts + steps)),
+    ])?;
+    let dir = std::env::temp_dir().join(format!("atari-dqn-bench-train-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let env = AtariVector::new(rom, Preset::CleanRl, 1, config.threads, 0)?;
+    let result = (|| {
+        let mut trainer = Trainer::new(config, env, &dir)?;
+        let stop = AtomicBool::new(false);
+        let mut quiet = ProgressBar::with(false);
+        trainer.train_until(learning_starts, &stop, &mut quiet)?;
+        let started = Instant::now();
+        trainer.train_until(learning_starts + steps, &stop, &mut quiet)?;
+        Ok::<f64, dqn::DqnError>(steps as f64 / started.elapsed().as_secs_f64())
+    })();
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(result?)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+pub fn run(args: TrainBenchArgs) -> Result<()> {
+    if args.steps == 0 || args.rounds == 0 || args.learning_starts < 32 {
+        bail!("--steps and --rounds must be at least 1 and --learning-starts at least 32");
+    }
+    let rom = atari_roms::RomDir::default_location()
+        .load_or_install("breakout", |m| eprintln!("note: {m}"))?;
+    let rom = RomImage::from(&rom);
+    let modules = "torch, stable_baselines3, gymnasium, ale_py";
+    let with_reference = !args.no_reference && reference::has_module(modules);
+    if !with_reference && !args.no_reference {
+        eprintln!(
+            "note: {} cannot import {modules}; measuring ours only (set ATARI_DQN_PYTHON)",
+            reference::python().to_string_lossy()
+        );
+    }
+    let (mut mine, mut theirs) = (Vec::new(), Vec::new());
+    for round in 1..=args.rounds {
+        let rate = ours(&rom, args.learning_starts, args.steps)?;
+        eprintln!("round {round}: ours {rate:.1} steps/s");
+        mine.push(rate);
+        if with_reference {
+            let argv = vec![
+                "--learning-starts".to_string(),
+                args.learning_starts.to_string(),
+                "--steps".into(),
+                args.steps.to_string(),
+                "--buffer-size".into(),
+                BUFFER.to_string(),
+                "--exploration-steps".into(),
+                args.learning_starts.to_string(),
+            ];
+            let line = reference::run_script("tools/train_bench_cleanrl.py", CLEANRL_BENCH, &argv)?;
+            let rate = reference::json_number(&line, "steps_per_s").with_context(|| {
+                format!("unexpected output from tools/train_bench_cleanrl.py: {line}")
+            })?;
+            eprintln!("round {round}: CleanRL loop {rate:.1} steps/s");
+            theirs.push(rate);
+        }
+    }
+    let ours_rate = median(mine.clone());
+    let reference_rate = (!theirs.is_empty()).then(|| median(theirs.clone()));
+    let ratio = reference_rate.map(|r| ours_rate / r);
+    let text = if args.json {
+        let list = |v: &[f64]| v.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(", ");
+        let mut line = format!(
+            "{{\"game\": \"breakout\", \"learning_starts\": {}, \"steps\": {}, \"rounds\": {}, \"steps_per_s\": {ours_rate:.2}, \"steps_per_s_rounds\": [{}]",
+            args.learning_starts,
+            args.steps,
+            args.rounds,
+            list(&mine)
+        );
+        if let (Some(r), Some(x)) = (reference_rate, ratio) {
+            line += &format!(
+                ", \"cleanrl_steps_per_s\": {r:.2}, \"cleanrl_steps_per_s_rounds\": [{}], \"ratio\": {x:.3}",
+                list(&theirs)
+            );
+        }
+        line + "}\n"
+    } else {
+        let mut t = format!(
+            "DQN training on Breakout, 1 env, after {} steps of filling, {} steps timed, median of {} round(s)\n",
+            args.learning_starts, args.steps, args.rounds
+        );
+        t += &format!("  ours:          {ours_rate:8.1} steps/s\n");
+        if let (Some(r), Some(x)) = (reference_rate, ratio) {
+            t += &format!("  CleanRL loop:  {r:8.1} steps/s\n  ratio:         {x:8.2}x\n");
+        }
+        t
+    };
+    emit(&text)
+}

@@ -1,0 +1,41 @@
+//! `atari-dqn observe`: play a fixed action sequence through Gymnasium's AtariPreprocessing and
+//! write the MD5 of every observation (the protocol of `atari_env::observe`).
+
+use std::fs;
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+
+use anyhow::{anyhow, Context, Result};
+use atari_env::{observe, RomImage};
+use clap::Args;
+
+use crate::game::GameArgs;
+
+#[derive(Args)]
+pub struct ObserveArgs {
+    #[command(flatten)]
+    game: GameArgs,
+    /// One action per line: an index into the game's minimal action set.
+    #[arg(long, value_name = "FILE")]
+    actions: PathBuf,
+    /// Where to write the output (one JSON line per reset and per step).
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+}
+
+pub fn run(args: ObserveArgs) -> Result<()> {
+    let rom = args.game.load()?;
+    let text = fs::read_to_string(&args.actions)
+        .with_context(|| format!("cannot read the actions file {}", args.actions.display()))?;
+    let mut env = observe::pipeline(&RomImage::from(&rom))
+        .with_context(|| format!("cannot start {}", rom.path.display()))?;
+    let actions = observe::parse_actions(&text, env.num_actions())
+        .map_err(|e| anyhow!("{}: {e}", args.actions.display()))?;
+    let file = fs::File::create(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let mut out = BufWriter::new(file);
+    observe::run(&mut env, &actions, &mut out)
+        .with_context(|| format!("while writing {}", args.out.display()))?;
+    out.flush().with_context(|| format!("cannot write {}", args.out.display()))?;
+    Ok(())
+}

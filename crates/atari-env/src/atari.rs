@@ -1,0 +1,479 @@
+//! The base environment: ale-py's `AtariEnv` (`ale_py/env.py`) over [`ale::Ale`].
+
+use std::fmt;
+use std::str::FromStr;
+use std::sync::Arc;
+
+use ale::{Action, Ale, AleSettings, Palette};
+
+use atari2600::state::{Persist, StateError};
+
+use crate::seeding::{atari_seeds, np_random, Generator, SeedSequence};
+use crate::state;
+use crate::{Env, EnvError, Episode, Step};
+
+/// A ROM as the environments need it: bytes and MD5, shared by every environment built from
+/// it (each seeded reset reloads the ROM, as ale-py's does).
+#[derive(Debug, Clone)]
+pub struct RomImage {
+    inner: Arc<(Vec<u8>, String)>,
+}
+
+impl RomImage {
+    pub fn new(bytes: Vec<u8>, md5: String) -> RomImage {
+        RomImage { inner: Arc::new((bytes, md5)) }
+    }
+
+    pub fn bytes(&self) -> &[u8] {
+        &self.inner.0
+    }
+
+    pub fn md5(&self) -> &str {
+        &self.inner.1
+    }
+}
+
+impl From<&atari_roms::Rom> for RomImage {
+    fn from(rom: &atari_roms::Rom) -> RomImage {
+        RomImage::new(rom.bytes.clone(), rom.md5.clone())
+    }
+}
+
+/// ale-py's `obs_type`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ObsType {
+    /// `getScreenRGB`: height x 160 x 3.
+    Rgb,
+    /// `getScreenGrayscale` (ALE's luminance table): height x 160.
+    Grayscale,
+    /// `getRAM`: 128 bytes.
+    Ram,
+}
+
+impl FromStr for ObsType {
+    type Err = EnvError;
+    fn from_str(s: &str) -> Result<ObsType, EnvError> {
+        match s {
+            "rgb" => Ok(ObsType::Rgb),
+            "grayscale" => Ok(ObsType::Grayscale),
+            "ram" => Ok(ObsType::Ram),
+            _ => Err(EnvError::InvalidSetting {
+                setting: "obs_type".into(),
+                value: s.into(),
+                reason: "expected rgb, grayscale or ram".into(),
+            }),
+        }
+    }
+}
+
+impl fmt::Display for ObsType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            ObsType::Rgb => "rgb",
+            ObsType::Grayscale => "grayscale",
+            ObsType::Ram => "ram",
+        })
+    }
+}
+
+/// The constructor arguments of ale-py's `AtariEnv` that this crate supports (an integer
+/// frameskip; no continuous actions, sound or rendering).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AtariConfig {
+    /// Frames per step; the rewards of the frames are summed, and all frames are played even
+    /// when the game ends part-way (ALE then ignores the rest).
+    pub frameskip: u32,
+    pub repeat_action_probability: f32,
+    pub full_action_space: bool,
+    /// `None` leaves ALE's default (no limit).
+    pub max_num_frames_per_episode: Option<u32>,
+    pub mode: Option<u32>,
+    pub difficulty: Option<u32>,
+    pub obs_type: ObsType,
+}
+
+/// The names [`AtariConfig::preset`] knows.
+pub const ENV_PRESETS: &[&str] = &["v5", "NoFrameskip-v4"];
+
+/// The names [`AtariConfig::set`] knows (ale-py's keyword arguments).
+pub const ENV_SETTINGS: &[&str] = &[
+    "frameskip",
+    "repeat_action_probability",
+    "full_action_space",
+    "max_num_frames_per_episode",
+    "mode",
+    "difficulty",
+    "obs_type",
+];
+
+impl Default for AtariConfig {
+    /// ale-py's `AtariEnv` defaults (Machado et al. 2018), without an episode limit.
+    fn default() -> Self {
+        AtariConfig {
+            frameskip: 4,
+            repeat_action_probability: 0.25,
+            full_action_space: false,
+            max_num_frames_per_episode: None,
+            mode: None,
+            difficulty: None,
+            obs_type: ObsType::Rgb,
+        }
+    }
+}
+
+impl AtariConfig {
+    /// `ALE/<Game>-v5` as ale-py registers it: frameskip 4, sticky actions 0.25, the minimal
+    /// action set, 108,000 frames (30 minutes) per episode.
+    pub fn v5() -> AtariConfig {
+        AtariConfig { max_num_frames_per_episode: Some(108_000), ..AtariConfig::default() }
+    }
+
+    /// `<Game>NoFrameskip-v4`: one frame per step, no sticky actions, the minimal action set,
+    /// and the same 108,000-frame limit.
+    pub fn no_frameskip_v4() -> AtariConfig {
+        AtariConfig {
+            frameskip: 1,
+            repeat_action_probability: 0.0,
+            max_num_frames_per_episode: Some(108_000),
+            ..AtariConfig::default()
+        }
+    }
+
+    /// A registered configuration by its suffix: `v5` or `NoFrameskip-v4`.
+    pub fn preset(name: &str) -> Result<AtariConfig, EnvError> {
+        match name {
+            "v5" => Ok(AtariConfig::v5()),
+            "NoFrameskip-v4" => Ok(AtariConfig::no_frameskip_v4()),
+            _ => Err(EnvError::UnknownPreset { name: name.into(), known: ENV_PRESETS.join(", ") }),
+        }
+    }
+
+    /// Sets one of ale-py's keyword arguments from text, as `gym.make(id, key=value)` would;
+    /// `none` clears the optional ones.
+    pub fn set(&mut self, key: &str, value: &str) -> Result<(), EnvError> {
+        let invalid = |reason: &str| EnvError::InvalidSetting {
+            setting: key.into(),
+            value: value.into(),
+            reason: reason.into(),
+        };
+        let optional = |v: &str| -> Result<Option<u32>, EnvError> {
+            if v == "none" {
+                Ok(None)
+            } else {
+                v.parse().map(Some).map_err(|_| invalid("expected a non-negative integer or none"))
+            }
+        };
+        match key {
+            "frameskip" => {
+                let n: u32 = value.parse().map_err(|_| invalid("expected a positive integer"))?;
+                if n == 0 {
+                    return Err(invalid("frameskip must be positive"));
+                }
+                self.frameskip = n;
+            }
+            "repeat_action_probability" => {
+                let p: f32 = value.parse().map_err(|_| invalid("expected a number"))?;
+                if !(0.0..=1.0).contains(&p) {
+                    return Err(invalid("a probability must be between 0 and 1"));
+                }
+                self.repeat_action_probability = p;
+            }
+            "full_action_space" => {
+                self.full_action_space =
+                    value.parse().map_err(|_| invalid("expected true or false"))?;
+            }
+            "max_num_frames_per_episode" => self.max_num_frames_per_episode = optional(value)?,
+            "mode" => self.mode = optional(value)?,
+            "difficulty" => self.difficulty = optional(value)?,
+            "obs_type" => self.obs_type = value.parse()?,
+            _ => {
+                return Err(EnvError::UnknownSetting {
+                    name: key.into(),
+                    known: ENV_SETTINGS.join(", "),
+                })
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks what ale-py checks in its constructor.
+    fn validate(&self) -> Result<(), EnvError> {
+        if self.frameskip == 0 {
+            return Err(EnvError::InvalidSetting {
+                setting: "frameskip".into(),
+                value: "0".into(),
+                reason: "frameskip must be positive".into(),
+            });
+        }
+        let p = self.repeat_action_probability;
+        if !(0.0..=1.0).contains(&p) {
+            return Err(EnvError::InvalidSetting {
+                setting: "repeat_action_probability".into(),
+                value: p.to_string(),
+                reason: "a probability must be between 0 and 1".into(),
+            });
+        }
+        Ok(())
+    }
+
+    fn ale_settings(&self, random_seed: u32) -> AleSettings {
+        AleSettings {
+            random_seed,
+            repeat_action_probability: self.repeat_action_probability,
+            max_num_frames_per_episode: self.max_num_frames_per_episode.unwrap_or(0),
+            mode: self.mode,
+            difficulty: self.difficulty.unwrap_or(0),
+        }
+    }
+}
+
+/// What ale-py reports in `info` after every reset and step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Info {
+    pub lives: i32,
+    pub episode_frame_number: u64,
+    pub frame_number: u64,
+}
+
+atari2600::persist_fields!(Info { lives, episode_frame_number, frame_number });
+
+impl atari2600::state::Blank for Info {
+    fn blank() -> Self {
+        Info::default()
+    }
+}
+
+/// Where the environment is in its episode, to refuse steps ale-py would silently ignore.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    BeforeReset = 0,
+    Running = 1,
+    Ended = 2,
+}
+
+/// ale-py's `AtariEnv`: one game with Gymnasium's `reset`/`step` semantics.
+///
+/// The observation is produced on demand ([`Env::observation`]), from the screen or RAM as
+/// they are after the last reset or step, so wrappers that read the screen themselves (as
+/// `AtariPreprocessing` does) or only some frames (as `MaxAndSkip` does) pay for no unused
+/// conversion. Since the observation is a pure function of that state, this changes nothing
+/// observable.
+#[derive(Debug, Clone)]
+pub struct AtariEnv {
+    rom: RomImage,
+    config: AtariConfig,
+    ale: Ale,
+    action_set: Vec<Action>,
+    np_random: Generator,
+    shape: Vec<usize>,
+    obs: Vec<u8>,
+    obs_fresh: bool,
+    phase: Phase,
+    /// Emulate the next step without drawing its last frame (see `skip_drawing_next_step`).
+    skip_drawing: bool,
+}
+
+impl AtariEnv {
+    /// `AtariEnv(game, **config)`: loads the ROM with fresh entropy, as ale-py does; call
+    /// `reset(Some(seed))` for a reproducible episode.
+    pub fn new(rom: &RomImage, config: AtariConfig) -> Result<AtariEnv, EnvError> {
+        config.validate()?;
+        let (np_seed, ale_seed) = atari_seeds(&SeedSequence::from_entropy());
+        let ale = Ale::new(rom.bytes(), rom.md5(), config.ale_settings(ale_seed))?;
+        let action_set = if config.full_action_space {
+            ale.legal_action_set()
+        } else {
+            ale.minimal_action_set()
+        };
+        let height = ale.screen_height();
+        let width = ale.screen().len() / height;
+        let shape = match config.obs_type {
+            ObsType::Rgb => vec![height, width, 3],
+            ObsType::Grayscale => vec![height, width],
+            ObsType::Ram => vec![ale.ram().len()],
+        };
+        let len = shape.iter().product();
+        Ok(AtariEnv {
+            rom: rom.clone(),
+            config,
+            ale,
+            action_set,
+            np_random: np_random(np_seed as u128),
+            shape,
+            obs: vec![0; len],
+            obs_fresh: false,
+            phase: Phase::BeforeReset,
+            skip_drawing: false,
+        })
+    }
+
+    pub fn config(&self) -> &AtariConfig {
+        &self.config
+    }
+
+    pub fn ale(&self) -> &Ale {
+        &self.ale
+    }
+
+    /// The action set the action indices point into (minimal or full).
+    pub fn action_set(&self) -> &[Action] {
+        &self.action_set
+    }
+
+    /// `get_action_meanings()`.
+    pub fn action_meanings(&self) -> Vec<&'static str> {
+        self.action_set.iter().map(|a| a.name()).collect()
+    }
+
+    /// The env's own generator (`env.unwrapped.np_random`), which no-op resets draw from.
+    pub fn np_random(&mut self) -> &mut Generator {
+        &mut self.np_random
+    }
+
+    /// The screen of the last frame (colour register values), exact even when that frame was
+    /// emulated without drawing (it is drawn now, which only a wrong drawing hint causes).
+    pub fn screen(&mut self) -> &[u8] {
+        self.ale.screen_exact()
+    }
+
+    /// [`AtariEnv::screen`] with the palette that turns it into colours.
+    pub fn screen_and_palette(&mut self) -> (&[u8], &Palette) {
+        self.ale.screen_exact_and_palette()
+    }
+
+    pub fn info(&self) -> Info {
+        Info {
+            lives: self.ale.lives(),
+            episode_frame_number: self.ale.episode_frame_number(),
+            frame_number: self.ale.frame_number(),
+        }
+    }
+
+    /// `seed_game(seed)` + `load_game()`: new seeds for `np_random` and ALE, and a fresh
+    /// `loadROM` (which itself resets the game once).
+    fn seed_and_load(&mut self, seed: u64) -> Result<(), EnvError> {
+        let (np_seed, ale_seed) = atari_seeds(&SeedSequence::new(seed as u128));
+        self.np_random = np_random(np_seed as u128);
+        self.ale = Ale::new(self.rom.bytes(), self.rom.md5(), self.config.ale_settings(ale_seed))?;
+        Ok(())
+    }
+}
+
+impl Env for AtariEnv {
+    fn obs_shape(&self) -> &[usize] {
+        &self.shape
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
+        if let Some(seed) = seed {
+            self.seed_and_load(seed)?;
+        }
+        // The first observation comes from the reset's last frame.
+        self.skip_drawing = false;
+        self.ale.set_drawing(true);
+        self.ale.reset_game()?;
+        self.obs_fresh = false;
+        self.phase = Phase::Running;
+        Ok(())
+    }
+
+    fn step(&mut self, action: usize) -> Result<Step, EnvError> {
+        match self.phase {
+            Phase::BeforeReset => return Err(EnvError::StepBeforeReset),
+            Phase::Ended => return Err(EnvError::StepAfterEnd),
+            Phase::Running => {}
+        }
+        let count = self.action_set.len();
+        let &a = self.action_set.get(action).ok_or(EnvError::ActionOutOfRange { action, count })?;
+        // Only the last frame of a step can be observed: the others are not drawn.
+        let draw_last = !std::mem::take(&mut self.skip_drawing);
+        let mut reward = 0.0;
+        for k in 1..=self.config.frameskip {
+            self.ale.set_drawing(draw_last && k == self.config.frameskip);
+            reward += self.ale.act(a, 1.0) as f64;
+        }
+        let terminated = self.ale.is_game_terminal();
+        let truncated = self.ale.is_truncated();
+        if terminated || truncated {
+            self.phase = Phase::Ended;
+        }
+        self.obs_fresh = false;
+        Ok(Step { reward, terminated, truncated })
+    }
+
+    fn observation(&mut self) -> &[u8] {
+        if !self.obs_fresh {
+            match self.config.obs_type {
+                ObsType::Rgb => {
+                    let (screen, palette) = self.ale.screen_exact_and_palette();
+                    palette.rgb_into(screen, &mut self.obs)
+                }
+                ObsType::Grayscale => {
+                    let (screen, palette) = self.ale.screen_exact_and_palette();
+                    palette.gray_into(screen, &mut self.obs)
+                }
+                ObsType::Ram => self.obs.copy_from_slice(self.ale.ram()),
+            }
+            self.obs_fresh = true;
+        }
+        &self.obs
+    }
+
+    fn atari(&self) -> &AtariEnv {
+        self
+    }
+
+    fn atari_mut(&mut self) -> &mut AtariEnv {
+        self
+    }
+
+    fn episode(&self) -> Option<Episode> {
+        None
+    }
+
+    fn save_state(&self, out: &mut Vec<u8>) {
+        state::save_tag(out, "AtariEnv");
+        // The settings are checked on load: the emulator's state is only meaningful under
+        // the settings (frame skip, sticky actions, mode) it was saved with.
+        format!("{:?}", self.config).save(out);
+        self.ale.save_state().save(out);
+        self.np_random.save(out);
+        (self.phase as u8).save(out);
+        self.skip_drawing.save(out);
+    }
+
+    fn load_state(&mut self, input: &mut &[u8]) -> Result<(), EnvError> {
+        state::load_tag(input, "AtariEnv")?;
+        let mut config = String::new();
+        config.load(input)?;
+        let ours = format!("{:?}", self.config);
+        if config != ours {
+            return Err(EnvError::StateMismatch { expected: ours, found: config });
+        }
+        let mut ale = Vec::<u8>::new();
+        ale.load(input)?;
+        self.ale.load_state(&ale).map_err(|e| match e {
+            StateError::WrongRom { found, expected } => EnvError::StateMismatch {
+                expected: format!("the ROM with MD5 {expected}"),
+                found: format!("a state of the ROM with MD5 {found}"),
+            },
+            e => e.into(),
+        })?;
+        self.np_random.load(input)?;
+        let mut phase = 0u8;
+        phase.load(input)?;
+        self.phase = match phase {
+            0 => Phase::BeforeReset,
+            1 => Phase::Running,
+            2 => Phase::Ended,
+            _ => return Err(StateError::Invalid("unknown episode phase").into()),
+        };
+        self.skip_drawing.load(input)?;
+        self.obs_fresh = false;
+        Ok(())
+    }
+
+    fn skip_drawing_next_step(&mut self) {
+        self.skip_drawing = true;
+    }
+}

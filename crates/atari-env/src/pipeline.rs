@@ -1,0 +1,226 @@
+//! A complete environment as a training loop drives it, and the standard compositions.
+
+use std::fmt;
+use std::str::FromStr;
+
+use atari2600::state::{Persist, StateError};
+
+use crate::wrappers::{
+    AtariPreprocessing, AtariPreprocessingConfig, ClipReward, EpisodicLife, FireReset,
+    FrameStackObservation, GrayscaleObservation, MaxAndSkip, NoopReset, RecordEpisodeStatistics,
+    ResizeObservation, WarpFrame,
+};
+use crate::{state, AtariConfig, AtariEnv, Env, EnvError, Episode, Info, RomImage, Step};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    BeforeReset = 0,
+    Running = 1,
+    Ended = 2,
+}
+
+/// A wrapped environment with Gymnasium's `OrderEnforcing` made strict: stepping before the
+/// first reset, after the episode ended, or with an action outside the action set is an
+/// error, and nothing has been played when it is returned.
+pub struct Pipeline {
+    env: Box<dyn Env>,
+    phase: Phase,
+    num_actions: usize,
+}
+
+impl Pipeline {
+    pub fn new(env: Box<dyn Env>) -> Pipeline {
+        let num_actions = env.atari().action_set().len();
+        Pipeline { env, phase: Phase::BeforeReset, num_actions }
+    }
+
+    /// `reset(seed=...)`: a seed makes the episode (and the episodes after it) reproducible.
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
+        self.phase = Phase::BeforeReset;
+        self.env.reset(seed)?;
+        self.phase = Phase::Running;
+        Ok(())
+    }
+
+    pub fn step(&mut self, action: usize) -> Result<Step, EnvError> {
+        match self.phase {
+            Phase::BeforeReset => return Err(EnvError::StepBeforeReset),
+            Phase::Ended => return Err(EnvError::StepAfterEnd),
+            Phase::Running => {}
+        }
+        if action >= self.num_actions {
+            return Err(EnvError::ActionOutOfRange { action, count: self.num_actions });
+        }
+        let step = self.env.step(action)?;
+        if step.done() {
+            self.phase = Phase::Ended;
+        }
+        Ok(step)
+    }
+
+    /// The observation of the last reset or step.
+    pub fn observation(&mut self) -> &[u8] {
+        self.env.observation()
+    }
+
+    pub fn obs_shape(&self) -> &[usize] {
+        self.env.obs_shape()
+    }
+
+    pub fn obs_len(&self) -> usize {
+        self.env.obs_len()
+    }
+
+    pub fn num_actions(&self) -> usize {
+        self.num_actions
+    }
+
+    pub fn action_meanings(&self) -> Vec<&'static str> {
+        self.env.atari().action_meanings()
+    }
+
+    /// ALE's lives and frame counters now.
+    pub fn info(&self) -> Info {
+        self.env.atari().info()
+    }
+
+    /// The game that ended at the last step, if the composition records games.
+    pub fn episode(&self) -> Option<Episode> {
+        self.env.episode()
+    }
+
+    pub fn atari(&self) -> &AtariEnv {
+        self.env.atari()
+    }
+
+    /// The base environment, for reading its screen (drawn on demand).
+    pub fn atari_mut(&mut self) -> &mut AtariEnv {
+        self.env.atari_mut()
+    }
+
+    /// Appends the complete state of the composition (see [`Env::save_state`]) to `out`.
+    pub fn save_state(&self, out: &mut Vec<u8>) {
+        state::save_tag(out, "Pipeline");
+        (self.phase as u8).save(out);
+        self.env.save_state(out);
+    }
+
+    /// Restores a state written by [`Pipeline::save_state`] from the front of `input`: the
+    /// environment then continues exactly as the saved one would have.
+    pub fn load_state(&mut self, input: &mut &[u8]) -> Result<(), EnvError> {
+        state::load_tag(input, "Pipeline")?;
+        let mut phase = 0u8;
+        phase.load(input)?;
+        self.phase = match phase {
+            0 => Phase::BeforeReset,
+            1 => Phase::Running,
+            2 => Phase::Ended,
+            _ => return Err(StateError::Invalid("unknown episode phase").into()),
+        };
+        self.env.load_state(input)
+    }
+}
+
+/// The preprocessing stacks DQN results are reported with, each rebuilt wrapper for wrapper
+/// (all with `RecordEpisodeStatistics` right above the base env, which changes nothing but
+/// reports whole games). Observations are `4 x 84 x 84` grayscale stacks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Preset {
+    /// SB3's `AtariWrapper` + `FrameStackObservation(4)` on `<Game>NoFrameskip-v4`:
+    /// NoopReset(30), MaxAndSkip(4), EpisodicLife, FireReset (when the game has FIRE),
+    /// WarpFrame (OpenCV grayscale, then resize), ClipReward.
+    Sb3,
+    /// CleanRL's `dqn_atari.py`: the same SB3 wrappers, but Gymnasium's
+    /// `ResizeObservation((84, 84))` and `GrayscaleObservation` (resize first, other weights)
+    /// instead of WarpFrame.
+    CleanRl,
+    /// Gymnasium's `AtariPreprocessing` (30 no-ops, skip 4 with max-pooling, ALE grayscale,
+    /// no life-loss terminals) + `FrameStackObservation(4)` on `ALE/<Game>-v5` with
+    /// frameskip 1 (sticky actions 0.25).
+    Gymnasium,
+    /// The pipeline of the report this project reproduces: `ALE/<Game>-v5` (skip 4, sticky
+    /// 0.25), ResizeObservation((84, 84)), GrayscaleObservation, FrameStackObservation(4),
+    /// then SB3's MaxAndSkipEnv(4): 16 frames per agent step, and the pooled maximum is over
+    /// whole stacks.
+    Report,
+}
+
+/// The names `Preset::from_str` knows.
+pub const PRESETS: &[&str] = &["sb3", "cleanrl", "gymnasium", "report"];
+
+impl FromStr for Preset {
+    type Err = EnvError;
+    fn from_str(s: &str) -> Result<Preset, EnvError> {
+        match s {
+            "sb3" => Ok(Preset::Sb3),
+            "cleanrl" => Ok(Preset::CleanRl),
+            "gymnasium" => Ok(Preset::Gymnasium),
+            "report" => Ok(Preset::Report),
+            _ => Err(EnvError::UnknownPreset { name: s.into(), known: PRESETS.join(", ") }),
+        }
+    }
+}
+
+impl fmt::Display for Preset {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Preset::Sb3 => "sb3",
+            Preset::CleanRl => "cleanrl",
+            Preset::Gymnasium => "gymnasium",
+            Preset::Report => "report",
+        })
+    }
+}
+
+impl Preset {
+    /// The base env the composition is defined on (`gym.make` of which id, with which
+    /// arguments).
+    pub fn base_config(self) -> AtariConfig {
+        match self {
+            Preset::Sb3 | Preset::CleanRl => AtariConfig::no_frameskip_v4(),
+            Preset::Gymnasium => AtariConfig { frameskip: 1, ..AtariConfig::v5() },
+            Preset::Report => AtariConfig::v5(),
+        }
+    }
+
+    /// The composition on its own base env.
+    pub fn pipeline(self, rom: &RomImage) -> Result<Pipeline, EnvError> {
+        self.build(rom, &self.base_config())
+    }
+
+    /// The composition on a base env with other settings (e.g. sticky actions for SB3).
+    pub fn build(self, rom: &RomImage, base: &AtariConfig) -> Result<Pipeline, EnvError> {
+        let env = RecordEpisodeStatistics::new(AtariEnv::new(rom, base.clone())?);
+        let env: Box<dyn Env> = match self {
+            Preset::Sb3 => {
+                let env = sb3_core(env)?;
+                let env = ClipReward::new(WarpFrame::new(env, 84, 84)?);
+                Box::new(FrameStackObservation::new(env, 4)?)
+            }
+            Preset::CleanRl => {
+                let env = ClipReward::new(sb3_core(env)?);
+                let env = GrayscaleObservation::new(ResizeObservation::new(env, (84, 84))?)?;
+                Box::new(FrameStackObservation::new(env, 4)?)
+            }
+            Preset::Gymnasium => {
+                let env = AtariPreprocessing::new(env, AtariPreprocessingConfig::default())?;
+                Box::new(FrameStackObservation::new(env, 4)?)
+            }
+            Preset::Report => {
+                let env = GrayscaleObservation::new(ResizeObservation::new(env, (84, 84))?)?;
+                Box::new(MaxAndSkip::new(FrameStackObservation::new(env, 4)?, 4)?)
+            }
+        };
+        Ok(Pipeline::new(env))
+    }
+}
+
+/// The wrappers SB3's `AtariWrapper` and CleanRL share, up to the observation transform.
+fn sb3_core<E: Env + 'static>(env: E) -> Result<Box<dyn Env>, EnvError> {
+    let env = EpisodicLife::new(MaxAndSkip::new(NoopReset::new(env, 30)?, 4)?);
+    if env.atari().action_meanings().contains(&"FIRE") {
+        Ok(Box::new(FireReset::new(env)?))
+    } else {
+        Ok(Box::new(env))
+    }
+}

@@ -1,0 +1,37 @@
+//! The preprocessing wrappers of Gymnasium 1.x and Stable-Baselines3 2.x, one type each, with
+//! the Python class's behaviour reproduced to the byte: the same inner calls in the same order
+//! (a seeded reset inside a wrapper's reset re-seeds, as in Python), the same buffers kept
+//! across steps and episodes, the same early exits.
+//!
+//! Each wrapper allocates its buffers when it is built; stepping allocates nothing.
+
+mod atari_preprocessing;
+mod clip_reward;
+mod episodic_life;
+mod fire_reset;
+mod frame_stack;
+mod grayscale;
+mod max_and_skip;
+mod noop_reset;
+mod record_episode;
+mod resize;
+mod warp_frame;
+
+pub use atari_preprocessing::{AtariPreprocessing, AtariPreprocessingConfig};
+pub use clip_reward::ClipReward;
+pub use episodic_life::EpisodicLife;
+pub use fire_reset::FireReset;
+pub use frame_stack::FrameStackObservation;
+pub use grayscale::GrayscaleObservation;
+pub use max_and_skip::MaxAndSkip;
+pub use noop_reset::NoopReset;
+pub use record_episode::RecordEpisodeStatistics;
+pub use resize::ResizeObservation;
+pub use warp_frame::WarpFrame;
+
+use crate::EnvError;
+
+/// The error for a wrapper whose inner environment lacks what it needs.
+fn incompatible(wrapper: &'static str, reason: impl Into<String>) -> EnvError {
+    EnvError::Incompatible { wrapper, reason: reason.into() }
+}

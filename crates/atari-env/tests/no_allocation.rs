@@ -1,0 +1,96 @@
+//! After construction and the first (seeded) reset, stepping and unseeded resets allocate
+//! nothing, in every composition and in the vector env on any thread: this binary counts
+//! every allocation the process makes through a wrapping global allocator. (It holds a single
+//! test, so that no other test allocates while it measures.)
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use atari_env::{Preset, VectorEnv};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards every call to the system allocator unchanged; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_during(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    f();
+    ALLOCATIONS.load(Ordering::SeqCst) - before
+}
+
+#[test]
+fn steps_and_resets_do_not_allocate_after_the_first_reset() {
+    assert!(allocations_during(|| drop(std::hint::black_box(vec![1u8; 64]))) > 0);
+    let rom = common::rom("breakout");
+    // The emulator first, drawn and undrawn frames alike (the pipelines skip drawing frames
+    // they do not look at), so that a failure here is not blamed on the wrappers.
+    let mut ale = ale::Ale::new(rom.bytes(), rom.md5(), ale::AleSettings::default()).unwrap();
+    let n = allocations_during(|| {
+        for t in 0..400 {
+            ale.set_drawing(t % 4 >= 2);
+            ale.act(ale::ALL_ACTIONS[t % 4], 1.0);
+            std::hint::black_box(ale.screen_exact());
+        }
+    });
+    assert_eq!(
+        n, 0,
+        "the emulator (crates/ale, crates/atari2600) allocated {n} times in 400 frames"
+    );
+    for preset in [Preset::Sb3, Preset::CleanRl, Preset::Gymnasium, Preset::Report] {
+        let mut env = preset.pipeline(&rom).unwrap();
+        env.reset(Some(1)).unwrap();
+        let mut ends = 0;
+        let n = allocations_during(|| {
+            for t in 0..1500 {
+                let step = env.step(t % env.num_actions()).unwrap();
+                std::hint::black_box(env.observation());
+                if step.done() {
+                    env.reset(None).unwrap();
+                    ends += 1;
+                }
+            }
+        });
+        assert!(ends > 0, "{preset}: the run should cross episode ends");
+        assert_eq!(n, 0, "{preset}: {n} allocations");
+    }
+    let envs = (0..4).map(|_| Preset::Gymnasium.pipeline(&rom).unwrap()).collect();
+    let mut venv = VectorEnv::new(envs, 2).unwrap();
+    venv.reset(Some(0)).unwrap();
+    let mut actions = [0usize; 4];
+    let mut ends = 0;
+    let n = allocations_during(|| {
+        for t in 0..1500 {
+            for (i, a) in actions.iter_mut().enumerate() {
+                *a = (t + i) % 4;
+            }
+            let b = venv.step(&actions).unwrap();
+            ends += (0..4).filter(|&i| b.done(i)).count();
+        }
+    });
+    assert!(ends > 0, "the vector run should cross episode ends");
+    assert_eq!(n, 0, "vector env: {n} allocations");
+}

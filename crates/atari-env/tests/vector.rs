@@ -1,0 +1,111 @@
+//! The vector env steps each environment exactly as a lone pipeline would, whatever the
+//! thread count, with same-step autoreset keeping the final observation.
+
+mod common;
+
+use atari_env::{Pipeline, Preset, RomImage, VectorEnv};
+
+fn pipelines(rom: &RomImage, preset: Preset, n: usize) -> Vec<Pipeline> {
+    (0..n).map(|_| preset.pipeline(rom).unwrap()).collect()
+}
+
+/// Deterministic pseudo-random actions for env `i` at step `t`.
+fn action(i: usize, t: usize, n: usize) -> usize {
+    (i * 7919 + t * 104_729 + (t * t) % 13) % n
+}
+
+/// What one vector step should contain for one environment, computed with a lone pipeline.
+#[derive(Debug, PartialEq)]
+struct Expected {
+    obs: Vec<u8>,
+    final_obs: Option<Vec<u8>>,
+    reward: f64,
+    terminated: bool,
+    truncated: bool,
+    lives: i32,
+}
+
+fn lone_run(mut env: Pipeline, seed: u64, i: usize, steps: usize) -> (Vec<u8>, Vec<Expected>) {
+    env.reset(Some(seed + i as u64)).unwrap();
+    let first = env.observation().to_vec();
+    let n = env.num_actions();
+    let mut out = Vec::new();
+    for t in 0..steps {
+        let s = env.step(action(i, t, n)).unwrap();
+        let lives = env.info().lives;
+        let final_obs = s.done().then(|| env.observation().to_vec());
+        if s.done() {
+            env.reset(None).unwrap();
+        }
+        out.push(Expected {
+            obs: env.observation().to_vec(),
+            final_obs,
+            reward: s.reward,
+            terminated: s.terminated,
+            truncated: s.truncated,
+            lives,
+        });
+    }
+    (first, out)
+}
+
+#[test]
+fn every_thread_count_gives_the_lone_pipelines_results_with_same_step_autoreset() {
+    let rom = common::rom("breakout");
+    let (envs, steps, seed) = (3, 400, 5);
+    let lone: Vec<_> =
+        (0..envs).map(|i| lone_run(Preset::Sb3.pipeline(&rom).unwrap(), seed, i, steps)).collect();
+    let ends: usize =
+        lone.iter().map(|(_, e)| e.iter().filter(|x| x.final_obs.is_some()).count()).sum();
+    assert!(ends >= 3, "the run should cross episode ends ({ends})");
+    for threads in 1..=envs {
+        let mut venv = VectorEnv::new(pipelines(&rom, Preset::Sb3, envs), threads).unwrap();
+        assert_eq!(venv.threads(), threads);
+        let (n, obs_len) = (venv.num_actions(), venv.obs_len());
+        assert_eq!(obs_len, 4 * 84 * 84);
+        {
+            let b = venv.reset(Some(seed)).unwrap();
+            for (i, (first, _)) in lone.iter().enumerate() {
+                assert_eq!(b.obs_of(i), &first[..], "reset obs, env {i}, {threads} threads");
+            }
+        }
+        for t in 0..steps {
+            let actions: Vec<usize> = (0..envs).map(|i| action(i, t, n)).collect();
+            let b = venv.step(&actions).unwrap();
+            for (i, (_, expected)) in lone.iter().enumerate() {
+                let e = &expected[t];
+                let got = Expected {
+                    obs: b.obs_of(i).to_vec(),
+                    final_obs: b.final_obs(i).map(<[u8]>::to_vec),
+                    reward: b.rewards()[i],
+                    terminated: b.terminated()[i],
+                    truncated: b.truncated()[i],
+                    lives: b.infos()[i].lives,
+                };
+                assert!(got == *e, "env {i}, step {t}, {threads} threads differ");
+            }
+            assert_eq!(b.obs().len(), envs * obs_len);
+        }
+    }
+}
+
+#[test]
+fn finished_games_are_reported_at_their_last_step_with_their_raw_return() {
+    let rom = common::rom("pong");
+    let mut venv = VectorEnv::new(pipelines(&rom, Preset::Gymnasium, 2), 2).unwrap();
+    venv.reset(Some(1)).unwrap();
+    let mut games = 0;
+    for t in 0..2500 {
+        let b = venv.step(&[t % 6, (t / 3) % 6]).unwrap();
+        for (i, ep) in b.episodes().iter().enumerate() {
+            if let Some(ep) = ep {
+                assert!(b.terminated()[i] || b.truncated()[i]);
+                // A Pong game ends when one side has 21 points, so it is won or lost by 1-21.
+                assert!((1.0..=21.0).contains(&ep.total_reward.abs()), "{ep:?}");
+                assert!(ep.frames > 1000, "{ep:?}");
+                games += 1;
+            }
+        }
+    }
+    assert!(games >= 2, "random Pong games end within 2500 steps ({games})");
+}

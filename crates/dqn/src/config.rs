@@ -1,0 +1,555 @@
+//! The training configuration: one struct, read from TOML, with presets shipped as data files
+//! in `configs/` and `key=value` overrides.
+//!
+//! The key names are the report's (its Table 4.3 and appendix code) where it has one, so that
+//! a config reads like the report's `Deep_Q_Learning(...)` call.
+
+use std::collections::BTreeMap;
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+
+use crate::DqnError;
+
+/// Every setting of a training run. A preset file sets all of them; the resolved config is
+/// written into the run directory as `config.toml`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// ALE ROM id of the game (`breakout`, `pong`, ...); ignored by the `catch` environment.
+    pub game: String,
+    /// The environment: an `atari-env` preset (`report`, `cleanrl`, `sb3`, `gymnasium`), which
+    /// fixes the wrappers (no-op and FIRE resets, frame skip, life-loss episodes, resizing), or
+    /// `catch`, the small built-in pixel game used by the learning test.
+    pub env_preset: EnvPreset,
+    /// After each new game, press FIRE a uniform random 1..=N times before the agent acts,
+    /// without storing those steps (the report's loop: `for _ in range(random.randint(1, 30)):
+    /// env.step(1)`). 0 turns it off. Only with `env_preset = "report"`.
+    pub fire_starts: u32,
+    /// Environment steps to train for, counted over all environments (CleanRL's
+    /// `total_timesteps`, the report's `nb_epochs`). Resuming with a larger value extends a run.
+    pub total_steps: u64,
+    /// Transitions the replay memory holds (the report's `buffer_size`, Table 4.3 "Replay Buffer
+    /// Size"); split evenly between the environments.
+    pub buffer_size: usize,
+    /// Steps before the first update (the report's `replay_start_size`, CleanRL's
+    /// `learning_starts`): updates happen at step `t` when `t > learning_starts`.
+    pub learning_starts: u64,
+    /// One update every this many steps (the report's `train_frequency`).
+    pub train_frequency: u64,
+    /// Transitions per update (`batch_size`).
+    pub batch_size: usize,
+    /// Discount factor γ (`gamma`).
+    pub gamma: f64,
+    /// ε at step 0 (`epsilon_start`).
+    pub epsilon_start: f64,
+    /// ε after the decay (`epsilon_end`).
+    pub epsilon_end: f64,
+    /// Steps over which ε decays linearly from `epsilon_start` to `epsilon_end`
+    /// (`exploration_steps`; CleanRL's `exploration_fraction * total_timesteps`).
+    pub exploration_steps: u64,
+    /// C: the target network is set to the online network every this many steps, once learning
+    /// has started (the report's `C`, CleanRL's `target_network_frequency`).
+    pub target_update: u64,
+    /// The optimizer's learning rate (`learning_rate`).
+    pub learning_rate: f64,
+    /// `adam` (PyTorch's Adam), `rmsprop` (PyTorch's RMSprop) or `deepmind_rmsprop` (the
+    /// Nature paper's RMSProp).
+    pub optimizer: OptimizerKind,
+    /// Adam's or RMSprop's eps, or DeepMind RMSProp's min squared gradient; omitted: PyTorch's
+    /// default (1e-8), or 0.01 for DeepMind RMSProp.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimizer_eps: Option<f64>,
+    /// RMSprop's alpha or DeepMind RMSProp's decay; omitted: 0.99 (PyTorch) or 0.95 (Nature).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimizer_decay: Option<f64>,
+    /// `huber` (smooth L1, the report's and SB3's; equal to the Nature paper's clipped error
+    /// term) or `mse` (CleanRL's `dqn_atari.py`).
+    pub loss: LossKind,
+    /// Double DQN targets (van Hasselt et al. 2016) instead of the max over the target network.
+    pub double_dqn: bool,
+    /// The dueling head (Wang et al. 2016) instead of the Nature head.
+    pub dueling: bool,
+    /// `nature` (the Nature CNN, 4x84x84 input) or `tiny` (a small network for small images).
+    pub network: NetworkKind,
+    /// Clip the gradient's global L2 norm to this (SB3's `max_grad_norm`); omitted: no clipping.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_grad_norm: Option<f64>,
+    /// Store `sign(reward)` in the replay memory (the report's `np.sign(reward)`). The logged
+    /// scores are always the raw game scores.
+    pub clip_rewards: bool,
+    /// A lost life ends bootstrapping (`done` in the replay memory) without resetting the game
+    /// (the report's `done = info['lives'] < current_life`). The `cleanrl` and `sb3` presets
+    /// already end their episodes on a lost life.
+    pub life_loss_terminal: bool,
+    /// Environments stepped together; each step of the vector env counts `num_envs` steps.
+    pub num_envs: usize,
+    /// Threads for updates and acting, and for stepping the environments.
+    pub threads: usize,
+    /// Seeds the network, the environments (environment i gets `seed + i`) and the trainer's
+    /// random streams.
+    pub seed: u64,
+    /// Write a checkpoint every this many steps (the report: 500,000).
+    pub checkpoint_every: u64,
+    /// The best model is the one with the highest mean raw score over the last `best_window`
+    /// games (fewer before that many have been played); 1 keeps the single best game, as the
+    /// report does.
+    pub best_window: usize,
+    /// Write a row of mean loss, mean Q and steps/s every this many updates.
+    pub log_every_updates: u64,
+    /// Save the replay memory in every checkpoint, so that a resumed run is exact (the files are
+    /// as large as the memory).
+    pub save_replay: bool,
+}
+
+macro_rules! named_enum {
+    ($(#[$m:meta])* $name:ident { $($variant:ident => $text:literal),+ $(,)? }) => {
+        $(#[$m])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+        pub enum $name {
+            $(#[serde(rename = $text)] $variant),+
+        }
+
+        impl $name {
+            pub const NAMES: &'static [&'static str] = &[$($text),+];
+
+            pub fn name(self) -> &'static str {
+                match self { $($name::$variant => $text),+ }
+            }
+        }
+
+        impl fmt::Display for $name {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+    };
+}
+
+named_enum!(
+    /// Which environment a run trains on.
+    EnvPreset { Report => "report", CleanRl => "cleanrl", Sb3 => "sb3", Gymnasium => "gymnasium", Catch => "catch" }
+);
+named_enum!(
+    /// Which optimizer.
+    OptimizerKind { Adam => "adam", RmsProp => "rmsprop", DeepMindRmsProp => "deepmind_rmsprop" }
+);
+named_enum!(
+    /// Which regression loss.
+    LossKind { Huber => "huber", Mse => "mse" }
+);
+named_enum!(
+    /// Which network.
+    NetworkKind { Nature => "nature", Tiny => "tiny" }
+);
+
+impl EnvPreset {
+    /// The `atari-env` preset, for the Atari environments.
+    pub fn atari(self) -> Option<atari_env::Preset> {
+        match self {
+            EnvPreset::Report => Some(atari_env::Preset::Report),
+            EnvPreset::CleanRl => Some(atari_env::Preset::CleanRl),
+            EnvPreset::Sb3 => Some(atari_env::Preset::Sb3),
+            EnvPreset::Gymnasium => Some(atari_env::Preset::Gymnasium),
+            EnvPreset::Catch => None,
+        }
+    }
+}
+
+/// The presets shipped in `configs/`, by name.
+pub const PRESETS: &[(&str, &str)] = &[
+    ("report-run1", include_str!("../../../configs/report-run1.toml")),
+    ("report-run2", include_str!("../../../configs/report-run2.toml")),
+    ("report-deepmind", include_str!("../../../configs/report-deepmind.toml")),
+    ("report-experimental", include_str!("../../../configs/report-experimental.toml")),
+    ("nature", include_str!("../../../configs/nature.toml")),
+    ("cleanrl", include_str!("../../../configs/cleanrl.toml")),
+    ("sb3-zoo", include_str!("../../../configs/sb3-zoo.toml")),
+];
+
+/// The preset a plain `atari-dqn train` uses: the report's first full run.
+pub const DEFAULT_PRESET: &str = "report-run1";
+
+/// Keys that cannot change when a run is resumed, because the saved state depends on them.
+pub const FIXED_ON_RESUME: &[&str] = &[
+    "game",
+    "env_preset",
+    "fire_starts",
+    "num_envs",
+    "buffer_size",
+    "network",
+    "dueling",
+    "optimizer",
+    "seed",
+];
+
+/// Every key, in the order of [`Config`]'s fields.
+pub fn keys() -> Vec<&'static str> {
+    KEY_NAMES.to_vec()
+}
+
+const KEY_NAMES: &[&str] = &[
+    "game",
+    "env_preset",
+    "fire_starts",
+    "total_steps",
+    "buffer_size",
+    "learning_starts",
+    "train_frequency",
+    "batch_size",
+    "gamma",
+    "epsilon_start",
+    "epsilon_end",
+    "exploration_steps",
+    "target_update",
+    "learning_rate",
+    "optimizer",
+    "optimizer_eps",
+    "optimizer_decay",
+    "loss",
+    "double_dqn",
+    "dueling",
+    "network",
+    "max_grad_norm",
+    "clip_rewards",
+    "life_loss_terminal",
+    "num_envs",
+    "threads",
+    "seed",
+    "checkpoint_every",
+    "best_window",
+    "log_every_updates",
+    "save_replay",
+];
+
+/// Keys that may be left out (meaning the default the field's doc names); `none` removes them.
+const OPTIONAL_KEYS: &[&str] = &["optimizer_eps", "optimizer_decay", "max_grad_norm"];
+
+/// Which values an enumerated key takes, for error messages.
+fn choices(key: &str) -> Option<&'static [&'static str]> {
+    match key {
+        "env_preset" => Some(EnvPreset::NAMES),
+        "optimizer" => Some(OptimizerKind::NAMES),
+        "loss" => Some(LossKind::NAMES),
+        "network" => Some(NetworkKind::NAMES),
+        _ => None,
+    }
+}
+
+fn config_err(msg: impl Into<String>) -> DqnError {
+    DqnError::Config(msg.into())
+}
+
+impl Config {
+    /// A shipped preset by name.
+    pub fn preset(name: &str) -> Result<Config, DqnError> {
+        let text = PRESETS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).ok_or_else(|| {
+            let known: Vec<&str> = PRESETS.iter().map(|(n, _)| *n).collect();
+            config_err(format!("unknown preset `{name}`; the presets are: {}", known.join(", ")))
+        })?;
+        Config::from_toml(text).map_err(|e| config_err(format!("preset `{name}`: {e}")))
+    }
+
+    /// Parses a complete configuration (every key but the optional ones).
+    pub fn from_toml(text: &str) -> Result<Config, DqnError> {
+        let table: toml::Table =
+            toml::from_str(text).map_err(|e| config_err(format!("not valid TOML: {e}")))?;
+        Config::from_table(table)
+    }
+
+    fn from_table(table: toml::Table) -> Result<Config, DqnError> {
+        if let Some(k) = table.keys().find(|k| !KEY_NAMES.contains(&k.as_str())) {
+            return Err(unknown_key(k));
+        }
+        if let Some(k) =
+            KEY_NAMES.iter().find(|k| !OPTIONAL_KEYS.contains(k) && !table.contains_key(**k))
+        {
+            return Err(config_err(format!("key `{k}` is missing")));
+        }
+        for (key, value) in &table {
+            if let (Some(valid), toml::Value::String(s)) = (choices(key), value) {
+                if !valid.contains(&s.as_str()) {
+                    return Err(config_err(format!(
+                        "`{key}` cannot be `{s}`; valid values: {}",
+                        valid.join(", ")
+                    )));
+                }
+            }
+        }
+        // Through text, so that a type error names the key and shows its line.
+        let text = toml::to_string(&table).expect("a table of plain values");
+        let config: Config = toml::from_str(&text).map_err(|e: toml::de::Error| {
+            let line = e
+                .span()
+                .and_then(|sp| text[..sp.start].rfind('\n').map(|b| b + 1).or(Some(0)))
+                .and_then(|b| text[b..].lines().next())
+                .unwrap_or("");
+            config_err(format!("{} (at `{}`)", e.message(), line.trim()))
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// The configuration as TOML, one key per line in the struct's order.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a config is plain data")
+    }
+
+    /// Overlays the keys of a (possibly partial) TOML document.
+    pub fn merge_toml(&mut self, text: &str) -> Result<(), DqnError> {
+        let overlay: toml::Table =
+            toml::from_str(text).map_err(|e| config_err(format!("not valid TOML: {e}")))?;
+        let mut table = self.table();
+        for (k, v) in overlay {
+            table.insert(k, v);
+        }
+        *self = Config::from_table(table)?;
+        Ok(())
+    }
+
+    /// Applies `key=value` overrides in order. A value is read as TOML (`1e-4`, `true`,
+    /// `"text"`), else as a bare string (`optimizer=adam`); `none` removes an optional key.
+    pub fn apply_overrides<S: AsRef<str>>(&mut self, overrides: &[S]) -> Result<(), DqnError> {
+        let mut table = self.table();
+        for item in overrides {
+            let item = item.as_ref();
+            let (key, value) = item.split_once('=').ok_or_else(|| {
+                config_err(format!("override `{item}` is not of the form key=value"))
+            })?;
+            let (key, value) = (key.trim(), value.trim());
+            if !KEY_NAMES.contains(&key) {
+                return Err(unknown_key(key));
+            }
+            if value == "none" && OPTIONAL_KEYS.contains(&key) {
+                table.remove(key);
+                continue;
+            }
+            let parsed = parse_value(value);
+            let parsed = match (&table.get(key), parsed) {
+                // `seed=1` into a float key and the like: TOML integers are also floats here.
+                (Some(toml::Value::Float(_)), toml::Value::Integer(i)) => {
+                    toml::Value::Float(i as f64)
+                }
+                (None, toml::Value::Integer(i)) if OPTIONAL_KEYS.contains(&key) => {
+                    toml::Value::Float(i as f64)
+                }
+                (_, v) => v,
+            };
+            table.insert(key.to_string(), parsed);
+        }
+        *self = Config::from_table(table)?;
+        Ok(())
+    }
+
+    fn table(&self) -> toml::Table {
+        toml::Table::try_from(self).expect("a config is plain data")
+    }
+
+    /// The keys whose values differ between `self` and `other`, with both values.
+    pub fn differences(&self, other: &Config) -> BTreeMap<String, (String, String)> {
+        let (a, b) = (self.table(), other.table());
+        KEY_NAMES
+            .iter()
+            .filter_map(|k| {
+                let (x, y) = (a.get(*k), b.get(*k));
+                (x != y).then(|| {
+                    let show =
+                        |v: Option<&toml::Value>| v.map_or("(default)".into(), |v| v.to_string());
+                    (k.to_string(), (show(x), show(y)))
+                })
+            })
+            .collect()
+    }
+
+    /// Checks ranges and combinations, with a message saying which key to change.
+    pub fn validate(&self) -> Result<(), DqnError> {
+        let positive = [
+            ("total_steps", self.total_steps),
+            ("train_frequency", self.train_frequency),
+            ("target_update", self.target_update),
+            ("checkpoint_every", self.checkpoint_every),
+            ("log_every_updates", self.log_every_updates),
+            ("buffer_size", self.buffer_size as u64),
+            ("batch_size", self.batch_size as u64),
+            ("num_envs", self.num_envs as u64),
+            ("threads", self.threads as u64),
+            ("best_window", self.best_window as u64),
+        ];
+        if let Some((k, _)) = positive.iter().find(|(_, v)| *v == 0) {
+            return Err(config_err(format!("`{k}` must be at least 1")));
+        }
+        if !(0.0..=1.0).contains(&self.gamma) {
+            return Err(config_err(format!("`gamma` must be in [0, 1], got {}", self.gamma)));
+        }
+        for (k, v) in [("epsilon_start", self.epsilon_start), ("epsilon_end", self.epsilon_end)] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(config_err(format!("`{k}` must be in [0, 1], got {v}")));
+            }
+        }
+        if self.epsilon_end > self.epsilon_start {
+            return Err(config_err("`epsilon_end` must not exceed `epsilon_start`"));
+        }
+        if !(self.learning_rate > 0.0 && self.learning_rate.is_finite()) {
+            return Err(config_err(format!(
+                "`learning_rate` must be positive, got {}",
+                self.learning_rate
+            )));
+        }
+        for (k, v) in [
+            ("optimizer_eps", self.optimizer_eps),
+            ("optimizer_decay", self.optimizer_decay),
+            ("max_grad_norm", self.max_grad_norm),
+        ] {
+            if let Some(v) = v {
+                if !(v > 0.0 && v.is_finite()) {
+                    return Err(config_err(format!("`{k}` must be positive, got {v}")));
+                }
+            }
+        }
+        if let Some(d) = self.optimizer_decay {
+            if d >= 1.0 {
+                return Err(config_err(format!("`optimizer_decay` must be below 1, got {d}")));
+            }
+        }
+        if self.threads > qnet::MAX_THREADS {
+            return Err(config_err(format!(
+                "`threads` must be at most {}, got {}",
+                qnet::MAX_THREADS,
+                self.threads
+            )));
+        }
+        if self.buffer_size < self.num_envs {
+            return Err(config_err(format!(
+                "`buffer_size` ({}) must be at least `num_envs` ({}): each environment gets \
+                 buffer_size / num_envs transitions",
+                self.buffer_size, self.num_envs
+            )));
+        }
+        if self.fire_starts > 0 && self.env_preset != EnvPreset::Report {
+            return Err(config_err(format!(
+                "`fire_starts` is the report's loop and needs env_preset = \"report\" (got \
+                 \"{}\"); set fire_starts = 0",
+                self.env_preset
+            )));
+        }
+        if self.env_preset == EnvPreset::Catch && self.network == NetworkKind::Nature {
+            return Err(config_err(
+                "the catch environment's 2x20x10 images are too small for the nature network; \
+                 set network = \"tiny\"",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The optimizer with its hyperparameters.
+    pub fn optimizer_config(&self) -> qnet::OptimizerConfig {
+        let lr = self.learning_rate;
+        match self.optimizer {
+            OptimizerKind::Adam => qnet::OptimizerConfig::Adam {
+                lr,
+                beta1: 0.9,
+                beta2: 0.999,
+                eps: self.optimizer_eps.unwrap_or(1e-8),
+            },
+            OptimizerKind::RmsProp => qnet::OptimizerConfig::RmsProp {
+                lr,
+                alpha: self.optimizer_decay.unwrap_or(0.99),
+                eps: self.optimizer_eps.unwrap_or(1e-8),
+                momentum: 0.0,
+                centered: false,
+            },
+            OptimizerKind::DeepMindRmsProp => qnet::OptimizerConfig::DeepMindRmsProp {
+                lr,
+                decay: self.optimizer_decay.unwrap_or(0.95),
+                min_squared_gradient: self.optimizer_eps.unwrap_or(0.01),
+            },
+        }
+    }
+
+    /// ε at step `t`: CleanRL's `linear_schedule`, the report's formula.
+    pub fn epsilon(&self, t: u64) -> f64 {
+        if self.exploration_steps == 0 {
+            return self.epsilon_end;
+        }
+        let slope = (self.epsilon_end - self.epsilon_start) / self.exploration_steps as f64;
+        (slope * t as f64 + self.epsilon_start).max(self.epsilon_end)
+    }
+}
+
+fn unknown_key(key: &str) -> DqnError {
+    config_err(format!("unknown key `{key}`; valid keys: {}", KEY_NAMES.join(", ")))
+}
+
+fn parse_value(value: &str) -> toml::Value {
+    let doc = format!("v = {value}");
+    match toml::from_str::<toml::Table>(&doc) {
+        Ok(mut t) => t.remove("v").expect("the key just parsed"),
+        Err(_) => toml::Value::String(value.to_string()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_preset_parses_and_round_trips() {
+        for (name, _) in PRESETS {
+            let c = Config::preset(name).unwrap();
+            assert_eq!(Config::from_toml(&c.to_toml()).unwrap(), c, "{name}");
+        }
+    }
+
+    #[test]
+    fn overrides_parse_numbers_strings_and_none() {
+        let mut c = Config::preset("report-run1").unwrap();
+        c.apply_overrides(&[
+            "total_steps=20000",
+            "learning_rate=3e-4",
+            "optimizer=rmsprop",
+            "double_dqn=true",
+            "max_grad_norm=10",
+            "gamma=1",
+        ])
+        .unwrap();
+        assert_eq!(c.total_steps, 20_000);
+        assert_eq!(c.learning_rate, 3e-4);
+        assert_eq!(c.optimizer, OptimizerKind::RmsProp);
+        assert!(c.double_dqn);
+        assert_eq!(c.max_grad_norm, Some(10.0));
+        assert_eq!(c.gamma, 1.0);
+        c.apply_overrides(&["max_grad_norm=none"]).unwrap();
+        assert_eq!(c.max_grad_norm, None);
+    }
+
+    #[test]
+    fn bad_keys_and_values_list_what_is_valid() {
+        let mut c = Config::preset("cleanrl").unwrap();
+        let e = c.apply_overrides(&["learning_starst=5"]).unwrap_err().to_string();
+        assert!(
+            e.contains("unknown key `learning_starst`") && e.contains("learning_starts"),
+            "{e}"
+        );
+        let e = c.apply_overrides(&["optimizer=sgd"]).unwrap_err().to_string();
+        assert!(e.contains("adam, rmsprop, deepmind_rmsprop"), "{e}");
+        let e = c.apply_overrides(&["batch_size=0"]).unwrap_err().to_string();
+        assert!(e.contains("`batch_size` must be at least 1"), "{e}");
+        let e = c.apply_overrides(&["total_steps=many"]).unwrap_err().to_string();
+        assert!(e.contains("total_steps = \"many\"") && e.contains("expected u64"), "{e}");
+        let e = c.apply_overrides(&["noequals"]).unwrap_err().to_string();
+        assert!(e.contains("key=value"), "{e}");
+        let e = Config::preset("nope").unwrap_err().to_string();
+        assert!(e.contains("report-run1"), "{e}");
+        let e = Config::from_toml("gamma = 0.9").unwrap_err().to_string();
+        assert!(e.contains("is missing"), "{e}");
+    }
+
+    #[test]
+    fn epsilon_follows_the_linear_schedule() {
+        let c = Config::preset("report-run1").unwrap();
+        assert_eq!(c.epsilon(0), 1.0);
+        assert!((c.epsilon(50_000) - 0.55).abs() < 1e-12);
+        assert_eq!(c.epsilon(100_000), 0.1);
+        assert_eq!(c.epsilon(10_000_000), 0.1);
+    }
+}

@@ -1,0 +1,239 @@
+//! What the trainer needs from environments, and the Atari vector env behind it.
+//!
+//! The trainer is generic over [`Environment`] so that the learning test drives the very loop
+//! that trains on Atari, with the small [`crate::Catch`] game instead of an emulator.
+
+use atari_env::wrappers::{
+    FrameStackObservation, GrayscaleObservation, MaxAndSkip, RecordEpisodeStatistics,
+    ResizeObservation,
+};
+use atari_env::{
+    AtariEnv, BatchView, Env, EnvError, Episode, Pipeline, Preset, RomImage, Step, VectorEnv,
+};
+
+use crate::replay::ObsLayout;
+use crate::DqnError;
+
+/// A finished game with its raw (unclipped) score and length, as `RecordEpisodeStatistics`
+/// reports them (see [`crate::metrics`] for what the length counts).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GameEnd {
+    pub score: f64,
+    pub length: u64,
+}
+
+/// The batch of the last reset or step, one entry per environment, with same-step autoreset:
+/// an environment whose episode ended shows its next episode's first observation and keeps the
+/// last one in [`Outcome::final_obs`].
+pub trait Outcome {
+    /// All observations, environment after environment.
+    fn obs(&self) -> &[u8];
+    fn final_obs(&self, env: usize) -> Option<&[u8]>;
+    /// The reward of the step as the environment gives it (clipped or not by its wrappers).
+    fn reward(&self, env: usize) -> f64;
+    fn terminated(&self, env: usize) -> bool;
+    fn truncated(&self, env: usize) -> bool;
+    /// Lives left at the end of the step (before any autoreset).
+    fn lives(&self, env: usize) -> i32;
+    /// The game that ended at this step, if one did.
+    fn game_end(&self, env: usize) -> Option<GameEnd>;
+}
+
+/// `num_envs` environments stepped together.
+pub trait Environment {
+    type Outcome<'a>: Outcome
+    where
+        Self: 'a;
+
+    fn num_envs(&self) -> usize;
+    fn num_actions(&self) -> usize;
+    fn layout(&self) -> ObsLayout;
+    /// Resets every environment, environment `i` with seed `seed + i`.
+    fn reset(&mut self, seed: u64) -> Result<Self::Outcome<'_>, DqnError>;
+    fn step(&mut self, actions: &[usize]) -> Result<Self::Outcome<'_>, DqnError>;
+    /// Everything that determines the environments' future (emulators, random streams, wrapper
+    /// buffers), for an exact resume; `None` when this environment cannot save it.
+    fn save_state(&self) -> Option<Vec<u8>>;
+    /// Restores [`Environment::save_state`]'s bytes.
+    fn load_state(&mut self, state: &[u8]) -> Result<(), DqnError>;
+}
+
+impl Outcome for BatchView<'_> {
+    fn obs(&self) -> &[u8] {
+        BatchView::obs(self)
+    }
+    fn final_obs(&self, env: usize) -> Option<&[u8]> {
+        BatchView::final_obs(self, env)
+    }
+    fn reward(&self, env: usize) -> f64 {
+        self.rewards()[env]
+    }
+    fn terminated(&self, env: usize) -> bool {
+        BatchView::terminated(self)[env]
+    }
+    fn truncated(&self, env: usize) -> bool {
+        BatchView::truncated(self)[env]
+    }
+    fn lives(&self, env: usize) -> i32 {
+        self.infos()[env].lives
+    }
+    fn game_end(&self, env: usize) -> Option<GameEnd> {
+        self.episodes()[env].map(|e| GameEnd { score: e.total_reward, length: e.length })
+    }
+}
+
+/// Atari games through an `atari-env` preset in a [`VectorEnv`].
+pub struct AtariVector {
+    env: VectorEnv,
+    layout: ObsLayout,
+}
+
+impl AtariVector {
+    /// `num_envs` copies of `preset` on `rom`, stepped on `threads` threads (at most one per
+    /// environment), with the report's FIRE presses after each new game when `fire_starts > 0`
+    /// (report preset only).
+    pub fn new(
+        rom: &RomImage,
+        preset: Preset,
+        num_envs: usize,
+        threads: usize,
+        fire_starts: u32,
+    ) -> Result<AtariVector, DqnError> {
+        let pipelines = (0..num_envs)
+            .map(|_| match (preset, fire_starts) {
+                (_, 0) => preset.pipeline(rom),
+                (Preset::Report, n) => report_with_fire_starts(rom, n),
+                (p, _) => Err(EnvError::Incompatible {
+                    wrapper: "fire_starts",
+                    reason: format!(
+                        "the report's FIRE presses are only for the report preset, not {p}"
+                    ),
+                }),
+            })
+            .collect::<Result<Vec<Pipeline>, EnvError>>()?;
+        let shape = pipelines[0].obs_shape().to_vec();
+        let [stack, height, width] = shape[..] else {
+            return Err(DqnError::Config(format!(
+                "preset {preset} gives observations of shape {shape:?}, the trainer needs stacks \
+                 [stack, height, width]"
+            )));
+        };
+        // The report's pipeline max-pools whole stacks, so its consecutive observations share
+        // no frames; every other preset slides its stack by one frame per step.
+        let planes_per_step = if preset == Preset::Report { stack } else { 1 };
+        let env = VectorEnv::new(pipelines, threads.clamp(1, num_envs))?;
+        Ok(AtariVector { env, layout: ObsLayout { stack, height, width, planes_per_step } })
+    }
+
+    pub fn vector(&self) -> &VectorEnv {
+        &self.env
+    }
+}
+
+impl Environment for AtariVector {
+    type Outcome<'a> = BatchView<'a>;
+
+    fn num_envs(&self) -> usize {
+        self.env.num_envs()
+    }
+    fn num_actions(&self) -> usize {
+        self.env.num_actions()
+    }
+    fn layout(&self) -> ObsLayout {
+        self.layout
+    }
+    fn reset(&mut self, seed: u64) -> Result<BatchView<'_>, DqnError> {
+        Ok(self.env.reset(Some(seed))?)
+    }
+    fn step(&mut self, actions: &[usize]) -> Result<BatchView<'_>, DqnError> {
+        Ok(self.env.step(actions)?)
+    }
+    fn save_state(&self) -> Option<Vec<u8>> {
+        // Only a vector env broken by an earlier failure cannot be saved; that failure has
+        // already stopped the run.
+        self.env.save_state().ok()
+    }
+    fn load_state(&mut self, state: &[u8]) -> Result<(), DqnError> {
+        Ok(self.env.load_state(state)?)
+    }
+}
+
+/// The report's composition (`atari_env::Preset::Report`) with [`FireStarts`] on top.
+fn report_with_fire_starts(rom: &RomImage, max: u32) -> Result<Pipeline, EnvError> {
+    let env = RecordEpisodeStatistics::new(AtariEnv::new(rom, Preset::Report.base_config())?);
+    let env = GrayscaleObservation::new(ResizeObservation::new(env, (84, 84))?)?;
+    let env = MaxAndSkip::new(FrameStackObservation::new(env, 4)?, 4)?;
+    Ok(Pipeline::new(Box::new(FireStarts::new(env, max)?)))
+}
+
+/// The report's loop starts each game with `random.randint(1, 30)` FIRE steps that it does not
+/// store; as a wrapper, those steps belong to the reset. The count is drawn from the base env's
+/// own generator, so that it follows the env's seeding.
+pub struct FireStarts<E> {
+    inner: E,
+    max: u32,
+}
+
+impl<E: Env> FireStarts<E> {
+    pub fn new(inner: E, max: u32) -> Result<FireStarts<E>, EnvError> {
+        let meanings = inner.atari().action_meanings();
+        if meanings.get(1) != Some(&"FIRE") || max == 0 {
+            return Err(EnvError::Incompatible {
+                wrapper: "FireStarts",
+                reason: format!("needs FIRE as action 1 and a positive count; actions {meanings:?}, count {max}"),
+            });
+        }
+        Ok(FireStarts { inner, max })
+    }
+}
+
+impl<E: Env> Env for FireStarts<E> {
+    fn obs_shape(&self) -> &[usize] {
+        self.inner.obs_shape()
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
+        self.inner.reset(seed)?;
+        let presses = self.inner.atari_mut().np_random().integers(1, i64::from(self.max) + 1)?;
+        for _ in 0..presses {
+            // A game cannot end while being served; should one, start another.
+            if self.inner.step(1)?.done() {
+                self.inner.reset(None)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn step(&mut self, action: usize) -> Result<Step, EnvError> {
+        self.inner.step(action)
+    }
+
+    fn observation(&mut self) -> &[u8] {
+        self.inner.observation()
+    }
+
+    fn atari(&self) -> &AtariEnv {
+        self.inner.atari()
+    }
+
+    fn atari_mut(&mut self) -> &mut AtariEnv {
+        self.inner.atari_mut()
+    }
+
+    fn episode(&self) -> Option<Episode> {
+        self.inner.episode()
+    }
+
+    fn save_state(&self, out: &mut Vec<u8>) {
+        // Nothing of its own changes: the presses are drawn from the base env's generator.
+        self.inner.save_state(out)
+    }
+
+    fn load_state(&mut self, input: &mut &[u8]) -> Result<(), EnvError> {
+        self.inner.load_state(input)
+    }
+
+    fn skip_drawing_next_step(&mut self) {
+        self.inner.skip_drawing_next_step()
+    }
+}

@@ -1,0 +1,46 @@
+//! The DQN agent and trainer: replay memory, the learning loop, presets, checkpoints, resume
+//! and logs.
+//!
+//! - [`Config`]: every setting, with the report's names; presets in `configs/` ([`PRESETS`]).
+//! - [`ReplayMemory`]: each frame stored once, stacks rebuilt exactly as the environment
+//!   produced them.
+//! - [`Trainer`]: the loop of Mnih et al. (2015) as CleanRL's `dqn_atari.py` writes it, over
+//!   any [`Environment`]: the Atari vector env ([`AtariVector`]) or the small [`Catch`] game;
+//!   with its run directory (config, `metrics.csv`, TensorBoard events, checkpoints, best
+//!   model) and exact resume.
+//! - [`tensorboard`]: event files written and read without a protobuf library.
+//!
+//! ```no_run
+//! use std::sync::atomic::AtomicBool;
+//! use dqn::{Catch, Config, ProgressBar, Trainer};
+//!
+//! let mut config = Config::preset("report-run1")?;
+//! config.apply_overrides(&["env_preset=catch", "network=tiny", "fire_starts=0", "total_steps=20000"])?;
+//! let mut trainer = Trainer::new(config, Catch::new(1), "runs/catch".as_ref())?;
+//! let summary = trainer.run(&AtomicBool::new(false), &mut ProgressBar::new())?;
+//! println!("{} games, best mean score {:?}", summary.games, summary.best_score);
+//! # Ok::<(), dqn::DqnError>(())
+//! ```
+
+mod catch;
+pub mod config;
+mod env;
+mod error;
+mod files;
+pub mod metrics;
+mod progress;
+pub mod replay;
+mod rng;
+pub mod tensorboard;
+mod trainer;
+
+pub use catch::{Catch, CatchBatch, CATCH_ACTIONS};
+pub use config::{
+    Config, EnvPreset, LossKind, NetworkKind, OptimizerKind, DEFAULT_PRESET, PRESETS,
+};
+pub use env::{AtariVector, Environment, FireStarts, GameEnd, Outcome};
+pub use error::DqnError;
+pub use progress::{ProgressBar, Status};
+pub use replay::{ObsLayout, ReplayMemory, SampleBuffers};
+pub use rng::Rng;
+pub use trainer::{evaluate, network_spec, Finish, Summary, Trainer};

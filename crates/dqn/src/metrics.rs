@@ -1,0 +1,120 @@
+//! The run's logs: `metrics.csv` and a TensorBoard event file with the same scalars.
+//!
+//! `metrics.csv` has one header and two kinds of rows, told apart by the `kind` column:
+//!
+//! | kind | step | return | length | epsilon | loss | mean_q | steps_per_s | wall_time |
+//! |---|---|---|---|---|---|---|---|---|
+//! | `game`: a finished game | env steps so far | raw score | agent steps | ε | | | | seconds |
+//! | `train`: every `log_every_updates` updates | env steps so far | | | ε | mean loss | mean Q(s, a) | env steps/s since the last row | seconds |
+//!
+//! A game's `return` is its raw score and `length` the steps of the environment right under
+//! `RecordEpisodeStatistics`, as CleanRL's `episodic_return` and `episodic_length` are: emulated
+//! frames for the NoFrameskip presets (`cleanrl`, `sb3`), 4-frame steps for the v5 ones
+//! (`report`, `gymnasium`). `step` counts agent steps over all environments.
+//!
+//! The TensorBoard tags are CleanRL's: `charts/episodic_return`, `charts/episodic_length`,
+//! `charts/epsilon`, `losses/td_loss`, `losses/q_values`, `charts/SPS`.
+
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use crate::tensorboard::{truncated_for_append, EventWriter};
+use crate::DqnError;
+
+pub const CSV_HEADER: &str = "kind,step,return,length,epsilon,loss,mean_q,steps_per_s,wall_time\n";
+
+/// The CSV and event writers of one run directory.
+pub struct Metrics {
+    csv_path: PathBuf,
+    csv: BufWriter<File>,
+    events: EventWriter,
+    line: String,
+}
+
+impl Metrics {
+    /// New files in `dir`.
+    pub fn create(dir: &Path, wall_time: f64) -> Result<Metrics, DqnError> {
+        let csv_path = dir.join("metrics.csv");
+        let file = File::create(&csv_path).map_err(DqnError::io(&csv_path))?;
+        let mut csv = BufWriter::new(file);
+        csv.write_all(CSV_HEADER.as_bytes()).map_err(DqnError::io(&csv_path))?;
+        let events = EventWriter::create(dir, wall_time)?;
+        Ok(Metrics { csv_path, csv, events, line: String::with_capacity(256) })
+    }
+
+    /// The files of `dir` cut to the lengths a checkpoint recorded, appended to from there.
+    pub fn resume(
+        dir: &Path,
+        csv_len: u64,
+        events_file: &str,
+        events_len: u64,
+    ) -> Result<Metrics, DqnError> {
+        let csv_path = dir.join("metrics.csv");
+        let csv = BufWriter::new(truncated_for_append(&csv_path, csv_len)?);
+        let events = EventWriter::resume(&dir.join(events_file), events_len)?;
+        Ok(Metrics { csv_path, csv, events, line: String::with_capacity(256) })
+    }
+
+    pub fn events_file(&self) -> String {
+        self.events.path().file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+    }
+
+    pub fn game(
+        &mut self,
+        wall: f64,
+        step: u64,
+        score: f64,
+        length: u64,
+        epsilon: f64,
+    ) -> Result<(), DqnError> {
+        self.line.clear();
+        let _ = writeln!(self.line, "game,{step},{score},{length},{epsilon},,,,{wall:.3}");
+        self.csv.write_all(self.line.as_bytes()).map_err(DqnError::io(&self.csv_path))?;
+        self.events.scalars(
+            wall,
+            step,
+            &[
+                ("charts/episodic_return", score as f32),
+                ("charts/episodic_length", length as f32),
+                ("charts/epsilon", epsilon as f32),
+            ],
+        )
+    }
+
+    pub fn train(
+        &mut self,
+        wall: f64,
+        step: u64,
+        epsilon: f64,
+        loss: f64,
+        mean_q: f64,
+        steps_per_s: f64,
+    ) -> Result<(), DqnError> {
+        self.line.clear();
+        let _ = writeln!(
+            self.line,
+            "train,{step},,,{epsilon},{loss},{mean_q},{steps_per_s:.1},{wall:.3}"
+        );
+        self.csv.write_all(self.line.as_bytes()).map_err(DqnError::io(&self.csv_path))?;
+        self.events.scalars(
+            wall,
+            step,
+            &[
+                ("losses/td_loss", loss as f32),
+                ("losses/q_values", mean_q as f32),
+                ("charts/SPS", steps_per_s as f32),
+            ],
+        )
+    }
+
+    /// Flushes and syncs both files; returns their lengths (CSV, events).
+    pub fn sync(&mut self) -> Result<(u64, u64), DqnError> {
+        self.csv.flush().map_err(DqnError::io(&self.csv_path))?;
+        let f = self.csv.get_ref();
+        f.sync_data().map_err(DqnError::io(&self.csv_path))?;
+        let csv_len = f.metadata().map_err(DqnError::io(&self.csv_path))?.len();
+        Ok((csv_len, self.events.sync()?))
+    }
+}
