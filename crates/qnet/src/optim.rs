@@ -133,6 +133,27 @@ fn lerp(start: f32, end: f32, weight: f32) -> f32 {
     }
 }
 
+/// A state value below `f32::MIN_POSITIVE` (a subnormal) becomes 0.
+///
+/// Why: the running averages of a parameter whose gradient stays 0 (a unit that never fires)
+/// decay geometrically into the subnormal range, and `exp_avg_sq` (`beta2 = 0.999`) takes
+/// some 16,000 steps to cross it. Arithmetic on subnormals takes a slow microcode path on x86,
+/// which made long training runs several times slower. Flushing changes no parameter: a
+/// subnormal `exp_avg` moves its parameter by less than `1.2e-38 / eps * lr`, under half an
+/// ulp of any parameter larger than about 1e-26; a subnormal `exp_avg_sq` adds less than
+/// `1.1e-19 / sqrt(1 - beta2^t)` to a denominator of at least `eps`, under half its ulp for
+/// `eps >= 1e-10`. (The same holds for the RMSProp averages.) PyTorch keeps the subnormals,
+/// so its state buffers can differ in those values, never in the parameters. Selecting
+/// instead of branching keeps the loops vectorised.
+#[inline(always)]
+fn flush(x: f32) -> f32 {
+    if x.abs() < f32::MIN_POSITIVE {
+        0.0
+    } else {
+        x
+    }
+}
+
 impl Optimizer {
     pub fn new(config: OptimizerConfig, params: usize) -> Optimizer {
         let state = config.buffers().iter().map(|_| vec![0.0; params]).collect();
@@ -210,8 +231,8 @@ impl Optimizer {
                     params.iter_mut().zip(grad).zip(m.iter_mut()).zip(v.iter_mut())
                 {
                     let g = g * scale;
-                    *m = lerp(*m, g, lerp_w);
-                    *v = *v * beta2 + one_minus_beta2 * g * g;
+                    *m = flush(lerp(*m, g, lerp_w));
+                    *v = flush(*v * beta2 + one_minus_beta2 * g * g);
                     let denom = v.sqrt() / bc2_sqrt + eps;
                     *p += neg_step_size * (*m / denom);
                 }
@@ -225,10 +246,10 @@ impl Optimizer {
                 let mut gavg = if centered { rest.first_mut().map(|g| &mut **g) } else { None };
                 for i in 0..params.len() {
                     let g = grad[i] * scale;
-                    sq[i] = sq[i] * alpha + one_minus_alpha * g * g;
+                    sq[i] = flush(sq[i] * alpha + one_minus_alpha * g * g);
                     let mut avg = match gavg.as_mut() {
                         Some(ga) => {
-                            ga[i] = lerp(ga[i], g, one_minus_alpha);
+                            ga[i] = flush(lerp(ga[i], g, one_minus_alpha));
                             (sq[i] + -ga[i] * ga[i]).sqrt()
                         }
                         None => sq[i].sqrt(),
@@ -236,7 +257,7 @@ impl Optimizer {
                     avg += eps;
                     match buf.as_mut() {
                         Some(b) => {
-                            b[i] = b[i] * momentum + g / avg;
+                            b[i] = flush(b[i] * momentum + g / avg);
                             params[i] += neg_lr * b[i];
                         }
                         None => params[i] += neg_lr * (g / avg),
@@ -249,8 +270,8 @@ impl Optimizer {
                     params.iter_mut().zip(grad).zip(ga.iter_mut()).zip(sq.iter_mut())
                 {
                     let g = g * scale;
-                    *ga = *ga * decay + one_minus_decay * g;
-                    *sq = *sq * decay + one_minus_decay * (g * g);
+                    *ga = flush(*ga * decay + one_minus_decay * g);
+                    *sq = flush(*sq * decay + one_minus_decay * (g * g));
                     *p -= lr * g / (*sq - *ga * *ga + min_sq).sqrt();
                 }
             }
@@ -333,5 +354,89 @@ mod tests {
         let [a, b] = &mut opt.state[..] else { unreachable!() };
         Optimizer::apply(consts, &mut p, &[0.5, -2.0, 0.0], 1.0, &mut [a, b]);
         assert!((p[0] - 0.99).abs() < 1e-6 && (p[1] - 1.01).abs() < 1e-6 && p[2] == 1.0, "{p:?}");
+    }
+
+    /// Gradients that stop (a dead unit) let the averages decay through the subnormal range:
+    /// the state is flushed to 0 there, and the parameters stay bit-identical to the same
+    /// arithmetic without flushing.
+    #[test]
+    fn decaying_averages_are_flushed_without_changing_parameters() {
+        let configs = [
+            OptimizerConfig::adam(1e-4),
+            OptimizerConfig::RmsProp {
+                lr: 1e-4,
+                alpha: 0.99,
+                eps: 1e-8,
+                momentum: 0.9,
+                centered: true,
+            },
+            OptimizerConfig::DeepMindRmsProp {
+                lr: 2.5e-4,
+                decay: 0.95,
+                min_squared_gradient: 0.01,
+            },
+        ];
+        for config in configs {
+            let mut opt = Optimizer::new(config, 3);
+            let mut p = [0.3f32, -0.02, 0.7];
+            let mut reference = ReferenceStep::new(config);
+            let mut q = p;
+            for t in 0..40_000 {
+                let g = if t < 3 { [1e-3, -2e-2, 0.5] } else { [0.0; 3] };
+                let consts = opt.begin_step();
+                let mut bufs: Vec<&mut [f32]> = opt.state.iter_mut().map(|b| &mut b[..]).collect();
+                Optimizer::apply(consts, &mut p, &g, 1.0, &mut bufs);
+                reference.step(&mut q, &g, t as f64 + 1.0);
+            }
+            assert_eq!(p.map(f32::to_bits), q.map(f32::to_bits), "{config:?}: parameters");
+            for b in &opt.state {
+                assert!(b.iter().all(|&x| x == 0.0 || x.is_normal()), "{config:?}: {b:?}");
+            }
+            assert!(reference.saw_subnormal, "{config:?}: the unflushed run never went subnormal");
+        }
+    }
+
+    /// The optimizers' arithmetic without flushing, as PyTorch does it.
+    struct ReferenceStep {
+        config: OptimizerConfig,
+        state: [[f32; 3]; 3],
+        saw_subnormal: bool,
+    }
+
+    impl ReferenceStep {
+        fn new(config: OptimizerConfig) -> Self {
+            ReferenceStep { config, state: [[0.0; 3]; 3], saw_subnormal: false }
+        }
+
+        fn step(&mut self, p: &mut [f32; 3], g: &[f32; 3], t: f64) {
+            let [a, b, c] = &mut self.state;
+            for i in 0..3 {
+                match self.config {
+                    OptimizerConfig::Adam { lr, beta1, beta2, eps } => {
+                        a[i] = lerp(a[i], g[i], (1.0 - beta1) as f32);
+                        b[i] = b[i] * beta2 as f32 + (1.0 - beta2) as f32 * g[i] * g[i];
+                        let bc2 = ((1.0 - beta2.powf(t)).sqrt()) as f32;
+                        let denom = b[i].sqrt() / bc2 + eps as f32;
+                        p[i] += (-(lr / (1.0 - beta1.powf(t)))) as f32 * (a[i] / denom);
+                    }
+                    OptimizerConfig::RmsProp { lr, alpha, eps, momentum, .. } => {
+                        let (alpha, one) = (alpha as f32, (1.0 - alpha) as f32);
+                        a[i] = a[i] * alpha + one * g[i] * g[i];
+                        c[i] = lerp(c[i], g[i], one);
+                        let avg = (a[i] + -c[i] * c[i]).sqrt() + eps as f32;
+                        b[i] = b[i] * momentum as f32 + g[i] / avg;
+                        p[i] += (-lr) as f32 * b[i];
+                    }
+                    OptimizerConfig::DeepMindRmsProp { lr, decay, min_squared_gradient } => {
+                        let (d, one) = (decay as f32, (1.0 - decay) as f32);
+                        a[i] = a[i] * d + one * g[i];
+                        b[i] = b[i] * d + one * (g[i] * g[i]);
+                        p[i] -= lr as f32 * g[i]
+                            / (b[i] - a[i] * a[i] + min_squared_gradient as f32).sqrt();
+                    }
+                }
+            }
+            self.saw_subnormal |= self.state.iter().flatten().any(|x| x.is_subnormal());
+        }
     }
 }
