@@ -8,6 +8,11 @@ FrameStackObservation(4)), PyTorch on CPU with 2 threads. It runs `learning_star
 untimed (filling the memory), then times `steps` more steps of full training and prints one
 JSON line.
 
+`--pipeline report --loss huber --lr 1.25e-4 --end-e 0.1` is the same loop on the report's
+environment instead (ALE/Breakout-v5, which skips 4 frames with sticky actions, then
+ResizeObservation, GrayscaleObservation, FrameStackObservation(4) and SB3's MaxAndSkipEnv(4))
+with the report's loss and learning rate: the reference of `atari-dqn bench report`.
+
     python tools/train_bench_cleanrl.py --learning-starts 5000 --steps 2000
 """
 
@@ -32,6 +37,20 @@ from stable_baselines3.common.atari_wrappers import (
 from stable_baselines3.common.buffers import ReplayBuffer
 
 gym.register_envs(ale_py)
+
+
+def make_report_env(game, seed):
+    def thunk():
+        env = gym.make(f"ALE/{game}-v5")
+        env = gym.wrappers.RecordEpisodeStatistics(env)
+        env = gym.wrappers.ResizeObservation(env, (84, 84))
+        env = gym.wrappers.GrayscaleObservation(env)
+        env = gym.wrappers.FrameStackObservation(env, 4)
+        env = MaxAndSkipEnv(env, skip=4)
+        env.action_space.seed(seed)
+        return env
+
+    return thunk
 
 
 def make_env(env_id, seed):
@@ -83,6 +102,9 @@ def main():
     p.add_argument("--end-e", type=float, default=0.01)
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--pipeline", choices=["cleanrl", "report"], default="cleanrl")
+    p.add_argument("--loss", choices=["mse", "huber"], default="mse")
+    p.add_argument("--lr", type=float, default=1e-4)
     a = p.parse_args()
 
     torch.set_num_threads(a.threads)
@@ -90,9 +112,13 @@ def main():
     np.random.seed(a.seed)
     torch.manual_seed(a.seed)
     device = torch.device("cpu")
-    envs = gym.vector.SyncVectorEnv([make_env(f"{a.game}NoFrameskip-v4", a.seed)])
+    if a.pipeline == "report":
+        envs = gym.vector.SyncVectorEnv([make_report_env(a.game, a.seed)])
+    else:
+        envs = gym.vector.SyncVectorEnv([make_env(f"{a.game}NoFrameskip-v4", a.seed)])
+    td_loss = F.huber_loss if a.loss == "huber" else F.mse_loss
     q_network = QNetwork(envs.single_action_space.n).to(device)
-    optimizer = torch.optim.Adam(q_network.parameters(), lr=1e-4)
+    optimizer = torch.optim.Adam(q_network.parameters(), lr=a.lr)
     target_network = QNetwork(envs.single_action_space.n).to(device)
     target_network.load_state_dict(q_network.state_dict())
     rb = ReplayBuffer(
@@ -129,7 +155,7 @@ def main():
                     target_max, _ = target_network(data.next_observations).max(dim=1)
                     td_target = data.rewards.flatten() + 0.99 * target_max * (1 - data.dones.flatten())
                 old_val = q_network(data.observations).gather(1, data.actions).squeeze()
-                loss = F.mse_loss(td_target, old_val)
+                loss = td_loss(td_target, old_val)
                 optimizer.zero_grad()
                 loss.backward()
                 optimizer.step()

@@ -8,6 +8,7 @@ mod emulate;
 mod game;
 mod observe;
 mod output;
+mod plot;
 mod reference;
 mod roms;
 mod train;
@@ -31,6 +32,8 @@ enum Command {
     Observe(observe::ObserveArgs),
     /// Train a DQN agent (presets from configs/; --resume continues a run).
     Train(train::TrainArgs),
+    /// Draw the report's training figures (PNG) from one run directory or several.
+    Plot(plot::PlotArgs),
     /// Measure throughput (emulator, ...) beside the Python references when installed.
     Bench(bench::BenchArgs),
 }
@@ -42,6 +45,7 @@ fn main() {
         Command::Emulate(args) => emulate::run(args),
         Command::Observe(args) => observe::run(args),
         Command::Train(args) => train::run(args),
+        Command::Plot(args) => plot::run(args),
         Command::Bench(args) => bench::run(args),
     };
     if let Err(e) = result {

@@ -88,6 +88,28 @@ pub fn measure(
     run(duration)
 }
 
+/// Plays `steps` uniformly random actions through one pipeline, reading every observation
+/// (as a Python loop receives it) and resetting when an episode ends: the report's
+/// environment-only micro-benchmark (section 7.1) when `pipeline` is the report's.
+pub fn random_steps(
+    pipeline: &mut Pipeline,
+    steps: u64,
+    seed: u64,
+) -> Result<Throughput, EnvError> {
+    let n = pipeline.num_actions();
+    let mut rng = XorShift(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
+    pipeline.reset(Some(seed))?;
+    let start = Instant::now();
+    for _ in 0..steps {
+        let step = pipeline.step(rng.below(n))?;
+        std::hint::black_box(pipeline.observation());
+        if step.done() {
+            pipeline.reset(None)?;
+        }
+    }
+    Ok(Throughput { steps, seconds: start.elapsed().as_secs_f64() })
+}
+
 /// One configuration's measurements, round by round.
 #[derive(Debug, Clone)]
 pub struct Row {

@@ -16,6 +16,9 @@ pub enum DqnError {
     #[error(transparent)]
     Env(#[from] atari_env::EnvError),
 
+    #[error(transparent)]
+    Plot(#[from] plot::PlotError),
+
     #[error("{}: {message}", path.display())]
     Checkpoint { path: PathBuf, message: String },
 

@@ -9,6 +9,7 @@
 //!   with its run directory (config, `metrics.csv`, TensorBoard events, checkpoints, best
 //!   model) and exact resume.
 //! - [`tensorboard`]: event files written and read without a protobuf library.
+//! - [`figures`]: the report's training curves from run directories, one run or several.
 //!
 //! ```no_run
 //! use std::sync::atomic::AtomicBool;
@@ -26,6 +27,7 @@ mod catch;
 pub mod config;
 mod env;
 mod error;
+pub mod figures;
 mod files;
 pub mod metrics;
 mod progress;

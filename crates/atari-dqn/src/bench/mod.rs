@@ -3,6 +3,7 @@
 mod emulator;
 mod env;
 mod learner;
+mod report;
 mod train;
 
 use anyhow::Result;
@@ -24,6 +25,8 @@ enum BenchWhat {
     Learner(learner::LearnerArgs),
     /// Full DQN training steps per second on Breakout, beside CleanRL's dqn_atari.py loop.
     Train(train::TrainBenchArgs),
+    /// The report's Table 7.1 (environment-only and full-DQN steps/s, run-time projections).
+    Report(report::ReportArgs),
 }
 
 pub fn run(args: BenchArgs) -> Result<()> {
@@ -32,5 +35,6 @@ pub fn run(args: BenchArgs) -> Result<()> {
         BenchWhat::Env(a) => env::run(a),
         BenchWhat::Learner(a) => learner::run(a),
         BenchWhat::Train(a) => train::run(a),
+        BenchWhat::Report(a) => report::run(a),
     }
 }

@@ -18,7 +18,8 @@ use crate::output::emit;
 use crate::reference;
 
 const CLEANRL_BENCH: &str = include_str!("../../../../tools/train_bench_cleanrl.py");
-const BUFFER: u64 = 20_000;
+/// The replay memory of the timed runs: large enough not to wrap, small enough to fill fast.
+pub(super) const BUFFER: u64 = 20_000;
 
 #[derive(Args)]
 pub struct TrainBenchArgs {
@@ -40,17 +41,37 @@ pub struct TrainBenchArgs {
 }
 
 fn ours(rom: &RomImage, learning_starts: u64, steps: u64) -> Result<f64> {
-    let mut config = Config::preset("cleanrl")?;
-    config.apply_overrides(&[
+    training_rate(rom, "cleanrl", &[], learning_starts, steps)
+}
+
+/// Steps per second of our trainer with preset `preset` (and `overrides`) on one environment,
+/// timed over `steps` steps after `learning_starts` steps of filling a `BUFFER`-sized memory,
+/// with ε already at its final value, and no checkpoint on the way.
+pub(super) fn training_rate(
+    rom: &RomImage,
+    preset: &str,
+    overrides: &[&str],
+    learning_starts: u64,
+    steps: u64,
+) -> Result<f64> {
+    let mut config = Config::preset(preset)?;
+    let mut settings = vec![
         format!("learning_starts={learning_starts}"),
         format!("exploration_steps={learning_starts}"),
         format!("total_steps={}", learning_starts + steps),
         format!("buffer_size={BUFFER}"),
         format!("checkpoint_every={}", 10 * (learning_starts + steps)),
-    ])?;
+        "num_envs=1".to_string(),
+    ];
+    settings.extend(overrides.iter().map(|s| s.to_string()));
+    config.apply_overrides(&settings)?;
+    let env_preset: Preset = config
+        .env_preset
+        .atari()
+        .with_context(|| format!("preset {preset} does not train on an Atari game"))?;
     let dir = std::env::temp_dir().join(format!("atari-dqn-bench-train-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let env = AtariVector::new(rom, Preset::CleanRl, 1, config.threads, 0)?;
+    let env = AtariVector::new(rom, env_preset, 1, config.threads, config.fire_starts)?;
     let result = (|| {
         let mut trainer = Trainer::new(config, env, &dir)?;
         let stop = AtomicBool::new(false);

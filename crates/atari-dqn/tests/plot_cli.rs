@@ -1,0 +1,84 @@
+//! `atari-dqn plot` on real run directories: one run, several runs, and what is not a run.
+
+use std::fs;
+use std::process::{Command, Output};
+
+fn atari_dqn(args: &[&str]) -> (bool, String, String) {
+    let Output { status, stdout, stderr } =
+        Command::new(env!("CARGO_BIN_EXE_atari-dqn")).args(args).output().expect("it runs");
+    let stderr = String::from_utf8_lossy(&stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "the command panicked:\n{stderr}");
+    (status.success(), String::from_utf8_lossy(&stdout).into_owned(), stderr)
+}
+
+/// A short Catch run (the built-in game: no ROM needed), so the logs are the trainer's own.
+fn train_catch(dir: &str, seed: u32) {
+    let seed = format!("seed={seed}");
+    let (ok, out, err) = atari_dqn(&[
+        "train",
+        "--run-dir",
+        dir,
+        "--set",
+        "env_preset=catch",
+        "--set",
+        "network=tiny",
+        "--set",
+        "fire_starts=0",
+        "--set",
+        "total_steps=6000",
+        "--set",
+        "learning_starts=500",
+        "--set",
+        "exploration_steps=2000",
+        "--set",
+        "log_every_updates=100",
+        "--set",
+        &seed,
+    ]);
+    assert!(ok, "{out}{err}");
+}
+
+#[test]
+fn plots_one_run_and_several_and_refuses_what_is_not_a_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let a = tmp.path().join("seed-1");
+    let b = tmp.path().join("seed-2");
+    train_catch(a.to_str().unwrap(), 1);
+    train_catch(b.to_str().unwrap(), 2);
+
+    let (ok, out, err) = atari_dqn(&["plot", a.to_str().unwrap(), "--every", "1000"]);
+    assert!(ok, "{out}{err}");
+    for name in ["reward", "loss", "q_values", "epsilon", "steps_per_s"] {
+        let png = a.join("plots").join(format!("{name}.png"));
+        let bytes = fs::read(&png).unwrap_or_else(|e| panic!("{}: {e}\n{out}", png.display()));
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        // The PNG's own header: 1000 x 600 by default.
+        assert_eq!(&bytes[16..24], &[0, 0, 3, 232, 0, 0, 2, 88]);
+    }
+
+    let both = tmp.path().join("both");
+    let (ok, out, err) = atari_dqn(&[
+        "plot",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--out",
+        both.to_str().unwrap(),
+        "--width",
+        "640",
+        "--height",
+        "400",
+    ]);
+    assert!(ok, "{out}{err}");
+    assert_eq!(out.matches("wrote ").count(), 5, "{out}");
+    let one = fs::read(a.join("plots/reward.png")).unwrap();
+    let two = fs::read(both.join("reward.png")).unwrap();
+    assert_ne!(one, two);
+
+    let (ok, _, err) = atari_dqn(&["plot", tmp.path().to_str().unwrap()]);
+    assert!(!ok);
+    assert!(err.contains("metrics.csv") && err.contains("atari-dqn train"), "{err}");
+    fs::write(a.join("metrics.csv"), "not,a,log\n").unwrap();
+    let (ok, _, err) = atari_dqn(&["plot", a.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(err.contains("line 1"), "{err}");
+}
