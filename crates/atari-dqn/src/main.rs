@@ -5,6 +5,7 @@
 
 mod bench;
 mod emulate;
+mod eval;
 mod game;
 mod observe;
 mod output;
@@ -32,6 +33,8 @@ enum Command {
     Observe(observe::ObserveArgs),
     /// Train a DQN agent (presets from configs/; --resume continues a run).
     Train(train::TrainArgs),
+    /// Play whole games with a trained agent and print its score table (mean, std, min, max).
+    Eval(eval::EvalArgs),
     /// Draw the report's training figures (PNG) from one run directory or several.
     Plot(plot::PlotArgs),
     /// Measure throughput (emulator, ...) beside the Python references when installed.
@@ -45,6 +48,7 @@ fn main() {
         Command::Emulate(args) => emulate::run(args),
         Command::Observe(args) => observe::run(args),
         Command::Train(args) => train::run(args),
+        Command::Eval(args) => eval::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Bench(args) => bench::run(args),
     };

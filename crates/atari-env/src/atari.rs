@@ -271,6 +271,10 @@ pub struct AtariEnv {
     phase: Phase,
     /// Emulate the next step without drawing its last frame (see `skip_drawing_next_step`).
     skip_drawing: bool,
+    /// Keep every emulated frame's screen in `frames` (see [`AtariEnv::record_frames`]).
+    recording: bool,
+    /// Screens recorded since the last [`AtariEnv::drain_frames`], one after another.
+    frames: Vec<u8>,
 }
 
 impl AtariEnv {
@@ -304,6 +308,8 @@ impl AtariEnv {
             obs_fresh: false,
             phase: Phase::BeforeReset,
             skip_drawing: false,
+            recording: false,
+            frames: Vec::new(),
         })
     }
 
@@ -341,6 +347,43 @@ impl AtariEnv {
         self.ale.screen_exact_and_palette()
     }
 
+    /// Starts or stops recording the screen of every emulated frame: the one a reset ends
+    /// on and each frame of each step, skipped or not, as a video of the real game at 60 fps
+    /// needs (Gymnasium's `RecordVideo` renders once per step; the frames in between are what
+    /// makes the game's own motion visible). While recording, every frame is drawn, whatever
+    /// the drawing hints say; results are the same either way. The screens wait in a buffer
+    /// until [`AtariEnv::drain_frames`], which reuses its memory, so a long recording
+    /// allocates only while the buffer grows to the most frames between two drains.
+    pub fn record_frames(&mut self, on: bool) {
+        self.recording = on;
+        if !on {
+            self.frames.clear();
+        }
+    }
+
+    pub fn is_recording(&self) -> bool {
+        self.recording
+    }
+
+    /// Frames recorded since the last drain.
+    pub fn recorded_frames(&self) -> usize {
+        self.frames.len() / self.ale.screen().len()
+    }
+
+    /// Hands each recorded screen (colour register values, `160 x height`) in order to `f`
+    /// with the palette that turns it into colours, then empties the buffer; the first error
+    /// stops and is returned (the buffer is emptied all the same).
+    pub fn drain_frames<E>(
+        &mut self,
+        mut f: impl FnMut(&[u8], &Palette) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let len = self.ale.screen().len();
+        let palette = self.ale.palette();
+        let result = self.frames.chunks_exact(len).try_for_each(|screen| f(screen, palette));
+        self.frames.clear();
+        result
+    }
+
     pub fn info(&self) -> Info {
         Info {
             lives: self.ale.lives(),
@@ -372,6 +415,9 @@ impl Env for AtariEnv {
         self.skip_drawing = false;
         self.ale.set_drawing(true);
         self.ale.reset_game()?;
+        if self.recording {
+            self.frames.extend_from_slice(self.ale.screen_exact());
+        }
         self.obs_fresh = false;
         self.phase = Phase::Running;
         Ok(())
@@ -385,12 +431,18 @@ impl Env for AtariEnv {
         }
         let count = self.action_set.len();
         let &a = self.action_set.get(action).ok_or(EnvError::ActionOutOfRange { action, count })?;
-        // Only the last frame of a step can be observed: the others are not drawn.
+        // Only the last frame of a step can be observed: the others are not drawn (unless
+        // they are recorded).
         let draw_last = !std::mem::take(&mut self.skip_drawing);
         let mut reward = 0.0;
         for k in 1..=self.config.frameskip {
-            self.ale.set_drawing(draw_last && k == self.config.frameskip);
+            self.ale.set_drawing(self.recording || (draw_last && k == self.config.frameskip));
+            let before = self.ale.frame_number();
             reward += self.ale.act(a, 1.0) as f64;
+            // Once the game is over, ALE ignores the step's remaining frames.
+            if self.recording && self.ale.frame_number() != before {
+                self.frames.extend_from_slice(self.ale.screen());
+            }
         }
         let terminated = self.ale.is_game_terminal();
         let truncated = self.ale.is_truncated();

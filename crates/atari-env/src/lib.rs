@@ -10,7 +10,9 @@
 //! - [`AtariEnv`]: ale-py's `AtariEnv`, with its seeding ([`seeding`] reproduces numpy's).
 //! - [`wrappers`]: one type per Gymnasium / SB3 wrapper, composable through [`Env`].
 //! - [`Pipeline`] and [`Preset`]: the standard compositions, with the lifecycle checks a
-//!   training loop wants (no step before reset or after the end).
+//!   training loop wants (no step before reset or after the end), and their evaluation
+//!   forms ([`Preset::evaluation`]: whole games, raw scores, FIRE after each lost life).
+//! - [`AtariEnv::record_frames`]: every emulated frame kept, for videos of the real game.
 //! - [`VectorEnv`]: several pipelines stepped on a persistent thread pool, with same-step
 //!   autoreset and the final observation kept for the replay memory.
 //! - [`image`]: OpenCV's INTER_AREA resize and the two grayscale conversions.
@@ -27,6 +29,8 @@ mod state;
 pub mod vector;
 pub mod wrappers;
 
+/// The colours of the screens [`AtariEnv`] hands out (its screen and recorded frames).
+pub use ale::Palette;
 pub use atari::{AtariConfig, AtariEnv, Info, ObsType, RomImage};
 pub use error::EnvError;
 pub use pipeline::{Pipeline, Preset};

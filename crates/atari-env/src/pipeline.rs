@@ -6,9 +6,9 @@ use std::str::FromStr;
 use atari2600::state::{Persist, StateError};
 
 use crate::wrappers::{
-    AtariPreprocessing, AtariPreprocessingConfig, ClipReward, EpisodicLife, FireReset,
-    FrameStackObservation, GrayscaleObservation, MaxAndSkip, NoopReset, RecordEpisodeStatistics,
-    ResizeObservation, WarpFrame,
+    AtariPreprocessing, AtariPreprocessingConfig, ClipReward, EpisodicLife, FireOnLifeLoss,
+    FireReset, FrameStackObservation, GrayscaleObservation, MaxAndSkip, NoopReset,
+    RecordEpisodeStatistics, ResizeObservation, WarpFrame,
 };
 use crate::{state, AtariConfig, AtariEnv, Env, EnvError, Episode, Info, RomImage, Step};
 
@@ -213,11 +213,70 @@ impl Preset {
         };
         Ok(Pipeline::new(env))
     }
+
+    /// The composition for evaluating an agent trained on this preset: the same
+    /// observations (the same wrappers, so the network sees what it learned on), but whole
+    /// games with raw rewards. SB3's `EpisodicLifeEnv` and `ClipRewardEnv` are left out;
+    /// the frame limit is the base env's (108,000 frames in every preset). Used as is, it
+    /// misses only the FIRE presses that [`Preset::evaluation`] adds; build on it to start
+    /// games differently (the report's random FIRE starts).
+    pub fn evaluation_env(
+        self,
+        rom: &RomImage,
+        base: &AtariConfig,
+    ) -> Result<Box<dyn Env>, EnvError> {
+        let env = RecordEpisodeStatistics::new(AtariEnv::new(rom, base.clone())?);
+        Ok(match self {
+            Preset::Sb3 => {
+                let env = sb3_whole_games(env)?;
+                Box::new(FrameStackObservation::new(WarpFrame::new(env, 84, 84)?, 4)?)
+            }
+            Preset::CleanRl => {
+                let env = sb3_whole_games(env)?;
+                let env = GrayscaleObservation::new(ResizeObservation::new(env, (84, 84))?)?;
+                Box::new(FrameStackObservation::new(env, 4)?)
+            }
+            Preset::Gymnasium => {
+                let config =
+                    AtariPreprocessingConfig { terminal_on_life_loss: false, ..Default::default() };
+                Box::new(FrameStackObservation::new(AtariPreprocessing::new(env, config)?, 4)?)
+            }
+            Preset::Report => {
+                let env = GrayscaleObservation::new(ResizeObservation::new(env, (84, 84))?)?;
+                Box::new(MaxAndSkip::new(FrameStackObservation::new(env, 4)?, 4)?)
+            }
+        })
+    }
+
+    /// [`Preset::evaluation_env`] with FIRE pressed when a game starts (unless the preset
+    /// already does) and after each lost life, for games that have FIRE
+    /// ([`FireOnLifeLoss`]): an evaluation episode is a whole game, to game over or to the
+    /// base env's frame limit, that no policy can stall by never serving.
+    pub fn evaluation(self, rom: &RomImage, base: &AtariConfig) -> Result<Pipeline, EnvError> {
+        let env = self.evaluation_env(rom, base)?;
+        let has_fire = env.atari().action_meanings().contains(&"FIRE");
+        if !has_fire {
+            return Ok(Pipeline::new(env));
+        }
+        // SB3's FireResetEnv (in sb3 and cleanrl) already presses it when a game starts.
+        let on_reset = !matches!(self, Preset::Sb3 | Preset::CleanRl);
+        Ok(Pipeline::new(Box::new(FireOnLifeLoss::new(env, on_reset)?)))
+    }
 }
 
 /// The wrappers SB3's `AtariWrapper` and CleanRL share, up to the observation transform.
 fn sb3_core<E: Env + 'static>(env: E) -> Result<Box<dyn Env>, EnvError> {
     let env = EpisodicLife::new(MaxAndSkip::new(NoopReset::new(env, 30)?, 4)?);
+    if env.atari().action_meanings().contains(&"FIRE") {
+        Ok(Box::new(FireReset::new(env)?))
+    } else {
+        Ok(Box::new(env))
+    }
+}
+
+/// [`sb3_core`] without `EpisodicLifeEnv`, for whole games.
+fn sb3_whole_games<E: Env + 'static>(env: E) -> Result<Box<dyn Env>, EnvError> {
+    let env = MaxAndSkip::new(NoopReset::new(env, 30)?, 4)?;
     if env.atari().action_meanings().contains(&"FIRE") {
         Ok(Box::new(FireReset::new(env)?))
     } else {

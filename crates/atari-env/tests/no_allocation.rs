@@ -8,7 +8,7 @@ mod common;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use atari_env::{Preset, VectorEnv};
+use atari_env::{Pipeline, Preset, VectorEnv};
 
 struct Counting;
 
@@ -76,6 +76,40 @@ fn steps_and_resets_do_not_allocate_after_the_first_reset() {
         });
         assert!(ends > 0, "{preset}: the run should cross episode ends");
         assert_eq!(n, 0, "{preset}: {n} allocations");
+    }
+    // Evaluation games recorded frame by frame: once a whole game has grown the recording
+    // buffer to a step's worth of frames (a step with a FIRE press after a lost life is the
+    // longest), steps and drains allocate nothing.
+    for preset in [Preset::Sb3, Preset::CleanRl, Preset::Gymnasium, Preset::Report] {
+        let mut env = preset.evaluation(&rom, &preset.base_config()).unwrap();
+        env.atari_mut().record_frames(true);
+        env.reset(Some(2)).unwrap();
+        let (mut frames, mut t) = (0usize, 0usize);
+        let mut play = |env: &mut Pipeline| {
+            t += 1;
+            let step = env.step((t * 7 + t / 5) % env.num_actions()).unwrap();
+            std::hint::black_box(env.observation());
+            let drained = env.atari_mut().drain_frames(|screen, _| {
+                frames += std::hint::black_box(screen).len();
+                Ok::<(), ()>(())
+            });
+            drained.unwrap();
+            step.done()
+        };
+        while !play(&mut env) {}
+        env.reset(None).unwrap();
+        let (mut n, mut ends) = (0, 0);
+        for _ in 0..1500 {
+            let mut done = false;
+            n += allocations_during(|| done = play(&mut env));
+            if done {
+                env.reset(None).unwrap();
+                env.atari_mut().drain_frames(|_, _| Ok::<(), ()>(())).unwrap();
+                ends += 1;
+            }
+        }
+        assert!(frames > 1500 * 4, "{preset}: {frames} bytes of frames recorded");
+        assert_eq!(n, 0, "{preset} evaluation, recording ({ends} games ended): {n} allocations");
     }
     let envs = (0..4).map(|_| Preset::Gymnasium.pipeline(&rom).unwrap()).collect();
     let mut venv = VectorEnv::new(envs, 2).unwrap();

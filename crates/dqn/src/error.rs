@@ -22,6 +22,18 @@ pub enum DqnError {
     #[error("{}: {message}", path.display())]
     Checkpoint { path: PathBuf, message: String },
 
+    #[error(transparent)]
+    Video(#[from] video::VideoError),
+
+    #[error(transparent)]
+    Window(#[from] video::WindowError),
+
+    #[error(
+        "cannot create the video directory {}: {source}; choose a directory you can write to",
+        path.display()
+    )]
+    VideoDir { path: PathBuf, source: std::io::Error },
+
     #[error("replay memory: {0}")]
     Replay(String),
 

@@ -9,6 +9,8 @@
 //!   with its run directory (config, `metrics.csv`, TensorBoard events, checkpoints, best
 //!   model) and exact resume.
 //! - [`tensorboard`]: event files written and read without a protobuf library.
+//! - [`eval`]: whole-game evaluation of a trained agent (the report's Table 7.2), with
+//!   videos of every frame and a live window.
 //! - [`figures`]: the report's training curves from run directories, one run or several.
 //!
 //! ```no_run
@@ -27,6 +29,7 @@ mod catch;
 pub mod config;
 mod env;
 mod error;
+pub mod eval;
 pub mod figures;
 mod files;
 pub mod metrics;

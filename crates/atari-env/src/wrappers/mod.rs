@@ -3,11 +3,14 @@
 //! (a seeded reset inside a wrapper's reset re-seeds, as in Python), the same buffers kept
 //! across steps and episodes, the same early exits.
 //!
+//! [`FireOnLifeLoss`] is this project's own, for evaluating over whole games.
+//!
 //! Each wrapper allocates its buffers when it is built; stepping allocates nothing.
 
 mod atari_preprocessing;
 mod clip_reward;
 mod episodic_life;
+mod fire_on_life_loss;
 mod fire_reset;
 mod frame_stack;
 mod grayscale;
@@ -20,6 +23,7 @@ mod warp_frame;
 pub use atari_preprocessing::{AtariPreprocessing, AtariPreprocessingConfig};
 pub use clip_reward::ClipReward;
 pub use episodic_life::EpisodicLife;
+pub use fire_on_life_loss::FireOnLifeLoss;
 pub use fire_reset::FireReset;
 pub use frame_stack::FrameStackObservation;
 pub use grayscale::GrayscaleObservation;

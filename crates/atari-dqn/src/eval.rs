@@ -1,0 +1,204 @@
+//! `atari-dqn eval`: whole games of a trained agent, scored as the report's Table 7.2 scores
+//! them (see `dqn::eval` for what an evaluation game is).
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use atari_env::{Preset, RomImage};
+use clap::Args;
+use dqn::eval::{
+    evaluate_agent, load_network, locate_model, EpisodeResult, EvalConfig, Recording, VideoFormat,
+    WindowConfig, MAX_EPISODE_FRAMES,
+};
+use dqn::Config;
+
+use crate::game::GameArgs;
+use crate::output::emit;
+
+#[derive(Args)]
+pub struct EvalArgs {
+    /// A run directory (its best.safetensors) or a .safetensors model file: ours, or a PyTorch
+    /// state_dict of the same DQN module saved with safetensors.
+    #[arg(value_name = "CHECKPOINT_OR_RUN_DIR")]
+    model: PathBuf,
+    #[command(flatten)]
+    game: GameArgs,
+    /// Games to play (each a whole game: all lives, up to 108,000 frames).
+    #[arg(long, default_value_t = 10)]
+    episodes: usize,
+    /// Probability of a uniformly random action at each step.
+    #[arg(long, default_value_t = dqn::eval::DEFAULT_EPSILON)]
+    epsilon: f64,
+    /// Seeds the first game and the random actions: the same seed gives the same scores.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Also print the result as one JSON object, on the last line.
+    #[arg(long)]
+    json: bool,
+    /// Write one MP4 per game into DIR: every frame of the real game, 160x210 at 60 fps.
+    #[arg(long, value_name = "DIR")]
+    video: Option<PathBuf>,
+    /// With --video: write GIFs instead of MP4s.
+    #[arg(long, requires = "video")]
+    gif: bool,
+    /// Show the games in a window at 60 fps (needs an X display); closing it stops.
+    #[arg(long)]
+    window: bool,
+    /// For a model file: the training preset whose environment it was trained on
+    /// [default: report-run1].
+    #[arg(long, value_name = "NAME")]
+    preset: Option<String>,
+    /// The environment preset (report, cleanrl, sb3, gymnasium), instead of the run's or the
+    /// preset's.
+    #[arg(long, value_name = "NAME")]
+    env_preset: Option<String>,
+    /// Press FIRE a random 1 to N times when each game starts (the report's fire_starts,
+    /// report preset only), instead of the run's or the preset's setting; 0 presses once.
+    #[arg(long, value_name = "N")]
+    fire_starts: Option<u32>,
+    /// Cut games off after this many frames instead of ALE v5's 108,000 (for tests).
+    #[arg(long, value_name = "FRAMES", default_value_t = MAX_EPISODE_FRAMES, hide = true)]
+    max_episode_frames: u32,
+}
+
+pub fn run(args: EvalArgs) -> Result<()> {
+    let source = locate_model(&args.model)?;
+    if let Some(note) = &source.note {
+        eprintln!("note: {note}");
+    }
+    let config = match (&source.run_config, &args.preset) {
+        (Some(_), Some(_)) => bail!(
+            "{} is a run directory: its config.toml says how the agent was trained; leave out \
+             --preset (--env-preset overrides the environment)",
+            args.model.display()
+        ),
+        (Some(c), None) => c.clone(),
+        (None, preset) => {
+            let name = preset.as_deref().unwrap_or(dqn::DEFAULT_PRESET);
+            let c = Config::preset(name)?;
+            if preset.is_none() && args.env_preset.is_none() {
+                eprintln!(
+                    "note: {} is a model file without its run directory; playing on the {} \
+                     preset's environment (env_preset {}, fire_starts {}); pass --preset or \
+                     --env-preset if it was trained on another",
+                    args.model.display(),
+                    name,
+                    c.env_preset,
+                    c.fire_starts
+                );
+            }
+            c
+        }
+    };
+    let rom = match &source.run_config {
+        Some(run) => {
+            if let Some(id) = args.game.game.as_deref().filter(|id| *id != run.game) {
+                bail!(
+                    "{} trained on `{}`, not `{id}`; leave out --game to evaluate it on {}",
+                    args.model.display(),
+                    run.game,
+                    run.game
+                );
+            }
+            let game = GameArgs { game: Some(run.game.clone()), ..args.game.clone() };
+            let rom = if args.game.rom.is_some() { args.game.load()? } else { game.load()? };
+            if let Some(id) = rom.info.map(|i| i.id).filter(|id| *id != run.game) {
+                bail!(
+                    "{} is the ROM of `{id}`, but {} trained on `{}`",
+                    rom.path.display(),
+                    args.model.display(),
+                    run.game
+                );
+            }
+            rom
+        }
+        None => args.game.load()?,
+    };
+    let game = match rom.info {
+        Some(info) => info.id.to_string(),
+        None => rom.path.file_stem().map_or("game".into(), |s| s.to_string_lossy().into_owned()),
+    };
+
+    let mut eval = EvalConfig::for_training(&config)?;
+    if let Some(name) = &args.env_preset {
+        let preset: Preset = name.parse()?;
+        if preset != eval.env_preset && source.run_config.is_some() {
+            eprintln!(
+                "note: the run trained on the {} preset; playing on {preset}",
+                eval.env_preset
+            );
+        }
+        if preset != Preset::Report {
+            eval.fire_starts = 0;
+        }
+        eval.env_preset = preset;
+    }
+    if let Some(n) = args.fire_starts {
+        eval.fire_starts = n;
+    }
+    eval.episodes = args.episodes;
+    eval.epsilon = args.epsilon;
+    eval.seed = args.seed;
+    eval.max_episode_frames = args.max_episode_frames;
+
+    let image = RomImage::from(&rom);
+    let env = eval.pipeline(&image)?;
+    // SB3's WarpFrame keeps a channel axis of 1: the same bytes as [stack, height, width].
+    let (&[c, h, w] | &[c, h, w, 1]) = env.obs_shape() else {
+        bail!(
+            "the {} preset gives observations of shape {:?}, not image stacks",
+            eval.env_preset,
+            env.obs_shape()
+        );
+    };
+    let mut net = load_network(&source.model, [c, h, w], &game, &env.action_meanings())?;
+    drop(env);
+
+    let format = if args.gif { VideoFormat::Gif } else { VideoFormat::Mp4 };
+    let recording = Recording {
+        video: args.video.clone().map(|dir| (dir, format)),
+        window: args.window.then(|| WindowConfig::new(format!("atari-dqn eval — {game}"))),
+    };
+    let total = eval.episodes;
+    let mut report = |i: usize, e: &EpisodeResult| {
+        let cut = if e.truncated { ", cut off at the frame limit" } else { "" };
+        let video = e.video.as_ref().map_or(String::new(), |v| {
+            format!("; {} ({} frames, {} KiB)", v.path.display(), v.frames, v.bytes.div_ceil(1024))
+        });
+        eprintln!(
+            "episode {}/{total}: score {} in {} steps ({} frames{cut}){video}",
+            i + 1,
+            e.score,
+            e.steps,
+            e.frames
+        );
+    };
+    let result = evaluate_agent(&mut net, &image, &game, &eval, recording, &mut report)?;
+    if result.window_closed {
+        eprintln!(
+            "note: the window was closed; {} of {total} episodes were played",
+            result.episodes.len()
+        );
+    }
+    let Some(stats) = result.stats else {
+        bail!("the window was closed before the first game ended: there are no scores");
+    };
+    let mut out = format!(
+        "{} on {game}: {} episode(s), env preset {}, fire starts {}, epsilon {}, seed {}, frame \
+         limit {}\n{}\nstd is the population standard deviation (ddof = 0, numpy's np.std \
+         default) of the raw game scores\n",
+        source.model.display(),
+        stats.episodes,
+        eval.env_preset,
+        eval.fire_starts,
+        eval.epsilon,
+        eval.seed,
+        eval.max_episode_frames,
+        stats.table(&game)
+    );
+    if args.json {
+        out.push_str(&stats.json());
+        out.push('\n');
+    }
+    emit(&out)
+}

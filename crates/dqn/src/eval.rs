@@ -1,0 +1,500 @@
+//! Evaluation of a trained agent over whole games, scored as the report's Table 7.2 scores
+//! them.
+//!
+//! An evaluation episode is one whole game on the preprocessing the agent trained with (the
+//! run's `env_preset` and `fire_starts`, so the network sees what it learned on), ended only
+//! by game over or by ALE v5's 108,000-frame limit (`max_num_frames_per_episode`, 30 minutes
+//! of play): no life-loss terminal, FIRE pressed at the start and after each lost life so that
+//! no policy can stall by never serving ([`atari_env::wrappers::FireOnLifeLoss`]), and raw,
+//! unclipped scores. The agent acts ε-greedily (ε = 0.05 by default, as DQN evaluations do)
+//! with its own generator and the first game is seeded, so a seed gives the same scores on
+//! every run.
+//!
+//! With a [`Recording`], every emulated frame (not only the agent's frame-skipped
+//! observations) goes, at the game's 60 fps, to one MP4 or GIF per episode and/or to a live
+//! window.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use atari_env::wrappers::FireOnLifeLoss;
+use atari_env::{Palette, Pipeline, Preset, RomImage};
+use qnet::{Head, NetSpec, QNet};
+use video::{VideoConfig, VideoWriter, Window, WindowState};
+/// The recording settings' types, so that callers need not depend on `video` themselves.
+pub use video::{VideoFormat, VideoSummary, WindowConfig};
+
+use crate::config::Config;
+use crate::env::FireStarts;
+use crate::rng::Rng;
+use crate::DqnError;
+
+/// ε of the evaluation policy when none is given (Mnih et al. 2015, and most DQN reports).
+pub const DEFAULT_EPSILON: f64 = 0.05;
+
+/// ALE v5's `max_num_frames_per_episode`: a game is cut off after 30 minutes at 60 fps.
+pub const MAX_EPISODE_FRAMES: u32 = 108_000;
+
+/// The generator stream of the ε decisions (the trainer's streams are 0 to 3).
+const EPSILON_STREAM: u64 = 4;
+
+/// How the games of an evaluation are played.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EvalConfig {
+    /// The preprocessing the agent was trained with.
+    pub env_preset: Preset,
+    /// The report's 1..=N random FIRE presses at the start of each game (0: one press, when
+    /// the game has FIRE and the preset does not press it itself).
+    pub fire_starts: u32,
+    pub episodes: usize,
+    /// Probability of a uniformly random action instead of the greedy one, at each step.
+    pub epsilon: f64,
+    /// Seeds the first game (later games continue its generators) and the ε decisions.
+    pub seed: u64,
+    /// Frames after which a game is cut off (truncated); [`MAX_EPISODE_FRAMES`] unless a
+    /// test wants short games.
+    pub max_episode_frames: u32,
+}
+
+impl EvalConfig {
+    /// The environment of a training configuration, with 10 episodes, ε = 0.05, seed 0 and
+    /// the full frame limit.
+    pub fn for_training(config: &Config) -> Result<EvalConfig, DqnError> {
+        let env_preset = config.env_preset.atari().ok_or_else(|| {
+            DqnError::Config(
+                "the catch environment is a test game without a screen; evaluation plays Atari \
+                 games (env_preset report, cleanrl, sb3 or gymnasium)"
+                    .into(),
+            )
+        })?;
+        Ok(EvalConfig {
+            env_preset,
+            fire_starts: config.fire_starts,
+            episodes: 10,
+            epsilon: DEFAULT_EPSILON,
+            seed: 0,
+            max_episode_frames: MAX_EPISODE_FRAMES,
+        })
+    }
+
+    fn validate(&self) -> Result<(), DqnError> {
+        let bad = |m: String| Err(DqnError::Config(m));
+        if self.episodes == 0 {
+            return bad("evaluation needs at least 1 episode".into());
+        }
+        if !(0.0..=1.0).contains(&self.epsilon) {
+            return bad(format!("epsilon must be in [0, 1], got {}", self.epsilon));
+        }
+        if self.max_episode_frames == 0 {
+            return bad("the frame limit must be at least 1 frame (ALE v5's is 108000)".into());
+        }
+        if self.fire_starts > 0 && self.env_preset != Preset::Report {
+            return bad(format!(
+                "the report's FIRE starts (fire_starts = {}) need the report preset, not {}",
+                self.fire_starts, self.env_preset
+            ));
+        }
+        Ok(())
+    }
+
+    /// The evaluation environment: [`Preset::evaluation`], or with the report's FIRE starts
+    /// (which then replace the single press at the start).
+    pub fn pipeline(&self, rom: &RomImage) -> Result<Pipeline, DqnError> {
+        self.validate()?;
+        let mut base = self.env_preset.base_config();
+        base.max_num_frames_per_episode = Some(self.max_episode_frames);
+        if self.fire_starts == 0 {
+            return Ok(self.env_preset.evaluation(rom, &base)?);
+        }
+        let env = FireStarts::new(self.env_preset.evaluation_env(rom, &base)?, self.fire_starts)?;
+        Ok(Pipeline::new(Box::new(FireOnLifeLoss::new(env, false)?)))
+    }
+}
+
+/// Where the weights to evaluate are, and the run they come from.
+#[derive(Clone, Debug)]
+pub struct ModelSource {
+    pub model: PathBuf,
+    /// The run's configuration, when a run directory was given.
+    pub run_config: Option<Config>,
+    /// Something the user should know about the choice (a fallback taken).
+    pub note: Option<String>,
+}
+
+/// Resolves what the user named: a run directory (its `best.safetensors`, else its
+/// `model.safetensors` with a note, and its `config.toml`), or a safetensors model file.
+pub fn locate_model(path: &Path) -> Result<ModelSource, DqnError> {
+    let fail = |message: String| Err(DqnError::Checkpoint { path: path.to_path_buf(), message });
+    let meta = match std::fs::metadata(path) {
+        Ok(m) => m,
+        Err(e) => {
+            return fail(format!(
+                "cannot read it ({e}); pass a run directory (written by `atari-dqn train`) or a \
+                 .safetensors model file"
+            ))
+        }
+    };
+    if !meta.is_dir() {
+        return Ok(ModelSource { model: path.to_path_buf(), run_config: None, note: None });
+    }
+    let config_path = path.join("config.toml");
+    let text = match std::fs::read_to_string(&config_path) {
+        Ok(t) => t,
+        Err(e) => {
+            return fail(format!(
+                "a directory but not a run directory (cannot read config.toml: {e}); pass a run \
+                 directory written by `atari-dqn train`, or a .safetensors model file"
+            ))
+        }
+    };
+    let config = Config::from_toml(&text).map_err(|e| DqnError::Checkpoint {
+        path: config_path.clone(),
+        message: format!("{e}; the run directory's config.toml is damaged"),
+    })?;
+    let (best, last) = (path.join("best.safetensors"), path.join("model.safetensors"));
+    if best.is_file() {
+        return Ok(ModelSource { model: best, run_config: Some(config), note: None });
+    }
+    if last.is_file() {
+        let note = format!(
+            "{} has no best.safetensors yet (training writes it once its first games are \
+             scored); evaluating model.safetensors, the network of the last checkpoint",
+            path.display()
+        );
+        return Ok(ModelSource { model: last, run_config: Some(config), note: Some(note) });
+    }
+    fail(format!(
+        "the run has no model yet: training writes best.safetensors once its first games are \
+         scored and model.safetensors at each checkpoint (every {} steps); wait for one, or pass \
+         a .safetensors file",
+        config.checkpoint_every
+    ))
+}
+
+/// The network in the safetensors file at `path` (ours, or PyTorch's
+/// `save_file(model.state_dict())` of the same module: the files are the same, tensors under
+/// their PyTorch names and no metadata needed), for observations of shape `input` on `game`,
+/// whose action set is `actions`.
+///
+/// The architecture is read from the tensors: the Nature CNN (`network.0.weight` ...
+/// `network.9.bias`), its dueling form (`torso.*`, `value.*`, `advantage.*`) or the tiny test
+/// network; the action count from the output layer, which must match the game's.
+pub fn load_network(
+    path: &Path,
+    input: [usize; 3],
+    game: &str,
+    actions: &[&str],
+) -> Result<QNet, DqnError> {
+    let tensors = qnet::inspect(path)?;
+    let names: BTreeSet<&str> = tensors.iter().map(|(n, _, _)| n.as_str()).collect();
+    let candidates = [
+        NetSpec::nature(Head::Standard),
+        NetSpec::nature(Head::Dueling),
+        NetSpec::tiny(input, Head::Standard),
+        NetSpec::tiny(input, Head::Dueling),
+    ];
+    for spec in candidates {
+        let Ok(wanted) = spec.tensors(1) else { continue };
+        if wanted.len() != names.len() || !wanted.iter().all(|t| names.contains(t.name.as_str())) {
+            continue;
+        }
+        let fail = |message: String| Err(DqnError::Checkpoint { path: path.into(), message });
+        if spec.input != input {
+            return fail(format!(
+                "the file is a Nature CNN, which reads 4x84x84 stacks, but this environment gives \
+                 {input:?}"
+            ));
+        }
+        // The last tensor is the output layer's bias, one value per action.
+        let output = &wanted[wanted.len() - 1].name;
+        let shape = tensors.iter().find(|(n, _, _)| n == output).map(|(_, _, s)| s.as_slice());
+        let n = match shape {
+            Some([n]) if *n > 0 => *n,
+            other => {
+                return fail(format!(
+                    "the output layer `{output}` has shape {other:?}, not [actions]"
+                ))
+            }
+        };
+        if n != actions.len() {
+            return fail(format!(
+                "the network has {n} outputs (one Q-value per action), but {game} has {} \
+                 actions ({}): it was trained on another game; evaluate it with the --game it \
+                 was trained on",
+                actions.len(),
+                actions.join(", ")
+            ));
+        }
+        return Ok(QNet::from_file(&spec, n, path)?);
+    }
+    let present: Vec<&str> = names.into_iter().collect();
+    Err(DqnError::Checkpoint {
+        path: path.into(),
+        message: format!(
+            "not a DQN network this program knows (the Nature CNN `network.0.weight` ... \
+             `network.9.bias`, its dueling form `torso.*`, `value.*`, `advantage.*`, or the tiny \
+             test network); the file holds: {}",
+            if present.is_empty() { "no tensors".to_string() } else { present.join(", ") }
+        ),
+    })
+}
+
+/// Where an evaluation shows or records its games (nothing by default).
+#[derive(Clone, Debug, Default)]
+pub struct Recording {
+    /// One file per episode, `<game>-episode-<n>.<mp4|gif>`, in this directory (created when
+    /// missing).
+    pub video: Option<(PathBuf, VideoFormat)>,
+    /// A live window (its size is set to the game's screen).
+    pub window: Option<WindowConfig>,
+}
+
+/// One finished game.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EpisodeResult {
+    /// The raw game score.
+    pub score: f64,
+    /// The agent's decisions.
+    pub steps: u64,
+    /// Emulated frames of the game (ALE's episode frame number at its end).
+    pub frames: u64,
+    /// Cut off by the frame limit rather than ended by the game.
+    pub truncated: bool,
+    pub video: Option<VideoSummary>,
+}
+
+/// Mean, standard deviation, minimum and maximum of the scores: a row of the report's
+/// Table 7.2. The standard deviation is the population one (`ddof = 0`, numpy's `np.std`
+/// default).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScoreStats {
+    pub mean: f64,
+    pub std: f64,
+    pub min: f64,
+    pub max: f64,
+    pub episodes: usize,
+}
+
+impl ScoreStats {
+    /// `None` for no scores.
+    pub fn of(scores: &[f64]) -> Option<ScoreStats> {
+        if scores.is_empty() {
+            return None;
+        }
+        let n = scores.len() as f64;
+        let mean = scores.iter().sum::<f64>() / n;
+        let var = scores.iter().map(|s| (s - mean) * (s - mean)).sum::<f64>() / n;
+        Some(ScoreStats {
+            mean,
+            std: var.sqrt(),
+            min: scores.iter().copied().fold(f64::INFINITY, f64::min),
+            max: scores.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            episodes: scores.len(),
+        })
+    }
+
+    /// `{"mean": .., "std": .., "min": .., "max": .., "episodes": ..}` on one line, spaced
+    /// as Python's `json.dumps` spaces it.
+    pub fn json(&self) -> String {
+        let num = |v: f64| serde_json::Value::from(v).to_string();
+        format!(
+            "{{\"mean\": {}, \"std\": {}, \"min\": {}, \"max\": {}, \"episodes\": {}}}",
+            num(self.mean),
+            num(self.std),
+            num(self.min),
+            num(self.max),
+            self.episodes
+        )
+    }
+
+    /// The row as a Markdown table with its header, for `game` (an ALE id, shown as a name).
+    pub fn table(&self, game: &str) -> String {
+        let name = display_name(game);
+        let cells = [
+            name.clone(),
+            format!("{:.2}", self.mean),
+            format!("{:.2}", self.std),
+            score_text(self.min),
+            score_text(self.max),
+            self.episodes.to_string(),
+        ];
+        let heads = ["Game", "Mean", "Std", "Min", "Max", "Episodes"];
+        let widths: Vec<usize> =
+            heads.iter().zip(&cells).map(|(h, c)| h.len().max(c.chars().count())).collect();
+        let row = |items: &[String]| {
+            let padded: Vec<String> = items
+                .iter()
+                .zip(&widths)
+                .enumerate()
+                .map(|(i, (c, w))| if i == 0 { format!("{c:<w$}") } else { format!("{c:>w$}") })
+                .collect();
+            format!("| {} |", padded.join(" | "))
+        };
+        let heads: Vec<String> = heads.iter().map(|h| h.to_string()).collect();
+        // Markdown alignment: the name to the left, the numbers to the right.
+        let rule: Vec<String> = widths
+            .iter()
+            .enumerate()
+            .map(
+                |(i, w)| if i == 0 { "-".repeat(w + 2) } else { format!("{}:", "-".repeat(w + 1)) },
+            )
+            .collect();
+        format!("{}\n|{}|\n{}", row(&heads), rule.join("|"), row(&cells))
+    }
+}
+
+/// `space_invaders` → `Space Invaders`.
+fn display_name(id: &str) -> String {
+    id.split('_')
+        .map(|w| {
+            let mut c = w.chars();
+            c.next().map_or(String::new(), |f| f.to_uppercase().chain(c).collect())
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Integral scores without decimals.
+fn score_text(v: f64) -> String {
+    if v.fract() == 0.0 && v.abs() < 1e15 {
+        format!("{v:.0}")
+    } else {
+        format!("{v:.2}")
+    }
+}
+
+/// What an evaluation played.
+#[derive(Clone, Debug)]
+pub struct Evaluation {
+    pub episodes: Vec<EpisodeResult>,
+    /// `None` only when the window was closed before the first game ended.
+    pub stats: Option<ScoreStats>,
+    /// The user closed the window: the games after the finished ones were not played.
+    pub window_closed: bool,
+}
+
+/// Where the frames of the current episode go.
+struct Sinks {
+    writer: Option<VideoWriter>,
+    window: Option<Window>,
+    rgb: Vec<u8>,
+    window_closed: bool,
+}
+
+impl Sinks {
+    fn push(&mut self, screen: &[u8], palette: &Palette) -> Result<(), DqnError> {
+        palette.rgb_into(screen, &mut self.rgb);
+        if let Some(w) = &mut self.writer {
+            w.push_rgb(&self.rgb)?;
+        }
+        if let Some(window) = &mut self.window {
+            if window.show_rgb(&self.rgb)? == WindowState::Closed {
+                self.window = None;
+                self.window_closed = true;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Plays `config.episodes` whole games of `net` on `rom` (ALE id `game`, for names), calling
+/// `on_episode` with each finished one. Video files are created before each game is played,
+/// so an unwritable directory fails before anything runs; closing the window stops the
+/// evaluation after the games already finished.
+pub fn evaluate_agent(
+    net: &mut QNet,
+    rom: &RomImage,
+    game: &str,
+    config: &EvalConfig,
+    recording: Recording,
+    on_episode: &mut dyn FnMut(usize, &EpisodeResult),
+) -> Result<Evaluation, DqnError> {
+    let mut env = config.pipeline(rom)?;
+    if net.obs_len() != env.obs_len() || net.n_actions() != env.num_actions() {
+        return Err(DqnError::Config(format!(
+            "the network reads {} bytes and has {} outputs, the environment gives {:?} and has {} \
+             actions",
+            net.obs_len(),
+            net.n_actions(),
+            env.obs_shape(),
+            env.num_actions()
+        )));
+    }
+    let screen_len = env.atari().ale().screen().len();
+    let (width, height) = (160u32, (screen_len / 160) as u32);
+    if let Some((dir, _)) = &recording.video {
+        std::fs::create_dir_all(dir)
+            .map_err(|source| DqnError::VideoDir { path: dir.clone(), source })?;
+    }
+    let window = match recording.window {
+        Some(w) => Some(Window::open(WindowConfig { width, height, ..w })?),
+        None => None,
+    };
+    let recording_frames = recording.video.is_some() || window.is_some();
+    env.atari_mut().record_frames(recording_frames);
+    let mut sinks =
+        Sinks { writer: None, window, rgb: vec![0; screen_len * 3], window_closed: false };
+    let mut rng = Rng::new(config.seed, EPSILON_STREAM);
+    let n_actions = env.num_actions() as u64;
+    let mut episodes = Vec::with_capacity(config.episodes);
+    'games: for i in 0..config.episodes {
+        if let Some((dir, format)) = &recording.video {
+            let name = format!("{game}-episode-{:03}.{}", i + 1, format.extension());
+            let video = VideoConfig::new(width, height);
+            sinks.writer = Some(VideoWriter::create(dir.join(name), *format, video)?);
+        }
+        env.reset((i == 0).then_some(config.seed))?;
+        env.atari_mut().drain_frames(|s, p| sinks.push(s, p))?;
+        let mut steps = 0u64;
+        let step = loop {
+            let action = if rng.unit() < config.epsilon {
+                rng.below(n_actions) as usize
+            } else {
+                net.greedy_action(env.observation())?
+            };
+            let step = env.step(action)?;
+            steps += 1;
+            env.atari_mut().drain_frames(|s, p| sinks.push(s, p))?;
+            if sinks.window_closed {
+                break 'games;
+            }
+            if step.done() {
+                break step;
+            }
+        };
+        let game_end = env.episode().ok_or_else(|| {
+            DqnError::Config("the evaluation environment does not record its games".into())
+        })?;
+        let video = sinks.writer.take().map(VideoWriter::finish).transpose()?;
+        let result = EpisodeResult {
+            score: game_end.total_reward,
+            steps,
+            frames: game_end.frames,
+            truncated: step.truncated && !step.terminated,
+            video,
+        };
+        on_episode(i, &result);
+        episodes.push(result);
+    }
+    let scores: Vec<f64> = episodes.iter().map(|e| e.score).collect();
+    Ok(Evaluation { stats: ScoreStats::of(&scores), episodes, window_closed: sinks.window_closed })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stats_use_the_population_std_and_the_table_shows_them() {
+        let s = ScoreStats::of(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]).unwrap();
+        assert_eq!((s.mean, s.std, s.min, s.max, s.episodes), (5.0, 2.0, 2.0, 9.0, 8));
+        assert_eq!(s.json(), r#"{"mean": 5.0, "std": 2.0, "min": 2.0, "max": 9.0, "episodes": 8}"#);
+        let table = s.table("space_invaders");
+        let lines: Vec<&str> = table.lines().collect();
+        assert_eq!(lines[0], "| Game           | Mean |  Std | Min | Max | Episodes |");
+        assert_eq!(lines[1], "|----------------|-----:|-----:|----:|----:|---------:|");
+        assert_eq!(lines[2], "| Space Invaders | 5.00 | 2.00 |   2 |   9 |        8 |");
+        assert_eq!(ScoreStats::of(&[]), None);
+        assert_eq!(ScoreStats::of(&[3.5]).unwrap().std, 0.0);
+    }
+}

@@ -1,0 +1,292 @@
+//! Evaluation on real Breakout with untrained networks: whole games, reproducible scores, the
+//! frame limit, videos of every frame (checked with ffprobe when installed), and the models
+//! it accepts and refuses.
+
+use std::path::Path;
+use std::process::Command;
+
+use atari_env::{Preset, RomImage};
+use dqn::eval::{
+    evaluate_agent, load_network, locate_model, EpisodeResult, EvalConfig, Recording, ScoreStats,
+    VideoFormat,
+};
+use dqn::{Config, DqnError};
+use qnet::{Head, NetSpec, QNet};
+
+const BREAKOUT: [&str; 4] = ["NOOP", "FIRE", "RIGHT", "LEFT"];
+
+fn rom() -> RomImage {
+    let rom = atari_roms::RomDir::default_location()
+        .load_or_install("breakout", |m| eprintln!("note: {m}"))
+        .unwrap_or_else(|e| panic!("the tests need ALE's Breakout ROM: {e}"));
+    RomImage::from(&rom)
+}
+
+fn config(episodes: usize, seed: u64) -> EvalConfig {
+    let mut c = EvalConfig::for_training(&Config::preset("report-run1").unwrap()).unwrap();
+    c.episodes = episodes;
+    c.seed = seed;
+    c
+}
+
+fn fresh(seed: u64) -> QNet {
+    QNet::new(&NetSpec::nature(Head::Standard), 4, seed).unwrap()
+}
+
+fn run(net: &mut QNet, c: &EvalConfig, recording: Recording) -> Vec<EpisodeResult> {
+    let mut seen = Vec::new();
+    let result = evaluate_agent(net, &rom(), "breakout", c, recording, &mut |i, e| {
+        seen.push((i, e.clone()))
+    })
+    .unwrap();
+    assert!(!result.window_closed);
+    assert_eq!(
+        seen.iter().map(|(i, _)| *i).collect::<Vec<_>>(),
+        (0..c.episodes).collect::<Vec<_>>()
+    );
+    let scores: Vec<f64> = result.episodes.iter().map(|e| e.score).collect();
+    assert_eq!(result.stats, ScoreStats::of(&scores));
+    assert_eq!(seen.into_iter().map(|(_, e)| e).collect::<Vec<_>>(), result.episodes);
+    result.episodes
+}
+
+/// `key=value` lines of ffprobe about the first video stream, or `None` without ffprobe.
+fn probe(file: &Path) -> Option<Vec<(String, String)>> {
+    let out = match Command::new("ffprobe")
+        .args(["-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries"])
+        .args([
+            "stream=codec_name,width,height,nb_read_frames",
+            "-of",
+            "default=noprint_wrappers=1",
+        ])
+        .arg(file)
+        .output()
+    {
+        Ok(out) => out,
+        Err(_) => {
+            eprintln!(
+                "NOTE: ffprobe is not on PATH, so the videos were not decoded (install ffmpeg)"
+            );
+            return None;
+        }
+    };
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && stderr.trim().is_empty(),
+        "ffprobe on {}: {stderr}",
+        file.display()
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    Some(
+        text.lines().filter_map(|l| l.split_once('=')).map(|(k, v)| (k.into(), v.into())).collect(),
+    )
+}
+
+fn assert_video(file: &Path, codec: &str, frames: u64) {
+    let Some(p) = probe(file) else { return };
+    let get = |k: &str| p.iter().find(|(n, _)| n == k).map(|(_, v)| v.as_str()).unwrap_or("-");
+    assert_eq!(
+        [get("codec_name"), get("width"), get("height"), get("nb_read_frames")],
+        [codec, "160", "210", frames.to_string().as_str()],
+        "{}: {p:?}",
+        file.display()
+    );
+}
+
+#[test]
+fn an_untrained_network_plays_whole_games_reproducibly() {
+    let c = config(3, 7);
+    let games = run(&mut fresh(1), &c, Recording::default());
+    for g in &games {
+        // Whole games that end by themselves (the report's 1 to 30 FIRE starts, 16 frames
+        // each, can lose balls before the agent acts).
+        assert!(!g.truncated && g.frames > 300 && g.frames < 108_000, "{g:?}");
+        assert!(g.score >= 0.0 && g.score.fract() == 0.0 && g.steps >= 1, "{g:?}");
+    }
+    assert_eq!(run(&mut fresh(1), &c, Recording::default()), games, "same seed, same games");
+    let other = run(&mut fresh(1), &config(3, 8), Recording::default());
+    assert_ne!(other, games, "another seed, other games");
+    // ε = 1 ignores the network: any network gives the same games.
+    let random = EvalConfig { epsilon: 1.0, ..config(2, 3) };
+    assert_eq!(
+        run(&mut fresh(1), &random, Recording::default()),
+        run(&mut fresh(2), &random, Recording::default())
+    );
+}
+
+#[test]
+fn the_frame_limit_cuts_games_off_and_videos_hold_every_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    // Without the report's FIRE starts a game starts with one press, and 400 frames are
+    // not enough to lose five balls.
+    let c = EvalConfig { max_episode_frames: 400, fire_starts: 0, ..config(2, 5) };
+    let video =
+        Recording { video: Some((dir.path().join("new/videos"), VideoFormat::Mp4)), window: None };
+    let games = run(&mut fresh(3), &c, video);
+    for (i, g) in games.iter().enumerate() {
+        assert!(g.truncated && g.frames == 400, "{g:?}");
+        let v = g.video.as_ref().expect("a video per game");
+        let name = format!("breakout-episode-{:03}.mp4", i + 1);
+        assert_eq!(v.path, dir.path().join("new/videos").join(name));
+        // The frame a reset ends on, then every emulated frame.
+        assert_eq!(v.frames, 401);
+        assert_eq!(std::fs::metadata(&v.path).unwrap().len(), v.bytes);
+        assert_video(&v.path, "h264", 401);
+    }
+    // Recording changes nothing.
+    let plain: Vec<_> = run(&mut fresh(3), &c, Recording::default());
+    let without_video =
+        |g: &[EpisodeResult]| g.iter().map(|e| (e.score, e.steps, e.frames)).collect::<Vec<_>>();
+    assert_eq!(without_video(&plain), without_video(&games));
+
+    // A whole game as a GIF, with the report's FIRE starts.
+    let c = config(1, 2);
+    let gif = Recording { video: Some((dir.path().to_path_buf(), VideoFormat::Gif)), window: None };
+    let game = &run(&mut fresh(4), &c, gif)[0];
+    let v = game.video.as_ref().unwrap();
+    assert!(!game.truncated && v.path.ends_with("breakout-episode-001.gif"), "{game:?}");
+    assert_eq!(v.frames, game.frames + 1);
+    assert_video(&v.path, "gif", game.frames + 1);
+}
+
+#[test]
+fn an_unwritable_video_directory_fails_before_playing() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, b"not a directory").unwrap();
+    let recording =
+        Recording { video: Some((file.join("videos"), VideoFormat::Mp4)), window: None };
+    let mut played = 0;
+    let err =
+        evaluate_agent(&mut fresh(0), &rom(), "breakout", &config(1, 0), recording, &mut |_, _| {
+            played += 1
+        })
+        .unwrap_err();
+    assert!(matches!(err, DqnError::VideoDir { .. }), "{err:?}");
+    let msg = err.to_string();
+    assert!(msg.contains("cannot create the video directory") && msg.contains("a-file"), "{msg}");
+    assert_eq!(played, 0);
+}
+
+/// A safetensors file as PyTorch's `safetensors.torch.save_file` writes one: tensors sorted
+/// by name, `{"format": "pt"}` metadata.
+fn write_pytorch_style(net: &QNet, path: &Path) {
+    let mut header = serde_json::Map::new();
+    header.insert("__metadata__".into(), serde_json::json!({"format": "pt"}));
+    let mut tensors: Vec<_> = net.tensors().iter().collect();
+    tensors.sort_by(|a, b| a.name.cmp(&b.name));
+    let mut data = Vec::new();
+    for t in &tensors {
+        let begin = data.len();
+        for v in &net.params()[t.range()] {
+            data.extend_from_slice(&v.to_le_bytes());
+        }
+        header.insert(
+            t.name.clone(),
+            serde_json::json!({"dtype": "F32", "shape": t.shape, "data_offsets": [begin, data.len()]}),
+        );
+    }
+    let text = serde_json::to_string(&header).unwrap();
+    let mut bytes = (text.len() as u64).to_le_bytes().to_vec();
+    bytes.extend_from_slice(text.as_bytes());
+    bytes.extend_from_slice(&data);
+    std::fs::write(path, bytes).unwrap();
+}
+
+#[test]
+fn models_are_read_from_their_tensors_and_other_games_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.safetensors");
+    let input = [4, 84, 84];
+    let obs = vec![90u8; 4 * 84 * 84];
+    for (spec, seed) in [
+        (NetSpec::nature(Head::Standard), 1),
+        (NetSpec::nature(Head::Dueling), 2),
+        (NetSpec::tiny(input, Head::Standard), 3),
+        (NetSpec::tiny(input, Head::Dueling), 4),
+    ] {
+        let mut net = QNet::new(&spec, 4, seed).unwrap();
+        for save in [0, 1] {
+            if save == 0 {
+                net.save(&path).unwrap();
+            } else {
+                write_pytorch_style(&net, &path);
+            }
+            let mut loaded = load_network(&path, input, "breakout", &BREAKOUT).unwrap();
+            assert_eq!(loaded.spec(), &spec);
+            assert_eq!(loaded.params(), net.params());
+            let (mut a, mut b) = (vec![0.0; 4], vec![0.0; 4]);
+            loaded.q_values(&obs, 1, &mut a).unwrap();
+            net.q_values(&obs, 1, &mut b).unwrap();
+            assert_eq!(a, b);
+        }
+    }
+
+    // A Pong network (6 actions) on Breakout (4).
+    QNet::new(&NetSpec::nature(Head::Standard), 6, 0).unwrap().save(&path).unwrap();
+    let msg = load_network(&path, input, "breakout", &BREAKOUT).unwrap_err().to_string();
+    assert!(msg.contains("has 6 outputs") && msg.contains("breakout has 4 actions"), "{msg}");
+    assert!(msg.contains("NOOP, FIRE, RIGHT, LEFT") && msg.contains("another game"), "{msg}");
+
+    // Damaged and foreign files.
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+    let msg = load_network(&path, input, "breakout", &BREAKOUT).unwrap_err().to_string();
+    assert!(msg.contains("not a valid safetensors file"), "{msg}");
+    std::fs::write(&path, b"\x07\x00\x00\x00\x00\x00\x00\x00garbage").unwrap();
+    let msg = load_network(&path, input, "breakout", &BREAKOUT).unwrap_err().to_string();
+    assert!(msg.contains("not JSON"), "{msg}");
+    QNet::new(&NetSpec::tiny([2, 20, 10], Head::Standard), 4, 0).unwrap().save(&path).unwrap();
+    let msg = load_network(&path, input, "breakout", &BREAKOUT).unwrap_err().to_string();
+    assert!(msg.contains("has shape") && msg.contains("network.0.weight"), "{msg}");
+    let header = br#"{"fc.weight":{"dtype":"F32","shape":[1],"data_offsets":[0,4]}}"#;
+    let mut foreign = (header.len() as u64).to_le_bytes().to_vec();
+    foreign.extend_from_slice(header);
+    foreign.extend_from_slice(&[0; 4]);
+    std::fs::write(&path, foreign).unwrap();
+    let msg = load_network(&path, input, "breakout", &BREAKOUT).unwrap_err().to_string();
+    assert!(msg.contains("not a DQN network") && msg.contains("fc.weight"), "{msg}");
+}
+
+#[test]
+fn run_directories_give_their_best_model_else_the_last_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path();
+    let missing = locate_model(&run.join("nope")).unwrap_err().to_string();
+    assert!(missing.contains("cannot read it") && missing.contains("run directory"), "{missing}");
+    let msg = locate_model(run).unwrap_err().to_string();
+    assert!(msg.contains("not a run directory"), "{msg}");
+
+    let trained = Config::preset("report-run1").unwrap();
+    std::fs::write(run.join("config.toml"), trained.to_toml()).unwrap();
+    let msg = locate_model(run).unwrap_err().to_string();
+    assert!(msg.contains("no model yet") && msg.contains("every 500000 steps"), "{msg}");
+
+    fresh(0).save(&run.join("model.safetensors")).unwrap();
+    let found = locate_model(run).unwrap();
+    assert_eq!(found.model, run.join("model.safetensors"));
+    assert_eq!(found.run_config.as_ref(), Some(&trained));
+    assert!(found.note.unwrap().contains("no best.safetensors yet"));
+
+    fresh(1).save(&run.join("best.safetensors")).unwrap();
+    let found = locate_model(run).unwrap();
+    assert_eq!((found.model, found.note), (run.join("best.safetensors"), None));
+    let file = locate_model(&run.join("model.safetensors")).unwrap();
+    assert!(file.run_config.is_none());
+
+    std::fs::write(run.join("config.toml"), "gamma = ").unwrap();
+    let msg = locate_model(run).unwrap_err().to_string();
+    assert!(msg.contains("config.toml") && msg.contains("damaged"), "{msg}");
+
+    // Catch runs have no Atari screen to evaluate on; other presets' settings are checked.
+    let mut catch = Config::preset("report-run1").unwrap();
+    catch.apply_overrides(&["env_preset=catch", "network=tiny", "fire_starts=0"]).unwrap();
+    assert!(EvalConfig::for_training(&catch).unwrap_err().to_string().contains("catch"));
+    let c = EvalConfig { env_preset: Preset::Sb3, ..config(1, 0) };
+    let msg = c.pipeline(&rom()).err().unwrap().to_string();
+    assert!(msg.contains("need the report preset"), "{msg}");
+    let c = EvalConfig { epsilon: 1.5, ..config(1, 0) };
+    assert!(c.pipeline(&rom()).err().unwrap().to_string().contains("epsilon"));
+    let c = EvalConfig { episodes: 0, ..config(1, 0) };
+    assert!(c.pipeline(&rom()).err().unwrap().to_string().contains("at least 1 episode"));
+}
