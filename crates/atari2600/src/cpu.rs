@@ -202,16 +202,18 @@ impl Cpu {
 
     #[inline(always)]
     fn fetch<B: Bus>(&mut self, bus: &mut B) -> u8 {
-        let v = self.peek(bus, self.pc);
-        self.pc = self.pc.wrapping_add(1);
-        v
+        // PC moves on before the read, so that it need not be reloaded after the bus access.
+        let pc = self.pc;
+        self.pc = pc.wrapping_add(1);
+        self.peek(bus, pc)
     }
 
     #[inline(always)]
     fn fetch16<B: Bus>(&mut self, bus: &mut B) -> u16 {
-        let lo = self.peek(bus, self.pc) as u16;
-        let hi = self.peek(bus, self.pc.wrapping_add(1)) as u16;
-        self.pc = self.pc.wrapping_add(2);
+        let pc = self.pc;
+        self.pc = pc.wrapping_add(2);
+        let lo = self.peek(bus, pc) as u16;
+        let hi = self.peek(bus, pc.wrapping_add(1)) as u16;
         lo | (hi << 8)
     }
 

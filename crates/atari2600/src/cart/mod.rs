@@ -212,19 +212,23 @@ pub fn detect(image: &[u8]) -> Result<CartKind, CartError> {
 
 /// A cartridge plugged into the console.
 ///
-/// Reads outside hotspots and RAM ports go straight to the current bank (the path every
-/// opcode fetch takes); the rest is decided by the scheme's own module.
+/// Reads below the hotspots go straight to `window` (the path every opcode fetch takes); the
+/// rest is decided by the scheme's own module.
 #[derive(Debug, Clone)]
 pub struct Cartridge {
     /// The ROM as up to eight 4 KiB banks (a 2K image is stored mirrored, as the window shows
-    /// it). Held inline and indexed with `bank & 7`, so that the read every opcode fetch takes
-    /// needs neither a pointer chase nor a bounds check.
+    /// it), indexed with `bank & 7`.
     banks: [[u8; 4096]; MAX_BANKS],
+    /// What a read of each offset below the hotspots returns: the current bank, with the
+    /// SuperChip RAM over its read port. Kept up to date at every bank switch and RAM write,
+    /// so that such a read is one load at a fixed place and one comparison.
+    window: [u8; 4096],
     kind: CartKind,
     bank: usize,
-    /// Offsets in `fast_lo..fast_lo + fast_len` are plain ROM reads of the current bank.
-    fast_lo: u16,
-    fast_len: u16,
+    /// The end of the SuperChip RAM ports (0 without a SuperChip).
+    ports_end: u16,
+    /// The first hotspot offset: reads below it have no side effect.
+    hotspots: u16,
     reset_bank: usize,
     ram: [u8; 128],
 }
@@ -254,16 +258,18 @@ impl Cartridge {
                 bank.copy_from_slice(b);
             }
         }
-        let fast_lo = if superchip { superchip::PORTS_END } else { 0 };
-        Ok(Cartridge {
+        let mut cart = Cartridge {
+            window: [0; 4096],
             banks,
             kind,
             bank: initial,
-            fast_lo,
-            fast_len: first_hotspot - fast_lo,
+            ports_end: if superchip { superchip::PORTS_END } else { 0 },
+            hotspots: first_hotspot,
             reset_bank,
             ram: [0; 128],
-        })
+        };
+        cart.refresh_window();
+        Ok(cart)
     }
 
     pub fn kind(&self) -> CartKind {
@@ -271,11 +277,22 @@ impl Cartridge {
     }
 
     fn superchip(&self) -> bool {
-        self.fast_lo != 0
+        self.ports_end != 0
     }
 
     fn select(&mut self, bank: usize) {
-        self.bank = bank;
+        if bank != self.bank {
+            self.bank = bank;
+            self.refresh_window();
+        }
+    }
+
+    /// Rebuilds `window` from the current bank and the RAM.
+    fn refresh_window(&mut self) {
+        self.window = self.banks[self.bank & (MAX_BANKS - 1)];
+        if self.superchip() {
+            self.window[superchip::READ_PORT..][..128].copy_from_slice(&self.ram);
+        }
     }
 
     /// Console reset: select the power-on bank; SuperChip RAM is refilled from the system RNG.
@@ -285,7 +302,8 @@ impl Cartridge {
                 *b = rng.next_u32() as u8;
             }
         }
-        self.select(self.reset_bank);
+        self.bank = self.reset_bank;
+        self.refresh_window();
     }
 
     fn hotspot(&mut self, offset: u16) {
@@ -304,8 +322,8 @@ impl Cartridge {
     #[inline(always)]
     pub fn peek(&mut self, addr: u16) -> u8 {
         let offset = addr & 0x0fff;
-        if offset.wrapping_sub(self.fast_lo) < self.fast_len {
-            return self.banks[self.bank & (MAX_BANKS - 1)][offset as usize];
+        if offset < self.hotspots {
+            return self.window[offset as usize];
         }
         self.peek_slow(offset)
     }
@@ -314,31 +332,26 @@ impl Cartridge {
     /// port): for looking at code without touching the machine.
     pub fn rom_byte(&self, addr: u16) -> Option<u8> {
         let offset = addr & 0x0fff;
-        (addr & 0x1000 != 0 && offset.wrapping_sub(self.fast_lo) < self.fast_len)
-            .then(|| self.banks[self.bank & (MAX_BANKS - 1)][offset as usize])
+        (addr & 0x1000 != 0 && (self.ports_end..self.hotspots).contains(&offset))
+            .then(|| self.window[offset as usize])
     }
 
+    /// A read of a hotspot: the bank switches first.
     #[cold]
     fn peek_slow(&mut self, offset: u16) -> u8 {
-        if offset < self.fast_lo {
-            let (cell, write_port) = superchip::port(offset);
-            if !write_port {
-                return self.ram[cell];
-            }
-        } else {
-            self.hotspot(offset);
-        }
-        self.banks[self.bank & (MAX_BANKS - 1)][offset as usize]
+        self.hotspot(offset);
+        self.window[offset as usize]
     }
 
     /// A write to the cartridge window: ROM ignores it, hotspots switch banks, and the
     /// SuperChip write port stores.
     pub fn poke(&mut self, addr: u16, value: u8) {
         let offset = addr & 0x0fff;
-        if offset < self.fast_lo {
+        if offset < self.ports_end {
             let (cell, write_port) = superchip::port(offset);
             if write_port {
                 self.ram[cell] = value;
+                self.window[superchip::READ_PORT + cell] = value;
             }
             return;
         }
@@ -357,7 +370,18 @@ impl Cartridge {
 }
 
 // The ROM is not saved: only what changes (the bank, the SuperChip RAM).
-crate::persist_fields!(Cartridge { bank, ram });
+impl crate::state::Persist for Cartridge {
+    fn save(&self, out: &mut Vec<u8>) {
+        self.bank.save(out);
+        self.ram.save(out);
+    }
+    fn load(&mut self, input: &mut &[u8]) -> Result<(), crate::state::StateError> {
+        self.bank.load(input)?;
+        self.ram.load(input)?;
+        self.refresh_window();
+        Ok(())
+    }
+}
 
 #[cfg(test)]
 mod tests {
@@ -459,6 +483,30 @@ mod bank_tests {
         assert_eq!(c.peek(0x1005), 0xff);
         c.poke(0x1085, 0x99);
         assert_eq!(c.peek(0x1085), 0x42);
+    }
+
+    #[test]
+    fn superchip_ram_shows_in_every_bank_after_resets_and_loads() {
+        use crate::state::Persist;
+        let mut img = vec![0xffu8; 8192];
+        img[300] = 1;
+        img[5000] = 2;
+        let mut c = Cartridge::new(&img, "").unwrap();
+        c.reset(&mut Mt19937::new(1));
+        c.poke(0x1005, 0x42);
+        for hotspot in [0x1ff8, 0x1ff9, 0x1ff8] {
+            c.peek(hotspot);
+            assert_eq!(c.peek(0x1085), 0x42, "after {hotspot:04x}");
+            assert_eq!(c.peek(0x1100), c.banks[c.bank()][0x100]);
+        }
+        let mut saved = Vec::new();
+        c.save(&mut saved);
+        // A reset refills the RAM, in the bank it was in as well.
+        c.reset(&mut Mt19937::new(2));
+        assert_eq!(c.peek(0x1085), c.ram()[5]);
+        c.load(&mut saved.as_slice()).unwrap();
+        assert_eq!(c.peek(0x1085), 0x42);
+        assert_eq!(c.rom_byte(0x1085), None, "the RAM is not ROM");
     }
 
     #[test]

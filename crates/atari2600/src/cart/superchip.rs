@@ -8,6 +8,9 @@
 /// Offsets below this are the RAM ports.
 pub const PORTS_END: u16 = 0x0100;
 
+/// The offset of the read port, where the RAM shows.
+pub const READ_PORT: usize = 0x0080;
+
 /// The RAM cell a port offset addresses, and whether it is the write port.
 pub fn port(offset: u16) -> (usize, bool) {
     ((offset & 0x7f) as usize, offset < 0x0080)

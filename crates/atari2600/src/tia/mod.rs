@@ -16,7 +16,8 @@
 pub mod tables;
 
 use tables::{
-    tables, Tables, BL_BIT, COMPLETE_MOTION, M0_BIT, M1_BIT, P0_BIT, P1_BIT, PF_BIT, POKE_DELAY,
+    tables, Columns, Tables, BL_BIT, COLLISION_PAIRS, COMPLETE_MOTION, M0_BIT, M1_BIT, P0_BIT,
+    P1_BIT, PF_BIT, POKE_DELAY,
 };
 
 use crate::input::{Input, MAX_RESISTANCE, MIN_RESISTANCE};
@@ -128,8 +129,13 @@ pub struct Tia {
     dump_enabled: bool,
     dump_disabled_cycle: i32,
 
-    /// The last `busy_columns` result and the mask offsets and objects it was computed from.
-    busy_cache: ([u32; 6], [u64; 3]),
+    /// The columns the movable objects cover, for the registers they were computed from.
+    object_columns: ObjectColumns,
+    /// `playfield_groups` of PFx and the reflection, with the two as key (not saved: a pure
+    /// function of its key).
+    groups: (u32, u64),
+    /// The pens of both halves of the line, with the colours and mode as key (not saved).
+    pens: (u64, [Pens; 2]),
     /// The furthest clock an access asked Stella to draw to while drawing was deferred.
     pending_clock: i32,
 
@@ -269,7 +275,12 @@ impl Tia {
             m0_cosmic_ark_counter: 0,
             dump_enabled: false,
             dump_disabled_cycle: 0,
-            busy_cache: ([u32::MAX; 6], [0; 3]),
+            object_columns: ObjectColumns::empty(),
+            groups: (u32::MAX, 0),
+            pens: (
+                u64::MAX,
+                [Pens::new([0; 4], 0, false, false), Pens::new([0; 4], 1, false, false)],
+            ),
             pending_clock: i32::MIN,
             draw_next: true,
             drawing: true,
@@ -765,168 +776,139 @@ impl Tia {
     /// Draws `count` pixels from column `hpos` with the current registers, accumulating
     /// collisions (Stella's `updateFrameScanline`).
     ///
-    /// The result is Stella's: each pixel's colour comes from the priority encoder, except in
-    /// Stella's playfield-only special case, which uses the score colours whenever score mode is
-    /// on, even with playfield priority. For speed, columns where no movable object can show
-    /// (where no collision is possible) are drawn four at a time as playfield or background, and
-    /// only the columns an object covers go through the encoder pixel by pixel.
+    /// The result is Stella's, pixel for pixel: each pixel's colour is what the priority
+    /// encoder gives for the objects covering it, except in Stella's playfield-only special
+    /// case, which uses the score colours whenever score mode is on, even with playfield
+    /// priority. It is computed word-wide instead of pixel by pixel: the columns each movable
+    /// object covers are 160-bit sets (recomputed only when the objects change), collisions
+    /// are intersections of those sets over the columns drawn, and pixels are written eight at
+    /// a time. An undrawn frame only latches the collisions.
     fn render(&mut self, count: usize, hpos: usize) {
         let start = self.frame_pos;
         self.frame_pos = start + count;
         self.written_end = self.written_end.max(self.frame_pos);
-        if !self.drawing {
-            self.collide(count, hpos);
-            return;
-        }
         if self.vblank & 0x02 != 0 {
-            self.current[start..start + count].fill(0);
+            if self.drawing {
+                self.current[start..start + count].fill(0);
+            }
             return;
         }
         let objects = self.enabled_objects;
+        let (from, to) = (hpos, hpos + count);
+        let movable = objects & !PF_BIT != 0;
+        if movable {
+            self.update_object_columns(objects);
+            let groups = self.playfield_groups();
+            self.collision |= collisions(&self.object_columns, groups, from, to);
+        }
+        if !self.drawing {
+            return;
+        }
         if objects == 0 {
-            let bk = self.colors[0];
-            self.current[start..start + count].fill(bk);
+            self.current[start..start + count].fill(self.colors[0]);
             return;
         }
-        let t = tables();
-        let mut ps = self.playfield_priority_and_score;
-        let end = hpos + count;
+        let groups = self.playfield_groups();
+        let ps = self.playfield_priority_and_score;
+        // Stella's playfield-only special case uses the score colours even with priority.
+        let priority = movable && ps & tables::PRIORITY_BIT != 0;
+        let score = !priority && ps & tables::SCORE_BIT != 0;
+        self.update_pens(priority, score);
         let line = start - hpos;
-        let groups = playfield_groups(self.pf, self.pf_reflect != 0);
-        if objects == PF_BIT {
-            // Stella's playfield-only special case uses the score colours even with priority.
-            if ps & tables::SCORE_BIT != 0 {
-                ps = tables::SCORE_BIT;
+        let line: &mut [u8; 160] =
+            (&mut self.current[line..line + 160]).try_into().expect("160 columns");
+        let cols = &self.object_columns;
+        // The closures below give one 8-pixel word each: they must be inlined into the loops of
+        // `draw_span`, or every word costs a call.
+        for (half, pens) in self.pens.1.iter().enumerate() {
+            let (lo, hi) = (from.max(80 * half), to.min(80 * half + 80));
+            if lo >= hi {
+                continue;
             }
-            let pens = Pens::new(self.colors, &t.priority, ps);
-            draw_playfield(&mut self.current, line, hpos, end, groups, &pens);
-            return;
-        }
-        let pens = Pens::new(self.colors, &t.priority, ps);
-        let busy = self.busy_columns(t, objects);
-        let mut collision = 0u16;
-        let mut x = hpos;
-        while x < end {
-            let is_busy = bit(&busy, x);
-            let run_end = next_change(&busy, x, is_busy).min(end);
-            if is_busy {
-                collision |= self.draw_objects(t, line, x, run_end, ps);
+            if movable {
+                let layers = if priority {
+                    [&cols.p1_color, &cols.p0_color, &cols.sets[4]]
+                } else {
+                    [&cols.sets[4], &cols.p1_color, &cols.p0_color]
+                };
+                draw_span(
+                    line,
+                    lo,
+                    hi,
+                    #[inline(always)]
+                    |w| {
+                        if cols.busy_words & (1 << w) != 0 {
+                            pens.objects(w, groups, layers)
+                        } else {
+                            pens.playfield(w, groups)
+                        }
+                    },
+                );
             } else {
-                draw_playfield(&mut self.current, line, x, run_end, groups, &pens);
+                draw_span(
+                    line,
+                    lo,
+                    hi,
+                    #[inline(always)]
+                    |w| pens.playfield(w, groups),
+                );
             }
-            x = run_end;
         }
-        self.collision |= collision;
     }
 
-    /// What `render` does to the collision latches, without drawing: only columns covered by
-    /// movable objects can collide.
-    fn collide(&mut self, count: usize, hpos: usize) {
-        let objects = self.enabled_objects;
-        if self.vblank & 0x02 != 0 || objects & !PF_BIT == 0 {
+    /// The playfield as groups (see `playfield_groups`), computed when PFx or the reflection
+    /// changed.
+    fn playfield_groups(&mut self) -> u64 {
+        let key = self.pf | (self.pf_reflect as u32) << 20;
+        if self.groups.0 != key {
+            self.groups = (key, playfield_groups(self.pf, self.pf_reflect != 0));
+        }
+        self.groups.1
+    }
+
+    /// Brings `pens` up to date with the colours and the encoder's mode.
+    fn update_pens(&mut self, priority: bool, score: bool) {
+        let key =
+            u32::from_le_bytes(self.colors) as u64 | (priority as u64) << 32 | (score as u64) << 33;
+        if self.pens.0 != key {
+            let pens = |half| Pens::new(self.colors, half, priority, score);
+            self.pens = (key, [pens(0), pens(1)]);
+        }
+    }
+
+    /// Brings `object_columns` up to date with the movable objects' registers.
+    fn update_object_columns(&mut self, objects: u8) {
+        // Mask offsets are below 0x10000.
+        let key = [
+            self.p0_mask as u64
+                | (self.p1_mask as u64) << 16
+                | (self.m0_mask as u64) << 32
+                | (self.m1_mask as u64) << 48,
+            self.bl_mask as u64
+                | (self.current_grp0 as u64) << 16
+                | (self.current_grp1 as u64) << 24
+                | (objects as u64) << 32,
+        ];
+        if self.object_columns.key == key {
             return;
         }
         let t = tables();
-        let busy = self.busy_columns(t, objects);
-        let end = hpos + count;
-        let mut collision = 0u16;
-        let mut x = hpos;
-        while x < end {
-            let is_busy = bit(&busy, x);
-            let run_end = next_change(&busy, x, is_busy).min(end);
-            if is_busy {
-                let mut e = [0u8; 160];
-                let e = &mut e[..run_end - x];
-                self.object_bits(t, x, e);
-                for &ei in e.iter() {
-                    collision |= t.collision[(ei & 0x3f) as usize];
-                }
-            }
-            x = run_end;
-        }
-        self.collision |= collision;
-    }
-
-    /// Columns `from..to` of the line starting at `line`, where movable objects may show:
-    /// each pixel goes through the priority encoder and the collision table. The run never
-    /// crosses column 80 (see `next_change`), so one half of the encoder serves it. Returns the
-    /// collisions seen.
-    fn draw_objects(&mut self, t: &Tables, line: usize, from: usize, to: usize, ps: u8) -> u16 {
-        let mut e = [0u8; 160];
-        let e = &mut e[..to - from];
-        self.object_bits(t, from, e);
-        let priority = &t.priority[(from >= 80) as usize];
-        let colors = self.colors;
-        let mut collision = 0u16;
-        for (px, &ei) in self.current[line + from..line + to].iter_mut().zip(e.iter()) {
-            collision |= t.collision[(ei & 0x3f) as usize];
-            *px = colors[(priority[(ei | ps) as usize] & 3) as usize];
-        }
-        collision
-    }
-
-    /// Which objects (Stella's bits, playfield included) cover each of the columns from `from`
-    /// on, one per element of `e`. Built a table at a time, so the loops vectorise.
-    fn object_bits(&self, t: &Tables, from: usize, e: &mut [u8]) {
-        let objects = self.enabled_objects;
-        let to = from + e.len();
-        for (ei, &m) in e.iter_mut().zip(&t.playfield[self.pf_reflect][from..to]) {
-            *ei = ((self.pf & m) != 0) as u8 * PF_BIT;
-        }
-        let mut add = |table: &[u8], offset: usize, keep: u8, bit: u8| {
-            for (ei, &m) in e.iter_mut().zip(&table[offset + from..offset + to]) {
-                *ei |= ((m & keep) != 0) as u8 * bit;
-            }
-        };
-        if objects & BL_BIT != 0 {
-            add(&t.ball, self.bl_mask, 0xff, BL_BIT);
-        }
-        if objects & P1_BIT != 0 {
-            add(&t.player, self.p1_mask, self.current_grp1, P1_BIT);
-        }
-        if objects & M1_BIT != 0 {
-            add(&t.missile, self.m1_mask, 0xff, M1_BIT);
-        }
-        if objects & P0_BIT != 0 {
-            add(&t.player, self.p0_mask, self.current_grp0, P0_BIT);
-        }
-        if objects & M0_BIT != 0 {
-            add(&t.missile, self.m0_mask, 0xff, M0_BIT);
-        }
-    }
-
-    /// Columns where some enabled movable object has a lit mask pixel, as a 160-bit set. Column
-    /// 80 always starts a new run, since the encoder differs between the two halves.
-    fn busy_columns(&mut self, t: &Tables, objects: u8) -> [u64; 3] {
-        let key = [
-            self.p0_mask as u32,
-            self.p1_mask as u32,
-            self.m0_mask as u32,
-            self.m1_mask as u32,
-            self.bl_mask as u32,
-            objects as u32,
+        let on = |bit: u8| objects & bit != 0;
+        let empty = [0; 3];
+        let sets = [
+            if on(P0_BIT) { t.player_columns(self.p0_mask, self.current_grp0) } else { empty },
+            if on(M0_BIT) { t.missile_columns(self.m0_mask) } else { empty },
+            if on(P1_BIT) { t.player_columns(self.p1_mask, self.current_grp1) } else { empty },
+            if on(M1_BIT) { t.missile_columns(self.m1_mask) } else { empty },
+            if on(BL_BIT) { t.ball_columns(self.bl_mask) } else { empty },
         ];
-        if self.busy_cache.0 == key {
-            return self.busy_cache.1;
-        }
-        let mut busy = [0u64; 3];
-        let mut add = |on: bool, rows_before: usize, offset: usize| {
-            if on {
-                let cols = t.lit_columns(rows_before, offset);
-                for (b, c) in busy.iter_mut().zip(cols) {
-                    *b |= c;
-                }
-            }
-        };
-        let missiles = Tables::PLAYER_ROWS;
-        let balls = Tables::PLAYER_ROWS + Tables::MISSILE_ROWS;
-        add(objects & P0_BIT != 0, 0, self.p0_mask);
-        add(objects & P1_BIT != 0, 0, self.p1_mask);
-        add(objects & M0_BIT != 0, missiles, self.m0_mask);
-        add(objects & M1_BIT != 0, missiles, self.m1_mask);
-        add(objects & BL_BIT != 0, balls, self.bl_mask);
-        self.busy_cache = (key, busy);
-        busy
+        let union = |a: &Columns, b: &Columns| [a[0] | b[0], a[1] | b[1], a[2] | b[2]];
+        let p0_color = union(&sets[0], &sets[1]);
+        let p1_color = union(&sets[2], &sets[3]);
+        let any = union(&union(&p0_color, &p1_color), &sets[4]);
+        let busy_words =
+            nonzero_bytes(any[0]) | nonzero_bytes(any[1]) << 8 | nonzero_bytes(any[2]) << 16;
+        self.object_columns = ObjectColumns { key, sets, p0_color, p1_color, any, busy_words };
     }
 
     // ---------------------------------------------------------------- bus access
@@ -1008,7 +990,7 @@ impl Tia {
             delay = D[((x / 3) & 3) as usize];
         }
         let target = clock.wrapping_add(delay);
-        if affects_picture(addr) {
+        if self.changes_picture(addr, value) {
             self.update_frame(target);
         } else {
             self.defer(target);
@@ -1065,15 +1047,7 @@ impl Tia {
                 self.p1_mask = player_mask(0, self.nusiz1, self.posp1);
                 self.m1_mask = missile_mask(self.nusiz1, self.posm1);
             }
-            0x06..=0x09 => {
-                let mut color = value & 0xfe;
-                if self.pal && self.scanline_count_for_last_frame & 1 != 0 {
-                    color |= 0x01;
-                }
-                // Register order COLUP0, COLUP1, COLUPF, COLUBK -> encoder slots 2, 3, 1, 0.
-                let slot = [2, 3, 1, 0][addr - 0x06];
-                self.colors[slot] = color;
-            }
+            0x06..=0x09 => self.colors[color_slot(addr)] = self.color(value),
             0x0a => {
                 self.ctrlpf = value;
                 self.playfield_priority_and_score = (self.ctrlpf & 0x06) << 5;
@@ -1090,17 +1064,9 @@ impl Tia {
                 self.refp1 = value & 0x08 != 0;
                 self.current_grp1 = tables().reflect[self.current_grp1 as usize];
             }
-            0x0d => {
-                self.pf = (self.pf & 0x000f_fff0) | ((value as u32 >> 4) & 0x0f);
-                self.update_pf_enabled();
-            }
-            0x0e => {
-                self.pf = (self.pf & 0x000f_f00f) | ((value as u32) << 4);
-                self.update_pf_enabled();
-            }
-            0x0f => {
-                self.pf = (self.pf & 0x0000_0fff) | ((value as u32) << 12);
-                self.update_pf_enabled();
+            0x0d..=0x0f => {
+                self.pf = self.pf_after(addr, value);
+                self.set_enabled(PF_BIT, self.pf != 0);
             }
             0x10 => {
                 let h = hpos();
@@ -1269,10 +1235,6 @@ impl Tia {
         }
     }
 
-    fn update_pf_enabled(&mut self) {
-        self.set_enabled(PF_BIT, self.pf != 0);
-    }
-
     fn update_ball_enabled(&mut self) {
         let on = if self.vdelbl { self.denabl } else { self.enabl };
         self.set_enabled(BL_BIT, on);
@@ -1288,6 +1250,58 @@ impl Tia {
         self.set_enabled(P0_BIT, self.current_grp0 != 0);
         self.set_enabled(P1_BIT, self.current_grp1 != 0);
     }
+
+    /// The colour register value written by `value`.
+    fn color(&self, value: u8) -> u8 {
+        let mut color = value & 0xfe;
+        if self.pal && self.scanline_count_for_last_frame & 1 != 0 {
+            color |= 0x01;
+        }
+        color
+    }
+
+    /// The playfield bits after writing `value` to PF0, PF1 or PF2 (`addr` 0x0d to 0x0f).
+    fn pf_after(&self, addr: usize, value: u8) -> u32 {
+        match addr {
+            0x0d => (self.pf & 0x000f_fff0) | ((value as u32 >> 4) & 0x0f),
+            0x0e => (self.pf & 0x000f_f00f) | ((value as u32) << 4),
+            _ => (self.pf & 0x0000_0fff) | ((value as u32) << 12),
+        }
+    }
+
+    /// Whether writing `value` to register `addr` can change pixels or collisions from now on.
+    /// Games rewrite the playfield, colour, graphics and enable registers on every line, often
+    /// with the values they already hold: such writes change nothing drawn, so drawing can wait
+    /// (see `defer`). The other registers count as changed when written.
+    fn changes_picture(&self, addr: usize, value: u8) -> bool {
+        // The displayed graphics are GRPx or, with VDELPx, the delayed copy (then reflected or
+        // not), and the ball ENABL or its delayed copy: one changes when the value it shows is
+        // replaced by a different one.
+        let (grp0, grp1) = (self.grp0, self.grp1);
+        let enable = value & 0x02 != 0;
+        match addr {
+            0x06..=0x09 => self.colors[color_slot(addr)] != self.color(value),
+            0x0d..=0x0f => self.pf_after(addr, value) != self.pf,
+            // GRP0 also copies GRP1 to its delayed copy.
+            0x1b => (!self.vdelp0 && value != grp0) || (self.vdelp1 && grp1 != self.dgrp1),
+            // GRP1 also copies GRP0 and ENABL to their delayed copies.
+            0x1c => {
+                (self.vdelp0 && grp0 != self.dgrp0)
+                    || (!self.vdelp1 && value != grp1)
+                    || (self.vdelbl && self.enabl != self.denabl)
+            }
+            0x1d => !self.resmp0 && enable != self.enam0,
+            0x1e => !self.resmp1 && enable != self.enam1,
+            0x1f => !self.vdelbl && enable != self.enabl,
+            _ => affects_picture(addr),
+        }
+    }
+}
+
+/// The encoder slot of colour register `addr`: COLUP0, COLUP1, COLUPF, COLUBK are slots 2, 3,
+/// 1, 0.
+fn color_slot(addr: usize) -> usize {
+    [2, 3, 1, 0][addr - 0x06]
 }
 
 /// Whether writing TIA register `addr` can change pixels or collisions from now on. WSYNC,
@@ -1332,10 +1346,76 @@ fn ball_mask(ctrlpf: u8, pos: i16) -> usize {
     Tables::ball_row(((ctrlpf & 0x30) >> 4) as usize) + 160 - pos as usize
 }
 
-/// Whether column `x` is in the set.
-#[inline(always)]
-fn bit(set: &[u64; 3], x: usize) -> bool {
-    (set[x / 64] >> (x % 64)) & 1 != 0
+/// The columns the movable objects cover, for the registers in `key` (see
+/// `Tia::update_object_columns`). A pure function of its key, so not part of the saved state.
+#[derive(Debug, Clone)]
+struct ObjectColumns {
+    key: [u64; 2],
+    /// P0, M0, P1, M1 and BL (in the order of their bits), empty when disabled.
+    sets: [Columns; 5],
+    /// Columns drawn in COLUP0 or COLUP1 unless something of higher priority shows: P0 or M0,
+    /// and P1 or M1.
+    p0_color: Columns,
+    p1_color: Columns,
+    /// Columns some movable object covers.
+    any: Columns,
+    /// Bit `w` set when some movable object covers a column of the 8-column word `w`.
+    busy_words: u32,
+}
+
+impl ObjectColumns {
+    /// Matches no registers.
+    fn empty() -> Self {
+        ObjectColumns {
+            key: [u64::MAX; 2],
+            sets: [[0; 3]; 5],
+            p0_color: [0; 3],
+            p1_color: [0; 3],
+            any: [0; 3],
+            busy_words: 0,
+        }
+    }
+}
+
+/// The collision latches set by the objects of `cols` and the playfield (`groups`, see
+/// `playfield_groups`) over columns `from..to`: a pair collides if both cover one column.
+fn collisions(cols: &ObjectColumns, groups: u64, from: usize, to: usize) -> u16 {
+    let mut latched = 0;
+    for i in from / 64..=(to - 1) / 64 {
+        let (lo, hi) = (from.max(64 * i) - 64 * i, to.min(64 * i + 64) - 64 * i);
+        let range = (u64::MAX >> (64 - (hi - lo))) << lo;
+        if cols.any[i] & range == 0 {
+            continue;
+        }
+        // Indexed by bit number: P0, M0, P1, M1, BL, PF.
+        let s = &cols.sets;
+        let sets = [s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], playfield_columns(groups, i)]
+            .map(|c| c & range);
+        // Nothing collides where no column is covered twice, the usual case.
+        let (mut once, mut twice) = (0, 0);
+        for c in sets {
+            twice |= once & c;
+            once |= c;
+        }
+        if twice == 0 {
+            continue;
+        }
+        for (a, b, bit) in COLLISION_PAIRS {
+            if sets[a.trailing_zeros() as usize] & sets[b.trailing_zeros() as usize] != 0 {
+                latched |= bit;
+            }
+        }
+    }
+    latched
+}
+
+/// Bit `i` set when byte `i` of `x` is not zero.
+fn nonzero_bytes(x: u64) -> u32 {
+    const LOW7: u64 = 0x7f7f_7f7f_7f7f_7f7f;
+    // The top bit of each byte: set when its low seven bits or its top bit are.
+    let tops = (((x & LOW7) + LOW7) | x) & !LOW7;
+    // The multiplication moves the top bit of byte i to bit 56 + i, without carries.
+    ((tops >> 7).wrapping_mul(0x0102_0408_1020_4080) >> 56) as u32
 }
 
 /// The playfield as 40 four-pixel groups, bit `g` set when group `g` (columns 4g..4g+3) shows
@@ -1349,75 +1429,123 @@ fn playfield_groups(pf: u32, reflect: bool) -> u64 {
     left | (right << 20)
 }
 
-/// The playfield and background colours of each half of the line, replicated over eight
-/// bytes, as the priority encoder gives them with no object present.
+/// The playfield columns `64 i..64 i + 64` of `groups`, as word `i` of a 160-bit set.
+fn playfield_columns(groups: u64, i: usize) -> u64 {
+    /// Each bit of the index repeated four times.
+    const QUADRUPLE: [u32; 256] = {
+        let mut t = [0; 256];
+        let mut i = 0;
+        while i < 256 {
+            let mut b = 0;
+            while b < 8 {
+                if i & (1 << b) != 0 {
+                    t[i] |= 0xf << (4 * b);
+                }
+                b += 1;
+            }
+            i += 1;
+        }
+        t
+    };
+    let g = (groups >> (16 * i)) as usize;
+    QUADRUPLE[g & 0xff] as u64 | (QUADRUPLE[(g >> 8) & 0xff] as u64) << 32
+}
+
+/// Each bit of the index as a byte: 0xff where set, 0 where clear.
+const BYTE_MASK: [u64; 256] = {
+    let mut t = [0; 256];
+    let mut i = 0;
+    while i < 256 {
+        let mut b = 0;
+        while b < 8 {
+            if i & (1 << b) != 0 {
+                t[i] |= 0xff << (8 * b);
+            }
+            b += 1;
+        }
+        i += 1;
+    }
+    t
+};
+
+/// The colours of one half of the line, each replicated over the eight bytes of a word, as the
+/// priority encoder gives them.
+///
+/// Where objects show, a word is drawn as three layers over the background, each covering the
+/// columns of its objects with its colour: without playfield priority BL (in COLUPF), P1/M1,
+/// then P0/M0 on top; with it P1/M1, P0/M0, then BL on top. The playfield joins BL's layer,
+/// except in score mode (without priority), where it takes the colour of the player of its
+/// half: it joins P0/M0 on the left, P1/M1 on the right.
+#[derive(Debug, Clone)]
 struct Pens {
-    fg: [u64; 2],
-    bg: [u64; 2],
+    bk: u64,
+    /// The playfield where no object shows.
+    pf: u64,
+    layers: [u64; 3],
+    /// 0xff for the layer the playfield joins, 0 for the others.
+    pf_joins: [u8; 3],
 }
 
 impl Pens {
-    fn new(colors: [u8; 4], priority: &[[u8; 256]; 2], ps: u8) -> Pens {
-        let pen = |half: usize, e: u8| {
-            colors[(priority[half][(e | ps) as usize] & 3) as usize] as u64 * 0x0101_0101_0101_0101
-        };
-        Pens { fg: [pen(0, PF_BIT), pen(1, PF_BIT)], bg: [pen(0, 0), pen(1, 0)] }
-    }
-}
-
-/// Playfield or background for columns `from..to` of the line starting at `line` in `buf`.
-/// Each aligned 8-column word holds two playfield groups and lies in one half of the line;
-/// partial words keep the bytes outside `from..to`.
-#[inline(always)]
-fn draw_playfield(buf: &mut [u8], line: usize, from: usize, to: usize, groups: u64, pens: &Pens) {
-    const GROUP_PAIR: [u64; 4] = [0, 0x0000_0000_ffff_ffff, 0xffff_ffff_0000_0000, u64::MAX];
-    let mut x = from & !7;
-    while x < to {
-        let half = (x >= 80) as usize;
-        let lit = GROUP_PAIR[((groups >> (x / 4)) & 3) as usize];
-        let word = pens.bg[half] ^ ((pens.bg[half] ^ pens.fg[half]) & lit);
-        let dst: &mut [u8; 8] = (&mut buf[line + x..line + x + 8]).try_into().expect("8 bytes");
-        let first = from.saturating_sub(x);
-        let last = (to - x).min(8);
-        if first == 0 && last == 8 {
-            *dst = word.to_le_bytes();
+    fn new(colors: [u8; 4], half: usize, priority: bool, score: bool) -> Pens {
+        let rep = |slot: usize| colors[slot] as u64 * 0x0101_0101_0101_0101;
+        let (layers, pf_joins) = if priority {
+            ([rep(3), rep(2), rep(1)], [0, 0, 0xff])
+        } else if score {
+            ([rep(1), rep(3), rep(2)], if half == 0 { [0, 0, 0xff] } else { [0, 0xff, 0] })
         } else {
-            // Bytes first..last of the word are ours.
-            let keep = (u64::MAX >> (64 - 8 * (last - first))) << (8 * first);
-            let old = u64::from_le_bytes(*dst);
-            *dst = ((old & !keep) | (word & keep)).to_le_bytes();
+            ([rep(1), rep(3), rep(2)], [0xff, 0, 0])
+        };
+        let pf = if score { rep(2 + half) } else { rep(1) };
+        Pens { bk: rep(0), pf, layers, pf_joins }
+    }
+
+    /// Word `w` (columns 8w..8w+8) where only the playfield may show.
+    #[inline(always)]
+    fn playfield(&self, w: usize, groups: u64) -> u64 {
+        const GROUP_PAIR: [u64; 4] = [0, 0x0000_0000_ffff_ffff, 0xffff_ffff_0000_0000, u64::MAX];
+        let lit = GROUP_PAIR[((groups >> (2 * w)) & 3) as usize];
+        self.bk ^ ((self.bk ^ self.pf) & lit)
+    }
+
+    /// Word `w` where objects show; `layers` are the columns of each layer's objects.
+    #[inline(always)]
+    fn objects(&self, w: usize, groups: u64, layers: [&Columns; 3]) -> u64 {
+        const GROUP_PAIR: [u8; 4] = [0, 0x0f, 0xf0, 0xff];
+        let pf = GROUP_PAIR[((groups >> (2 * w)) & 3) as usize];
+        let (i, shift) = (w / 8, 8 * (w % 8));
+        let mut word = self.bk;
+        for ((columns, &color), &joins) in layers.iter().zip(&self.layers).zip(&self.pf_joins) {
+            let covered = (columns[i] >> shift) as u8 | (pf & joins);
+            word ^= (word ^ color) & BYTE_MASK[covered as usize];
         }
-        x += 8;
+        word
     }
 }
 
-/// The first column after `x` (up to 160) whose membership differs from `member`; a run of
-/// members also ends at column 80.
+/// Writes columns `lo..hi` of `line`, eight at a time: `word(w)` gives the pixels of the
+/// 8-column word `w` (columns 8w..8w+8) as little-endian bytes. A word only partly in
+/// `lo..hi` keeps its other bytes.
 #[inline(always)]
-fn next_change(set: &[u64; 3], x: usize, member: bool) -> usize {
-    let change = first_change(set, x, member);
-    if member && x < 80 {
-        change.min(80)
-    } else {
-        change
-    }
-}
-
-#[inline(always)]
-fn first_change(set: &[u64; 3], x: usize, member: bool) -> usize {
-    let mut w = x / 64;
-    let flip = if member { u64::MAX } else { 0 };
-    // Bits that differ from `member`, at or after x.
-    let mut bits = (set[w] ^ flip) & (u64::MAX << (x % 64));
-    loop {
-        if bits != 0 {
-            return (w * 64 + bits.trailing_zeros() as usize).min(160);
-        }
+fn draw_span(line: &mut [u8; 160], lo: usize, hi: usize, mut word: impl FnMut(usize) -> u64) {
+    let (words, _) = line.as_chunks_mut::<8>();
+    let merge = |dst: &mut [u8; 8], value: u64, first: usize, last: usize| {
+        let keep = (u64::MAX >> (64 - 8 * (last - first))) << (8 * first);
+        *dst = (u64::from_le_bytes(*dst) & !keep | value & keep).to_le_bytes();
+    };
+    let (mut w, end) = (lo / 8, hi / 8);
+    if !lo.is_multiple_of(8) {
+        merge(&mut words[w], word(w), lo % 8, if w == end { hi % 8 } else { 8 });
         w += 1;
-        if w == 3 {
-            return 160;
+    }
+    if w < end {
+        for (dst, i) in words[w..end].iter_mut().zip(w..) {
+            *dst = word(i).to_le_bytes();
         }
-        bits = set[w] ^ flip;
+        w = end;
+    }
+    if w == end && !hi.is_multiple_of(8) {
+        merge(&mut words[w], word(w), 0, hi % 8);
     }
 }
 
@@ -1566,7 +1694,6 @@ crate::persist_fields!(Tia {
     m0_cosmic_ark_counter,
     dump_enabled,
     dump_disabled_cycle,
-    busy_cache,
     pending_clock,
     draw_next,
     drawing,
@@ -1581,12 +1708,12 @@ mod tests {
 
     #[test]
     fn playfield_groups_match_stellas_table() {
-        let t = tables();
+        let playfield = tables::playfield_masks();
         for reflect in [false, true] {
             for pf in [0x00001u32, 0x00010, 0x00800, 0x01000, 0x80000, 0xabcde, 0xfffff, 0x5a5a5] {
                 let groups = playfield_groups(pf, reflect);
-                for x in 0..160 {
-                    let want = pf & t.playfield[reflect as usize][x] != 0;
+                for (x, &bit) in playfield[reflect as usize].iter().enumerate() {
+                    let want = pf & bit != 0;
                     assert_eq!(
                         (groups >> (x / 4)) & 1 != 0,
                         want,
@@ -1595,5 +1722,151 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Stella's renderer, pixel by pixel from its tables.
+    struct StellaRenderer {
+        player: Vec<u8>,
+        missile: Vec<u8>,
+        ball: Vec<u8>,
+        playfield: [[u32; 160]; 2],
+        priority: [[u8; 256]; 2],
+        collision: [u16; 64],
+    }
+
+    impl StellaRenderer {
+        fn new() -> Self {
+            StellaRenderer {
+                player: tables::player_masks(),
+                missile: tables::missile_masks(),
+                ball: tables::ball_masks(),
+                playfield: tables::playfield_masks(),
+                priority: tables::priority_table(),
+                collision: tables::collision_table(),
+            }
+        }
+
+        /// The pixels of columns `from..to` of a line and the collisions they latch, for the
+        /// registers of `tia`.
+        fn render(&self, tia: &Tia, line: &mut [u8], from: usize, to: usize) -> u16 {
+            let objects = tia.enabled_objects;
+            let mut ps = tia.playfield_priority_and_score;
+            if objects == PF_BIT && ps & tables::SCORE_BIT != 0 {
+                ps = tables::SCORE_BIT;
+            }
+            let mut latched = 0;
+            for (x, px) in line.iter_mut().enumerate().take(to).skip(from) {
+                let lit = |bit: u8, on: bool| if objects & bit != 0 && on { bit } else { 0 };
+                let e = lit(PF_BIT, tia.pf & self.playfield[tia.pf_reflect][x] != 0)
+                    | lit(P0_BIT, self.player[tia.p0_mask + x] & tia.current_grp0 != 0)
+                    | lit(P1_BIT, self.player[tia.p1_mask + x] & tia.current_grp1 != 0)
+                    | lit(M0_BIT, self.missile[tia.m0_mask + x] != 0)
+                    | lit(M1_BIT, self.missile[tia.m1_mask + x] != 0)
+                    | lit(BL_BIT, self.ball[tia.bl_mask + x] != 0);
+                latched |= self.collision[e as usize];
+                *px = if objects == 0 {
+                    tia.colors[0]
+                } else {
+                    tia.colors[self.priority[(x >= 80) as usize][(e | ps) as usize] as usize]
+                };
+            }
+            latched
+        }
+    }
+
+    #[test]
+    fn render_matches_stellas_pixel_by_pixel_renderer() {
+        let stella = StellaRenderer::new();
+        let mut rng = crate::Mt19937::new(7);
+        let mut next = |n: u32| (rng.next_u32() % n) as usize;
+        let mut tia = Tia::bare(Geometry::default(), true);
+        for round in 0..20_000 {
+            tia.pf = next(1 << 20) as u32 & [0xfffff, 0x0f0f0, 0x00000][next(3)];
+            tia.pf_reflect = next(2);
+            tia.colors = [0x10, 0x22, 0x34, 0x46];
+            tia.playfield_priority_and_score = (next(4) as u8) << 6;
+            let nusiz = [next(256) as u8, next(256) as u8];
+            tia.p0_mask = player_mask(next(2), nusiz[0], next(160) as i16);
+            tia.p1_mask = player_mask(next(2), nusiz[1], next(160) as i16);
+            tia.m0_mask = if next(8) == 0 {
+                Tables::DISABLED_MISSILE_ROW + 160 - next(160)
+            } else {
+                missile_mask(nusiz[0], next(160) as i16)
+            };
+            tia.m1_mask = missile_mask(nusiz[1], next(160) as i16);
+            tia.bl_mask = ball_mask(next(256) as u8, next(160) as i16);
+            let grp = |v: usize| [0, 0xff, v as u8, 0x81][v % 4];
+            tia.current_grp0 = grp(next(256));
+            tia.current_grp1 = grp(next(256));
+            // Mostly one or two movable objects, as in games, sometimes all of them. Players
+            // are enabled when they have graphics, the playfield when it has bits.
+            let mut objects = next(32) as u8 & [0x1f, 0x01, 0x03, 0x11, 0x15][next(5)];
+            objects &= !(P0_BIT * (tia.current_grp0 == 0) as u8);
+            objects &= !(P1_BIT * (tia.current_grp1 == 0) as u8);
+            objects |= PF_BIT * (tia.pf != 0) as u8;
+            tia.enabled_objects = objects;
+            tia.drawing = round % 4 != 0;
+
+            // A line drawn in up to four spans, each with its own registers only for the
+            // colours, the way a game's mid-line writes split it.
+            let line = 160 * next(200);
+            let mut want = [0xeeu8; 160];
+            tia.current[line..line + 160].fill(0xee);
+            tia.collision = 0;
+            let mut x = 0;
+            let mut latched = 0;
+            while x < 160 {
+                let longest = if next(2) == 0 { 12 } else { 160 };
+                let count = (1 + next(longest)).min(160 - x);
+                latched |= stella.render(&tia, &mut want, x, x + count);
+                tia.frame_pos = line + x;
+                tia.render(count, x);
+                x += count;
+                tia.colors[next(4)] ^= 0x02;
+            }
+            assert_eq!(tia.collision, latched, "round {round}: collisions");
+            if tia.drawing {
+                assert_eq!(&tia.current[line..line + 160], &want[..], "round {round}: pixels");
+            }
+        }
+    }
+
+    /// Everything drawing reads (`update_frame`, `start_scanline`, `render`).
+    fn picture_state(tia: &Tia) -> String {
+        format!(
+            "{:?}",
+            (
+                (tia.pf, tia.pf_reflect, tia.colors, tia.playfield_priority_and_score),
+                (tia.enabled_objects, tia.current_grp0, tia.current_grp1, tia.vblank),
+                (tia.p0_mask, tia.p1_mask, tia.m0_mask, tia.m1_mask, tia.bl_mask),
+                (tia.ctrlpf, tia.nusiz0, tia.nusiz1, tia.posp0, tia.posp1, tia.posm0),
+                (tia.hmove_blank_enabled, tia.m0_cosmic_ark_motion, tia.m0_cosmic_ark_counter),
+            )
+        )
+    }
+
+    #[test]
+    fn writes_that_change_nothing_drawn_leave_the_picture_state_alone() {
+        let mut rng = crate::Mt19937::new(11);
+        let mut tia = Tia::new(Geometry::default(), true);
+        let mut quiet = 0;
+        for step in 0..200_000u32 {
+            if step % 4000 == 0 {
+                tia.reset(0, false);
+            }
+            let r = rng.next_u32();
+            let addr = 0x04 + (r % 0x2a) as u16;
+            let value = [0x00, 0x01, 0x02, 0x08, 0xf0, 0xff, r as u8][(r >> 8) as usize % 7];
+            let cycles = 76 * 40 + (step % 4000) * 5;
+            if !tia.changes_picture(addr as usize, value) {
+                quiet += 1;
+                let before = picture_state(&tia);
+                tia.poke(addr, value, cycles, true);
+                assert_eq!(picture_state(&tia), before, "write {value:02x} to {addr:02x}");
+            } else {
+                tia.poke(addr, value, cycles, true);
+            }
+        }
+        assert!(quiet > 20_000, "only {quiet} writes changed nothing");
     }
 }
