@@ -128,7 +128,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
                 eval.env_preset
             );
         }
-        if preset != Preset::Report {
+        if !preset.is_report() {
             eval.fire_starts = 0;
         }
         eval.env_preset = preset;

@@ -16,7 +16,8 @@ pub struct TrainArgs {
     #[command(flatten)]
     game: GameArgs,
     /// Preset from configs/ (report-run1, report-run2, report-deepmind, report-experimental,
-    /// nature, cleanrl, sb3-zoo).
+    /// report-more-replay, report-no-frame-selection, report-no-target, report-punish, nature,
+    /// cleanrl, sb3-zoo).
     #[arg(long, default_value = dqn::DEFAULT_PRESET, conflicts_with = "resume")]
     preset: String,
     /// A TOML file whose keys replace the preset's.

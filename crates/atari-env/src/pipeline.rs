@@ -143,10 +143,15 @@ pub enum Preset {
     /// then SB3's MaxAndSkipEnv(4): 16 frames per agent step, and the pooled maximum is over
     /// whole stacks.
     Report,
+    /// The report's `DQN_No_Frame_Selection` variant: its pipeline without MaxAndSkipEnv.
+    /// `ALE/<Game>-v5` still repeats each action for 4 frames (with sticky actions), so an
+    /// agent step is 4 frames, and stacks slide by one frame per step.
+    ReportNoFrameSelection,
 }
 
 /// The names `Preset::from_str` knows.
-pub const PRESETS: &[&str] = &["sb3", "cleanrl", "gymnasium", "report"];
+pub const PRESETS: &[&str] =
+    &["sb3", "cleanrl", "gymnasium", "report", "report-no-frame-selection"];
 
 impl FromStr for Preset {
     type Err = EnvError;
@@ -156,6 +161,7 @@ impl FromStr for Preset {
             "cleanrl" => Ok(Preset::CleanRl),
             "gymnasium" => Ok(Preset::Gymnasium),
             "report" => Ok(Preset::Report),
+            "report-no-frame-selection" => Ok(Preset::ReportNoFrameSelection),
             _ => Err(EnvError::UnknownPreset { name: s.into(), known: PRESETS.join(", ") }),
         }
     }
@@ -168,6 +174,7 @@ impl fmt::Display for Preset {
             Preset::CleanRl => "cleanrl",
             Preset::Gymnasium => "gymnasium",
             Preset::Report => "report",
+            Preset::ReportNoFrameSelection => "report-no-frame-selection",
         })
     }
 }
@@ -179,8 +186,21 @@ impl Preset {
         match self {
             Preset::Sb3 | Preset::CleanRl => AtariConfig::no_frameskip_v4(),
             Preset::Gymnasium => AtariConfig { frameskip: 1, ..AtariConfig::v5() },
-            Preset::Report => AtariConfig::v5(),
+            Preset::Report | Preset::ReportNoFrameSelection => AtariConfig::v5(),
         }
+    }
+
+    /// The report's own pipeline or its variant: the compositions the report's training loop
+    /// (with its FIRE presses at each game start) runs on.
+    pub fn is_report(self) -> bool {
+        matches!(self, Preset::Report | Preset::ReportNoFrameSelection)
+    }
+
+    /// Whether an observation is the maximum of two whole frame stacks (the report's
+    /// MaxAndSkipEnv over FrameStackObservation), so that consecutive observations share no
+    /// frame; in every other composition the stack slides by one frame per step.
+    pub fn pools_whole_stacks(self) -> bool {
+        self == Preset::Report
     }
 
     /// The composition on its own base env.
@@ -190,8 +210,13 @@ impl Preset {
 
     /// The composition on a base env with other settings (e.g. sticky actions for SB3).
     pub fn build(self, rom: &RomImage, base: &AtariConfig) -> Result<Pipeline, EnvError> {
+        Ok(Pipeline::new(self.env(rom, base)?))
+    }
+
+    /// [`Preset::build`]'s composition before the pipeline's checks, to wrap further.
+    pub fn env(self, rom: &RomImage, base: &AtariConfig) -> Result<Box<dyn Env>, EnvError> {
         let env = RecordEpisodeStatistics::new(AtariEnv::new(rom, base.clone())?);
-        let env: Box<dyn Env> = match self {
+        Ok(match self {
             Preset::Sb3 => {
                 let env = sb3_core(env)?;
                 let env = ClipReward::new(WarpFrame::new(env, 84, 84)?);
@@ -210,8 +235,11 @@ impl Preset {
                 let env = GrayscaleObservation::new(ResizeObservation::new(env, (84, 84))?)?;
                 Box::new(MaxAndSkip::new(FrameStackObservation::new(env, 4)?, 4)?)
             }
-        };
-        Ok(Pipeline::new(env))
+            Preset::ReportNoFrameSelection => {
+                let env = GrayscaleObservation::new(ResizeObservation::new(env, (84, 84))?)?;
+                Box::new(FrameStackObservation::new(env, 4)?)
+            }
+        })
     }
 
     /// The composition for evaluating an agent trained on this preset: the same
@@ -225,26 +253,27 @@ impl Preset {
         rom: &RomImage,
         base: &AtariConfig,
     ) -> Result<Box<dyn Env>, EnvError> {
-        let env = RecordEpisodeStatistics::new(AtariEnv::new(rom, base.clone())?);
+        let base_env = || -> Result<_, EnvError> {
+            Ok(RecordEpisodeStatistics::new(AtariEnv::new(rom, base.clone())?))
+        };
         Ok(match self {
             Preset::Sb3 => {
-                let env = sb3_whole_games(env)?;
+                let env = sb3_whole_games(base_env()?)?;
                 Box::new(FrameStackObservation::new(WarpFrame::new(env, 84, 84)?, 4)?)
             }
             Preset::CleanRl => {
-                let env = sb3_whole_games(env)?;
+                let env = sb3_whole_games(base_env()?)?;
                 let env = GrayscaleObservation::new(ResizeObservation::new(env, (84, 84))?)?;
                 Box::new(FrameStackObservation::new(env, 4)?)
             }
             Preset::Gymnasium => {
                 let config =
                     AtariPreprocessingConfig { terminal_on_life_loss: false, ..Default::default() };
-                Box::new(FrameStackObservation::new(AtariPreprocessing::new(env, config)?, 4)?)
+                let env = AtariPreprocessing::new(base_env()?, config)?;
+                Box::new(FrameStackObservation::new(env, 4)?)
             }
-            Preset::Report => {
-                let env = GrayscaleObservation::new(ResizeObservation::new(env, (84, 84))?)?;
-                Box::new(MaxAndSkip::new(FrameStackObservation::new(env, 4)?, 4)?)
-            }
+            // The report's compositions already play whole games with raw rewards.
+            Preset::Report | Preset::ReportNoFrameSelection => self.env(rom, base)?,
         })
     }
 

@@ -107,3 +107,42 @@ replays! {
     base_env_breakout_ram_full_action_set_frameskip_3 => "base_breakout_ram_full_actions",
     base_env_space_invaders_mode_difficulty_and_sticky_actions => "base_space_invaders_mode_difficulty",
 }
+
+/// The report's `DQN_No_Frame_Selection` variant is its pipeline without MaxAndSkipEnv: 4
+/// frames per step (v5's own repeat) instead of 16, and a stack that slides by one frame,
+/// each frame the one the report's pipeline stacks.
+#[test]
+fn the_report_without_frame_selection_steps_4_frames_and_slides_its_stack() {
+    let rom = common::rom("breakout");
+    let mut plain = Preset::ReportNoFrameSelection.pipeline(&rom).unwrap();
+    let mut report = Preset::Report.pipeline(&rom).unwrap();
+    assert!(
+        Preset::Report.pools_whole_stacks() && !Preset::ReportNoFrameSelection.pools_whole_stacks()
+    );
+    assert_eq!(plain.obs_shape(), report.obs_shape());
+    plain.reset(Some(5)).unwrap();
+    report.reset(Some(5)).unwrap();
+    let plane = 84 * 84;
+    let mut before = plain.observation().to_vec();
+    for t in 0..200 {
+        let frames = plain.info().frame_number;
+        let step = plain.step(t % 4).unwrap();
+        assert_eq!(plain.info().frame_number - frames, 4, "step {t}");
+        let now = plain.observation().to_vec();
+        if !step.done() {
+            assert_eq!(now[..3 * plane], before[plane..], "step {t}: the stack slides by one");
+        }
+        before = now;
+        if step.done() {
+            plain.reset(None).unwrap();
+            before = plain.observation().to_vec();
+        }
+    }
+    let frames = report.info().frame_number;
+    report.step(0).unwrap();
+    assert_eq!(report.info().frame_number - frames, 16);
+    assert_eq!(
+        "report-no-frame-selection".parse::<Preset>().unwrap(),
+        Preset::ReportNoFrameSelection
+    );
+}

@@ -82,6 +82,10 @@ pub struct Config {
     /// (the report's `done = info['lives'] < current_life`). The `cleanrl` and `sb3` presets
     /// already end their episodes on a lost life.
     pub life_loss_terminal: bool,
+    /// Subtracted from the stored reward of a step that loses a life (after clipping): the
+    /// report's `DQN_punish` variant, which makes the agent value survival. Omitted: 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub life_loss_penalty: f64,
     /// Environments stepped together; each step of the vector env counts `num_envs` steps.
     pub num_envs: usize,
     /// Threads for updates and acting, and for stepping the environments.
@@ -128,7 +132,14 @@ macro_rules! named_enum {
 
 named_enum!(
     /// Which environment a run trains on.
-    EnvPreset { Report => "report", CleanRl => "cleanrl", Sb3 => "sb3", Gymnasium => "gymnasium", Catch => "catch" }
+    EnvPreset {
+        Report => "report",
+        ReportNoFrameSelection => "report-no-frame-selection",
+        CleanRl => "cleanrl",
+        Sb3 => "sb3",
+        Gymnasium => "gymnasium",
+        Catch => "catch",
+    }
 );
 named_enum!(
     /// Which optimizer.
@@ -148,6 +159,7 @@ impl EnvPreset {
     pub fn atari(self) -> Option<atari_env::Preset> {
         match self {
             EnvPreset::Report => Some(atari_env::Preset::Report),
+            EnvPreset::ReportNoFrameSelection => Some(atari_env::Preset::ReportNoFrameSelection),
             EnvPreset::CleanRl => Some(atari_env::Preset::CleanRl),
             EnvPreset::Sb3 => Some(atari_env::Preset::Sb3),
             EnvPreset::Gymnasium => Some(atari_env::Preset::Gymnasium),
@@ -162,6 +174,10 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("report-run2", include_str!("../../../configs/report-run2.toml")),
     ("report-deepmind", include_str!("../../../configs/report-deepmind.toml")),
     ("report-experimental", include_str!("../../../configs/report-experimental.toml")),
+    ("report-more-replay", include_str!("../../../configs/report-more-replay.toml")),
+    ("report-no-frame-selection", include_str!("../../../configs/report-no-frame-selection.toml")),
+    ("report-no-target", include_str!("../../../configs/report-no-target.toml")),
+    ("report-punish", include_str!("../../../configs/report-punish.toml")),
     ("nature", include_str!("../../../configs/nature.toml")),
     ("cleanrl", include_str!("../../../configs/cleanrl.toml")),
     ("sb3-zoo", include_str!("../../../configs/sb3-zoo.toml")),
@@ -213,6 +229,7 @@ const KEY_NAMES: &[&str] = &[
     "max_grad_norm",
     "clip_rewards",
     "life_loss_terminal",
+    "life_loss_penalty",
     "num_envs",
     "threads",
     "seed",
@@ -223,7 +240,12 @@ const KEY_NAMES: &[&str] = &[
 ];
 
 /// Keys that may be left out (meaning the default the field's doc names); `none` removes them.
-const OPTIONAL_KEYS: &[&str] = &["optimizer_eps", "optimizer_decay", "max_grad_norm"];
+const OPTIONAL_KEYS: &[&str] =
+    &["optimizer_eps", "optimizer_decay", "max_grad_norm", "life_loss_penalty"];
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
 
 /// Which values an enumerated key takes, for error messages.
 fn choices(key: &str) -> Option<&'static [&'static str]> {
@@ -406,6 +428,12 @@ impl Config {
                 }
             }
         }
+        if !(self.life_loss_penalty >= 0.0 && self.life_loss_penalty.is_finite()) {
+            return Err(config_err(format!(
+                "`life_loss_penalty` is subtracted on a lost life and must be 0 or more, got {}",
+                self.life_loss_penalty
+            )));
+        }
         if let Some(d) = self.optimizer_decay {
             if d >= 1.0 {
                 return Err(config_err(format!("`optimizer_decay` must be below 1, got {d}")));
@@ -425,10 +453,10 @@ impl Config {
                 self.buffer_size, self.num_envs
             )));
         }
-        if self.fire_starts > 0 && self.env_preset != EnvPreset::Report {
+        if self.fire_starts > 0 && !self.env_preset.atari().is_some_and(|p| p.is_report()) {
             return Err(config_err(format!(
-                "`fire_starts` is the report's loop and needs env_preset = \"report\" (got \
-                 \"{}\"); set fire_starts = 0",
+                "`fire_starts` is the report's loop and needs env_preset = \"report\" or \
+                 \"report-no-frame-selection\" (got \"{}\"); set fire_starts = 0",
                 self.env_preset
             )));
         }

@@ -3,10 +3,6 @@
 //! The trainer is generic over [`Environment`] so that the learning test drives the very loop
 //! that trains on Atari, with the small [`crate::Catch`] game instead of an emulator.
 
-use atari_env::wrappers::{
-    FrameStackObservation, GrayscaleObservation, MaxAndSkip, RecordEpisodeStatistics,
-    ResizeObservation,
-};
 use atari_env::{
     AtariEnv, BatchView, Env, EnvError, Episode, Pipeline, Preset, RomImage, Step, VectorEnv,
 };
@@ -102,7 +98,7 @@ impl AtariVector {
         let pipelines = (0..num_envs)
             .map(|_| match (preset, fire_starts) {
                 (_, 0) => preset.pipeline(rom),
-                (Preset::Report, n) => report_with_fire_starts(rom, n),
+                (p, n) if p.is_report() => with_fire_starts(rom, p, n),
                 (p, _) => Err(EnvError::Incompatible {
                     wrapper: "fire_starts",
                     reason: format!(
@@ -112,15 +108,19 @@ impl AtariVector {
             })
             .collect::<Result<Vec<Pipeline>, EnvError>>()?;
         let shape = pipelines[0].obs_shape().to_vec();
-        let [stack, height, width] = shape[..] else {
-            return Err(DqnError::Config(format!(
-                "preset {preset} gives observations of shape {shape:?}, the trainer needs stacks \
-                 [stack, height, width]"
-            )));
+        // SB3's WarpFrame keeps a channel axis of 1: the bytes are those of [stack, h, w].
+        let (stack, height, width) = match shape[..] {
+            [stack, height, width] | [stack, height, width, 1] => (stack, height, width),
+            _ => {
+                return Err(DqnError::Config(format!(
+                    "preset {preset} gives observations of shape {shape:?}, the trainer needs \
+                     grayscale stacks [stack, height, width]"
+                )))
+            }
         };
         // The report's pipeline max-pools whole stacks, so its consecutive observations share
         // no frames; every other preset slides its stack by one frame per step.
-        let planes_per_step = if preset == Preset::Report { stack } else { 1 };
+        let planes_per_step = if preset.pools_whole_stacks() { stack } else { 1 };
         let env = VectorEnv::new(pipelines, threads.clamp(1, num_envs))?;
         Ok(AtariVector { env, layout: ObsLayout { stack, height, width, planes_per_step } })
     }
@@ -158,11 +158,9 @@ impl Environment for AtariVector {
     }
 }
 
-/// The report's composition (`atari_env::Preset::Report`) with [`FireStarts`] on top.
-fn report_with_fire_starts(rom: &RomImage, max: u32) -> Result<Pipeline, EnvError> {
-    let env = RecordEpisodeStatistics::new(AtariEnv::new(rom, Preset::Report.base_config())?);
-    let env = GrayscaleObservation::new(ResizeObservation::new(env, (84, 84))?)?;
-    let env = MaxAndSkip::new(FrameStackObservation::new(env, 4)?, 4)?;
+/// One of the report's compositions with [`FireStarts`] on top.
+fn with_fire_starts(rom: &RomImage, preset: Preset, max: u32) -> Result<Pipeline, EnvError> {
+    let env = preset.env(rom, &preset.base_config())?;
     Ok(Pipeline::new(Box::new(FireStarts::new(env, max)?)))
 }
 

@@ -88,7 +88,7 @@ impl EvalConfig {
         if self.max_episode_frames == 0 {
             return bad("the frame limit must be at least 1 frame (ALE v5's is 108000)".into());
         }
-        if self.fire_starts > 0 && self.env_preset != Preset::Report {
+        if self.fire_starts > 0 && !self.env_preset.is_report() {
             return bad(format!(
                 "the report's FIRE starts (fire_starts = {}) need the report preset, not {}",
                 self.fire_starts, self.env_preset

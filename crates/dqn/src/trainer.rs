@@ -10,7 +10,8 @@
 //!    comes with the step, the next episode's first replaces it).
 //! 3. **Store** each transition: the reward clipped to its sign when `clip_rewards`, `done` when
 //!    the environment terminated (not when it was truncated: the next observation is then
-//!    bootstrapped from, as CleanRL does) or, with `life_loss_terminal`, when a life was lost.
+//!    bootstrapped from, as CleanRL does) or, with `life_loss_terminal`, when a life was lost;
+//!    a lost life also costs `life_loss_penalty` (the report's `DQN_punish`).
 //!    Finished games are logged with their raw scores.
 //! 4. **Learn**: for each of the `num_envs` environment steps `s` just taken, once
 //!    `s > learning_starts`: an update on a uniform minibatch when `s % train_frequency == 0`,
@@ -610,11 +611,14 @@ impl<E: Environment> Trainer<E> {
                 }
             };
             let lives = out.lives(i);
-            let lost =
-                self.config.life_loss_terminal && self.prev_lives[i].is_some_and(|p| lives < p);
+            let lost = self.prev_lives[i].is_some_and(|p| lives < p);
             let raw = out.reward(i);
-            let reward = if self.config.clip_rewards { sign(raw) } else { raw };
-            self.replay.push(i, self.actions[i], reward as f32, out.terminated(i) || lost, next)?;
+            let mut reward = if self.config.clip_rewards { sign(raw) } else { raw };
+            if lost {
+                reward -= self.config.life_loss_penalty;
+            }
+            let done = out.terminated(i) || (self.config.life_loss_terminal && lost);
+            self.replay.push(i, self.actions[i], reward as f32, done, next)?;
             if ended {
                 self.replay.begin(i, obs)?;
                 // The lives of the next episode's start are not reported with this step; the

@@ -1,0 +1,86 @@
+//! Every shipped preset trains on a real game, and the report's variant experiments do what
+//! their names say: a punishment on each lost life, and targets from the online network.
+
+use std::sync::atomic::AtomicBool;
+
+use atari_env::RomImage;
+use dqn::{AtariVector, Config, ProgressBar, SampleBuffers, Trainer, PRESETS};
+
+fn rom() -> RomImage {
+    let rom = atari_roms::RomDir::default_location()
+        .load_or_install("breakout", |m| eprintln!("note: {m}"))
+        .unwrap_or_else(|e| panic!("the tests need ALE's Breakout ROM: {e}"));
+    RomImage::from(&rom)
+}
+
+/// A preset on a budget a test can afford, trained in `dir`.
+fn trained(preset: &str, extra: &[&str], dir: &std::path::Path) -> Trainer<AtariVector> {
+    let mut c = Config::preset(preset).unwrap();
+    let mut settings = vec![
+        "total_steps=96",
+        "learning_starts=48",
+        "buffer_size=400",
+        "checkpoint_every=1000000",
+        "log_every_updates=4",
+    ];
+    settings.extend_from_slice(extra);
+    c.apply_overrides(&settings).unwrap();
+    let preset_env = c.env_preset.atari().expect("an Atari preset");
+    let env = AtariVector::new(&rom(), preset_env, c.num_envs, c.threads, c.fire_starts).unwrap();
+    let mut t = Trainer::new(c, env, dir).unwrap();
+    let until = t.config().total_steps;
+    t.train_until(until, &AtomicBool::new(false), &mut ProgressBar::with(false)).unwrap();
+    t
+}
+
+#[test]
+fn every_preset_trains_on_breakout() {
+    for (name, _) in PRESETS {
+        let dir = tempfile::tempdir().unwrap();
+        let t = trained(name, &[], dir.path());
+        assert_eq!(t.step(), 96, "{name}");
+        assert!(t.learner().updates() >= 10, "{name}: {} updates", t.learner().updates());
+        assert!(!t.replay().is_empty(), "{name}");
+    }
+}
+
+/// (reward, done) of every stored transition of environment 0, oldest first.
+fn transitions(t: &Trainer<AtariVector>) -> Vec<(f32, f32)> {
+    let mem = t.replay();
+    let mut out = SampleBuffers::new(mem.layout(), 1);
+    (0..mem.len_of(0))
+        .map(|k| {
+            mem.read(0, k, 0, &mut out);
+            (out.rewards[0], out.dones[0])
+        })
+        .collect()
+}
+
+#[test]
+fn dqn_punish_costs_exactly_one_per_lost_life_and_changes_nothing_else() {
+    // Long enough to lose lives, with no update (the two runs then act alike).
+    let budget = ["total_steps=400", "learning_starts=400", "buffer_size=400"];
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let plain = transitions(&trained("report-run1", &budget, a.path()));
+    let punished = transitions(&trained("report-punish", &budget, b.path()));
+    assert_eq!(plain.len(), punished.len());
+    let lost = plain.iter().filter(|(_, done)| *done == 1.0).count();
+    assert!(lost >= 3, "the run should lose lives: {lost}");
+    for (k, (&(r, done), &(p, done_p))) in plain.iter().zip(&punished).enumerate() {
+        assert_eq!(done, done_p, "transition {k}");
+        // With life_loss_terminal, a transition is done exactly when a life was lost.
+        assert_eq!(p, r - done, "transition {k}");
+    }
+}
+
+#[test]
+fn without_a_target_network_the_targets_come_from_the_online_network() {
+    let dir = tempfile::tempdir().unwrap();
+    let t = trained("report-no-target", &["fire_starts=0"], dir.path());
+    assert!(t.learner().updates() > 0);
+    let (online, target) = (t.learner().online().params(), t.learner().target().params());
+    assert!(online == target, "the target is the online network after every step");
+    let dir = tempfile::tempdir().unwrap();
+    let t = trained("report-run1", &["fire_starts=0"], dir.path());
+    assert!(t.learner().online().params() != t.learner().target().params());
+}
