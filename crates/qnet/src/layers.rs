@@ -175,8 +175,9 @@ impl Conv {
         }
     }
 
-    /// `out[n, oh, ow, cout]`. With `keep` the whole im2col matrix is written to `col` for the
-    /// backward pass; without it `col` only holds one block at a time.
+    /// `out[n, oh, ow, cout]`. `col` holds one block of the im2col matrix at a time: the
+    /// backward pass unfolds the input again rather than keeping the whole matrix (tens of MB
+    /// written to and read back from memory, which cost more than unfolding twice in cache).
     #[allow(clippy::too_many_arguments)]
     pub fn forward(
         &self,
@@ -186,9 +187,8 @@ impl Conv {
         n: usize,
         out: &mut [f32],
         col: &mut [f32],
-        keep: bool,
     ) {
-        self.forward_rows(params, views, input, 0, n * self.patches(), out, col, keep);
+        self.forward_rows(params, views, input, 0, n * self.patches(), out, col);
     }
 
     /// Output rows (patches over the whole batch) `first..first + rows` into `out`, which holds
@@ -203,7 +203,6 @@ impl Conv {
         rows: usize,
         out: &mut [f32],
         col: &mut [f32],
-        keep: bool,
     ) {
         let (kc, cout) = (self.kc(), self.cout);
         let wt = &views[self.views..self.views + kc * cout];
@@ -213,11 +212,7 @@ impl Conv {
         while done < rows {
             let block_rows = PATCH_BLOCK.min(rows - done);
             let p0 = first + done;
-            let block = if keep {
-                &mut col[p0 * kc..(p0 + block_rows) * kc]
-            } else {
-                &mut col[..block_rows * kc]
-            };
+            let block = &mut col[..block_rows * kc];
             self.im2col(input, p0, block_rows, block);
             gemm(
                 block_rows,
@@ -237,14 +232,14 @@ impl Conv {
 
     /// Gradients of the weight and bias (written, not added, into `grad`) and, when `dx` is
     /// given, of the input. `dy` is the gradient of the output; with a fused ReLU it is masked
-    /// in place first. `col` is the im2col matrix kept by the forward pass.
+    /// in place first. `input` is the forward pass's input, unfolded again block by block.
     #[allow(clippy::too_many_arguments)]
     pub fn backward(
         &self,
         views: &[f32],
         n: usize,
+        input: Input<'_>,
         out: &[f32],
-        col: &[f32],
         dy: &mut [f32],
         dx: Option<&mut [f32]>,
         grad: &mut [f32],
@@ -256,21 +251,29 @@ impl Conv {
         if self.relu {
             relu_mask(&out[..total * cout], dy);
         }
-        // dWᵀ[kc, cout] = colᵀ · dy, rows in im2col column order. (This orientation keeps the
-        // narrow `dy` rows as the vector operand, which stays in L1, and reads `col` once.)
-        let dwt = &mut scratch[..kc * cout];
-        gemm(
-            kc,
-            cout,
-            total,
-            Strided::transposed(col, kc),
-            dy,
-            cout,
-            dwt,
-            cout,
-            false,
-            Epilogue::None,
-        );
+        // dWᵀ[kc, cout] = colᵀ · dy, rows in im2col column order, summed over blocks of patches
+        // unfolded into cache. (This orientation keeps the narrow `dy` rows as the vector
+        // operand, which stays in L1.)
+        let (dwt, block) = scratch.split_at_mut(kc * cout);
+        let mut p0 = 0;
+        while p0 < total {
+            let rows = PATCH_BLOCK.min(total - p0);
+            let col = &mut block[..rows * kc];
+            self.im2col(input, p0, rows, col);
+            gemm(
+                kc,
+                cout,
+                rows,
+                Strided::transposed(col, kc),
+                &dy[p0 * cout..(p0 + rows) * cout],
+                cout,
+                dwt,
+                cout,
+                p0 > 0,
+                Epilogue::None,
+            );
+            p0 += rows;
+        }
         let gw = &mut grad[self.weight..self.weight + cout * kc];
         self.for_each_column(|c, t| {
             for o in 0..cout {
@@ -285,7 +288,7 @@ impl Conv {
             let mut p0 = 0;
             while p0 < total {
                 let rows = PATCH_BLOCK.min(total - p0);
-                let dcol = &mut scratch[..rows * kc];
+                let dcol = &mut block[..rows * kc];
                 gemm(
                     rows,
                     kc,
@@ -304,15 +307,14 @@ impl Conv {
         }
     }
 
-    /// Floats of scratch the backward pass needs.
+    /// Floats of scratch the backward pass needs (`dWᵀ` and one block of patches).
     pub fn scratch_len(&self) -> usize {
-        self.kc() * self.cout.max(PATCH_BLOCK)
+        self.kc() * (self.cout + PATCH_BLOCK)
     }
 
-    /// Floats of `col` a forward pass over `n` images needs.
-    pub fn col_len(&self, n: usize, keep: bool) -> usize {
-        let rows = if keep { n * self.patches() } else { PATCH_BLOCK.min(n * self.patches()) };
-        rows * self.kc()
+    /// Floats of `col` a forward pass over `n` images needs: one block of patches.
+    pub fn col_len(&self, n: usize) -> usize {
+        PATCH_BLOCK.min(n * self.patches()) * self.kc()
     }
 }
 

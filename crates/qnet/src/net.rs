@@ -165,8 +165,6 @@ impl Plan {
 #[derive(Clone, Debug, Default)]
 struct Slot {
     out: Vec<f32>,
-    /// The im2col matrix of a convolution (all patches with `keep`, else one block).
-    col: Vec<f32>,
     /// Per-sample mean and 1/std of a layer norm.
     stats: Vec<f32>,
 }
@@ -190,7 +188,8 @@ pub(crate) struct Tape {
 }
 
 impl Tape {
-    /// `keep`: whether this tape must support backward passes (it then holds every im2col).
+    /// `keep`: whether this tape must support backward passes (it then holds gradient buffers;
+    /// convolutions unfold their input again on the way back instead of keeping it unfolded).
     /// `threads`: for how many threads of a parallel (acting) forward pass to hold scratch.
     pub fn new(plan: &Plan, cap: usize, keep: bool, threads: usize) -> Tape {
         let mut scratch = 1;
@@ -199,10 +198,7 @@ impl Tape {
                 .map(|op| {
                     let mut slot = Slot { out: vec![0.0; cap * op.out_len()], ..Slot::default() };
                     match op {
-                        Op::Conv(c) => {
-                            slot.col = vec![0.0; c.col_len(cap, keep)];
-                            scratch = scratch.max(c.scratch_len()).max(c.col_len(cap, false));
-                        }
+                        Op::Conv(c) => scratch = scratch.max(c.scratch_len()).max(c.col_len(cap)),
                         Op::LayerNorm(_) => slot.stats = vec![0.0; 2 * cap],
                         _ => {}
                     }
@@ -253,13 +249,9 @@ fn forward_op(
     params: &[f32],
     views: &[f32],
     scratch: &mut [f32],
-    keep: bool,
 ) {
     match op {
-        Op::Conv(c) => {
-            let col = if keep { &mut slot.col[..] } else { scratch };
-            c.forward(params, views, x, n, &mut slot.out, col, keep);
-        }
+        Op::Conv(c) => c.forward(params, views, x, n, &mut slot.out, scratch),
         Op::Linear(l) => l.forward(params, f32s(x), n, &mut slot.out),
         Op::LayerNorm(ln) => ln.forward(params, f32s(x), n, &mut slot.out, &mut slot.stats),
         Op::Relu { len } => relu_forward(&f32s(x)[..n * len], &mut slot.out[..n * len]),
@@ -276,7 +268,6 @@ fn forward_ops(
     params: &[f32],
     views: &[f32],
     scratch: &mut [f32],
-    keep: bool,
 ) {
     for (i, op) in ops.iter().enumerate() {
         let (done, rest) = slots.split_at_mut(i);
@@ -284,7 +275,7 @@ fn forward_ops(
             Some(prev) => Input::F32(&prev.out),
             None => input,
         };
-        forward_op(op, x, &mut rest[0], n, params, views, scratch, keep);
+        forward_op(op, x, &mut rest[0], n, params, views, scratch);
     }
 }
 
@@ -326,7 +317,7 @@ fn forward_ops_parallel(
                 pool.for_each_mut(&mut tasks[..t], |_, (first, out, col)| {
                     let rows = out.len() / c.cout;
                     if rows > 0 {
-                        c.forward_rows(params, views, x, *first, rows, out, col, false);
+                        c.forward_rows(params, views, x, *first, rows, out, col);
                     }
                 });
             }
@@ -351,7 +342,7 @@ fn forward_ops_parallel(
                     }
                 });
             }
-            op => forward_op(op, x, slot, n, params, views, &mut scratches[0], false),
+            op => forward_op(op, x, slot, n, params, views, &mut scratches[0]),
         }
     }
 }
@@ -390,7 +381,7 @@ fn backward_ops(
             Op::Conv(c) => {
                 assert!(!add, "a convolution is never the first op of a head stream");
                 let dxo = if needs_dx { Some(&mut dx[..]) } else { None };
-                c.backward(views, n, &slot.out, &slot.col, ga, dxo, grad, scratch);
+                c.backward(views, n, x, &slot.out, ga, dxo, grad, scratch);
             }
             Op::Linear(l) => {
                 let dxo = if needs_dx { Some((&mut dx[..], add)) } else { None };
@@ -458,7 +449,7 @@ impl Tape {
             Some(pool) => {
                 forward_ops_parallel(ops, slots, x, n, params, views, thread_scratch, pool)
             }
-            None => forward_ops(ops, slots, x, n, params, views, scratch, keep),
+            None => forward_ops(ops, slots, x, n, params, views, scratch),
         };
         run(&plan.torso, torso, Input::U8(obs));
         let feats = &torso.last().expect("the torso ends with Flatten").out;
