@@ -43,6 +43,7 @@ struct Batch {
     terminated: Vec<bool>,
     truncated: Vec<bool>,
     infos: Vec<Info>,
+    obs_infos: Vec<Info>,
     episodes: Vec<Option<Episode>>,
     actions: Vec<usize>,
 }
@@ -90,6 +91,13 @@ impl BatchView<'_> {
     /// environment that finished are those of its last frame.
     pub fn infos(&self) -> &[Info] {
         &self.batch.infos
+    }
+
+    /// ALE's counters of the states `obs` shows: [`BatchView::infos`], except for an
+    /// environment that finished, where they are its next episode's start (after its reset
+    /// and the reset's no-ops or FIRE presses), so that a life lost at the next step is seen.
+    pub fn obs_infos(&self) -> &[Info] {
+        &self.batch.obs_infos
     }
 
     /// Games that ended at this step, as recorded by the pipelines.
@@ -209,6 +217,7 @@ impl Shared {
                 b.terminated[i] = false;
                 b.truncated[i] = false;
                 b.infos[i] = info;
+                b.obs_infos[i] = info;
                 b.episodes[i] = None;
             }
             Command::Step => {
@@ -224,6 +233,7 @@ impl Shared {
                     drop(b);
                     env.reset(None)?;
                 }
+                let obs_info = env.info();
                 let obs = env.observation();
                 let mut b = lock(&self.batch);
                 let len = b.obs_len;
@@ -232,6 +242,7 @@ impl Shared {
                 b.terminated[i] = step.terminated;
                 b.truncated[i] = step.truncated;
                 b.infos[i] = info;
+                b.obs_infos[i] = obs_info;
                 b.episodes[i] = episode;
             }
         }
@@ -300,6 +311,7 @@ impl VectorEnv {
             terminated: vec![false; num_envs],
             truncated: vec![false; num_envs],
             infos: vec![Info::default(); num_envs],
+            obs_infos: vec![Info::default(); num_envs],
             episodes: vec![None; num_envs],
             actions: vec![0; num_envs],
         };
@@ -404,6 +416,7 @@ impl VectorEnv {
         b.terminated.save(&mut out);
         b.truncated.save(&mut out);
         b.infos.save(&mut out);
+        b.obs_infos.save(&mut out);
         b.episodes.save(&mut out);
         Ok(out)
     }
@@ -448,10 +461,11 @@ impl VectorEnv {
         b.terminated.load(input)?;
         b.truncated.load(input)?;
         b.infos.load(input)?;
+        b.obs_infos.load(input)?;
         b.episodes.load(input)?;
         let n = self.num_envs;
         if [b.rewards.len(), b.terminated.len(), b.truncated.len(), b.infos.len()] != [n; 4]
-            || b.episodes.len() != n
+            || [b.obs_infos.len(), b.episodes.len()] != [n; 2]
         {
             return Err(StateError::Invalid("per-environment outputs of the wrong length").into());
         }

@@ -23,6 +23,8 @@ struct Expected {
     terminated: bool,
     truncated: bool,
     lives: i32,
+    /// Lives of the state `obs` shows: after an autoreset, the new episode's.
+    obs_lives: i32,
 }
 
 fn lone_run(mut env: Pipeline, seed: u64, i: usize, steps: usize) -> (Vec<u8>, Vec<Expected>) {
@@ -44,6 +46,7 @@ fn lone_run(mut env: Pipeline, seed: u64, i: usize, steps: usize) -> (Vec<u8>, V
             terminated: s.terminated,
             truncated: s.truncated,
             lives,
+            obs_lives: env.info().lives,
         });
     }
     (first, out)
@@ -58,6 +61,12 @@ fn every_thread_count_gives_the_lone_pipelines_results_with_same_step_autoreset(
     let ends: usize =
         lone.iter().map(|(_, e)| e.iter().filter(|x| x.final_obs.is_some()).count()).sum();
     assert!(ends >= 3, "the run should cross episode ends ({ends})");
+    let restarts = lone
+        .iter()
+        .flat_map(|(_, e)| e.iter().filter(|x| x.final_obs.is_some()))
+        .filter(|x| x.obs_lives > x.lives)
+        .count();
+    assert!(restarts >= 1, "an autoreset after a lost life should restore lives");
     for threads in 1..=envs {
         let mut venv = VectorEnv::new(pipelines(&rom, Preset::Sb3, envs), threads).unwrap();
         assert_eq!(venv.threads(), threads);
@@ -81,6 +90,7 @@ fn every_thread_count_gives_the_lone_pipelines_results_with_same_step_autoreset(
                     terminated: b.terminated()[i],
                     truncated: b.truncated()[i],
                     lives: b.infos()[i].lives,
+                    obs_lives: b.obs_infos()[i].lives,
                 };
                 assert!(got == *e, "env {i}, step {t}, {threads} threads differ");
             }

@@ -107,6 +107,9 @@ impl Outcome for &CatchBatch {
     fn lives(&self, _env: usize) -> i32 {
         0
     }
+    fn obs_lives(&self, _env: usize) -> i32 {
+        0
+    }
     fn game_end(&self, env: usize) -> Option<GameEnd> {
         self.ends[env]
     }

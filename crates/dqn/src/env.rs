@@ -31,6 +31,9 @@ pub trait Outcome {
     fn truncated(&self, env: usize) -> bool;
     /// Lives left at the end of the step (before any autoreset).
     fn lives(&self, env: usize) -> i32;
+    /// Lives in the state the observation shows: [`Outcome::lives`], except after an
+    /// autoreset, where they are the next episode's at its start.
+    fn obs_lives(&self, env: usize) -> i32;
     /// The game that ended at this step, if one did.
     fn game_end(&self, env: usize) -> Option<GameEnd>;
 }
@@ -72,6 +75,9 @@ impl Outcome for BatchView<'_> {
     }
     fn lives(&self, env: usize) -> i32 {
         self.infos()[env].lives
+    }
+    fn obs_lives(&self, env: usize) -> i32 {
+        self.obs_infos()[env].lives
     }
     fn game_end(&self, env: usize) -> Option<GameEnd> {
         self.episodes()[env].map(|e| GameEnd { score: e.total_reward, length: e.length })

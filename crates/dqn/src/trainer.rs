@@ -332,7 +332,7 @@ impl<E: Environment> Trainer<E> {
         let len = self.layout.obs_len();
         for i in 0..self.num_envs {
             self.replay.begin(i, &self.obs[i * len..(i + 1) * len])?;
-            self.prev_lives[i] = Some(out.lives(i));
+            self.prev_lives[i] = Some(out.obs_lives(i));
         }
         Ok(())
     }
@@ -621,12 +621,10 @@ impl<E: Environment> Trainer<E> {
             self.replay.push(i, self.actions[i], reward as f32, done, next)?;
             if ended {
                 self.replay.begin(i, obs)?;
-                // The lives of the next episode's start are not reported with this step; the
-                // next comparison starts from the next step's.
-                self.prev_lives[i] = None;
-            } else {
-                self.prev_lives[i] = Some(lives);
             }
+            // After an autoreset, the new episode's lives at its start (the report compares
+            // with the `info` of its last FIRE press).
+            self.prev_lives[i] = Some(out.obs_lives(i));
             self.obs[i * len..(i + 1) * len].copy_from_slice(obs);
             if let Some(game) = out.game_end(i) {
                 let s = self.step + i as u64;

@@ -561,3 +561,119 @@ fn every_switch_changes_training() {
         seen.push((weights, name));
     }
 }
+
+/// Catch with lives: 3 at each episode's start, one lost at its first step, so the loss must be
+/// seen across the same-step autoreset. Logs `(raw reward, terminated, lost)` per step.
+struct LivesCatch {
+    inner: Catch,
+    first_step: bool,
+    lives: i32,
+    obs_lives: i32,
+    log: Vec<(f64, bool, bool)>,
+}
+
+struct LivesOutcome<'a> {
+    inner: &'a CatchBatch,
+    lives: i32,
+    obs_lives: i32,
+}
+
+impl dqn::Outcome for LivesOutcome<'_> {
+    fn obs(&self) -> &[u8] {
+        self.inner.obs()
+    }
+    fn final_obs(&self, env: usize) -> Option<&[u8]> {
+        self.inner.final_obs(env)
+    }
+    fn reward(&self, env: usize) -> f64 {
+        self.inner.reward(env)
+    }
+    fn terminated(&self, env: usize) -> bool {
+        self.inner.terminated(env)
+    }
+    fn truncated(&self, env: usize) -> bool {
+        self.inner.truncated(env)
+    }
+    fn lives(&self, _env: usize) -> i32 {
+        self.lives
+    }
+    fn obs_lives(&self, _env: usize) -> i32 {
+        self.obs_lives
+    }
+    fn game_end(&self, env: usize) -> Option<dqn::GameEnd> {
+        self.inner.game_end(env)
+    }
+}
+
+impl Environment for LivesCatch {
+    type Outcome<'a> = LivesOutcome<'a>;
+    fn num_envs(&self) -> usize {
+        1
+    }
+    fn num_actions(&self) -> usize {
+        self.inner.num_actions()
+    }
+    fn layout(&self) -> ObsLayout {
+        self.inner.layout()
+    }
+    fn reset(&mut self, seed: u64) -> Result<LivesOutcome<'_>, DqnError> {
+        (self.first_step, self.lives, self.obs_lives) = (true, 3, 3);
+        let inner = self.inner.reset(seed)?;
+        Ok(LivesOutcome { inner, lives: 3, obs_lives: 3 })
+    }
+    fn step(&mut self, actions: &[usize]) -> Result<LivesOutcome<'_>, DqnError> {
+        let lost = std::mem::replace(&mut self.first_step, false);
+        self.lives -= i32::from(lost);
+        let inner = self.inner.step(actions)?;
+        use dqn::Outcome;
+        let terminated = inner.terminated(0);
+        self.log.push((inner.reward(0), terminated, lost));
+        let lives = self.lives;
+        if terminated {
+            (self.first_step, self.lives) = (true, 3);
+        }
+        self.obs_lives = self.lives;
+        Ok(LivesOutcome { inner, lives, obs_lives: self.obs_lives })
+    }
+    fn save_state(&self) -> Option<Vec<u8>> {
+        None
+    }
+    fn load_state(&mut self, _state: &[u8]) -> Result<(), DqnError> {
+        Ok(())
+    }
+}
+
+#[test]
+fn a_life_lost_at_the_first_step_after_an_autoreset_is_terminal_and_punished() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = catch_config(&[
+        "total_steps=300",
+        "learning_starts=1000",
+        "life_loss_terminal=true",
+        "life_loss_penalty=0.5",
+    ]);
+    let env =
+        LivesCatch { inner: Catch::new(1), first_step: true, lives: 3, obs_lives: 3, log: vec![] };
+    let mut t = Trainer::new(config, env, dir.path()).unwrap();
+    t.train_until(300, &never(), &mut quiet()).unwrap();
+    let log = &t.env().log;
+    assert_eq!(log.len(), 300);
+    assert!(log.iter().filter(|s| s.1).count() >= 5, "the run should cross episode ends");
+    let mem = t.replay();
+    assert_eq!(mem.len_of(0), 300);
+    let mut out = dqn::SampleBuffers::new(mem.layout(), 1);
+    for (k, &(raw, terminated, lost)) in log.iter().enumerate() {
+        mem.read(0, k, 0, &mut out);
+        let done = terminated || lost;
+        assert_eq!(out.dones[0], if done { 1.0 } else { 0.0 }, "step {k}");
+        let clipped = if raw > 0.0 {
+            1.0
+        } else if raw < 0.0 {
+            -1.0
+        } else {
+            0.0
+        };
+        let expected = clipped - if lost { 0.5 } else { 0.0 };
+        assert_eq!(out.rewards[0], expected, "step {k}");
+    }
+}
