@@ -68,8 +68,8 @@ pub fn run(args: EvalArgs) -> Result<()> {
     }
     let config = match (&source.run_config, &args.preset) {
         (Some(_), Some(_)) => bail!(
-            "{} is a run directory: its config.toml says how the agent was trained; leave out \
-             --preset (--env-preset overrides the environment)",
+            "{} comes with its run directory's config.toml, which says how the agent was \
+             trained; leave out --preset (--env-preset overrides the environment)",
             args.model.display()
         ),
         (Some(c), None) => c.clone(),

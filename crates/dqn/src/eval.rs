@@ -115,14 +115,47 @@ impl EvalConfig {
 #[derive(Clone, Debug)]
 pub struct ModelSource {
     pub model: PathBuf,
-    /// The run's configuration, when a run directory was given.
+    /// The run's configuration, when a run directory was given or the file lies in one.
     pub run_config: Option<Config>,
     /// Something the user should know about the choice (a fallback taken).
     pub note: Option<String>,
 }
 
+/// The run directory a model file belongs to: its own folder (`best.safetensors`,
+/// `model.safetensors`) or, for a checkpoint's `online.safetensors`, the folder above
+/// `checkpoints/`; `None` when neither holds a `config.toml`.
+fn run_dir_of(file: &Path) -> Option<PathBuf> {
+    let parent = file.parent()?;
+    let parent = if parent.as_os_str().is_empty() { Path::new(".") } else { parent };
+    let above_checkpoints = parent
+        .parent()
+        .filter(|c| c.file_name().is_some_and(|n| n == "checkpoints"))
+        .and_then(Path::parent);
+    [Some(parent), above_checkpoints]
+        .into_iter()
+        .flatten()
+        .find(|d| d.join("config.toml").is_file())
+        .map(Path::to_path_buf)
+}
+
+fn read_run_config(run: &Path) -> Result<Config, DqnError> {
+    let config_path = run.join("config.toml");
+    let text = std::fs::read_to_string(&config_path).map_err(|e| DqnError::Checkpoint {
+        path: run.to_path_buf(),
+        message: format!(
+            "a directory but not a run directory (cannot read config.toml: {e}); pass a run \
+             directory written by `atari-dqn train`, or a .safetensors model file"
+        ),
+    })?;
+    Config::from_toml(&text).map_err(|e| DqnError::Checkpoint {
+        path: config_path.clone(),
+        message: format!("{e}; the run directory's config.toml is damaged"),
+    })
+}
+
 /// Resolves what the user named: a run directory (its `best.safetensors`, else its
-/// `model.safetensors` with a note, and its `config.toml`), or a safetensors model file.
+/// `model.safetensors` with a note, and its `config.toml`), or a safetensors model file (with
+/// the `config.toml` of the run directory it lies in, if any).
 pub fn locate_model(path: &Path) -> Result<ModelSource, DqnError> {
     let fail = |message: String| Err(DqnError::Checkpoint { path: path.to_path_buf(), message });
     let meta = match std::fs::metadata(path) {
@@ -135,22 +168,22 @@ pub fn locate_model(path: &Path) -> Result<ModelSource, DqnError> {
         }
     };
     if !meta.is_dir() {
-        return Ok(ModelSource { model: path.to_path_buf(), run_config: None, note: None });
+        let Some(run) = run_dir_of(path) else {
+            return Ok(ModelSource { model: path.to_path_buf(), run_config: None, note: None });
+        };
+        let config = read_run_config(&run)?;
+        let note = format!(
+            "{} lies in the run directory {}: playing on its config.toml's environment",
+            path.display(),
+            run.display()
+        );
+        return Ok(ModelSource {
+            model: path.to_path_buf(),
+            run_config: Some(config),
+            note: Some(note),
+        });
     }
-    let config_path = path.join("config.toml");
-    let text = match std::fs::read_to_string(&config_path) {
-        Ok(t) => t,
-        Err(e) => {
-            return fail(format!(
-                "a directory but not a run directory (cannot read config.toml: {e}); pass a run \
-                 directory written by `atari-dqn train`, or a .safetensors model file"
-            ))
-        }
-    };
-    let config = Config::from_toml(&text).map_err(|e| DqnError::Checkpoint {
-        path: config_path.clone(),
-        message: format!("{e}; the run directory's config.toml is damaged"),
-    })?;
+    let config = read_run_config(path)?;
     let (best, last) = (path.join("best.safetensors"), path.join("model.safetensors"));
     if best.is_file() {
         return Ok(ModelSource { model: best, run_config: Some(config), note: None });

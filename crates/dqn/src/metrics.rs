@@ -106,7 +106,11 @@ impl Metrics {
                 ("losses/q_values", mean_q as f32),
                 ("charts/SPS", steps_per_s as f32),
             ],
-        )
+        )?;
+        // These rows come every `log_every_updates` updates: the moment to let `plot`, `tail`
+        // and TensorBoard see a running run (a write each, no fsync).
+        self.csv.flush().map_err(DqnError::io(&self.csv_path))?;
+        self.events.flush()
     }
 
     /// Flushes and syncs both files; returns their lengths (CSV, events).
@@ -116,5 +120,26 @@ impl Metrics {
         f.sync_data().map_err(DqnError::io(&self.csv_path))?;
         let csv_len = f.metadata().map_err(DqnError::io(&self.csv_path))?.len();
         Ok((csv_len, self.events.sync()?))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn train_rows_reach_the_files_at_once_for_a_run_being_watched() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut m = Metrics::create(dir.path(), 1.0).unwrap();
+        m.game(2.0, 10, 3.0, 120, 0.9).unwrap();
+        m.train(3.0, 40, 0.8, 0.25, 1.5, 99.0).unwrap();
+        let csv = std::fs::read_to_string(dir.path().join("metrics.csv")).unwrap();
+        assert_eq!(
+            csv,
+            format!("{CSV_HEADER}game,10,3,120,0.9,,,,2.000\ntrain,40,,,0.8,0.25,1.5,99.0,3.000\n")
+        );
+        let events = crate::tensorboard::read_events(&dir.path().join(m.events_file())).unwrap();
+        let sps = events.iter().find(|e| e.step == 40).expect("the train row's event");
+        assert!(sps.scalars.contains(&("charts/SPS".to_string(), 99.0)), "{:?}", sps.scalars);
     }
 }

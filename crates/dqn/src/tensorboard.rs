@@ -154,6 +154,11 @@ impl EventWriter {
         self.file.write_all(&self.framed).map_err(DqnError::io(&self.path))
     }
 
+    /// Hands what is buffered to the OS, so that TensorBoard sees it (no fsync).
+    pub fn flush(&mut self) -> Result<(), DqnError> {
+        self.file.flush().map_err(DqnError::io(&self.path))
+    }
+
     /// Flushes and syncs; returns the file's length.
     pub fn sync(&mut self) -> Result<u64, DqnError> {
         self.file.flush().map_err(DqnError::io(&self.path))?;

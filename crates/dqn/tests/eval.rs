@@ -271,8 +271,21 @@ fn run_directories_give_their_best_model_else_the_last_one() {
     fresh(1).save(&run.join("best.safetensors")).unwrap();
     let found = locate_model(run).unwrap();
     assert_eq!((found.model, found.note), (run.join("best.safetensors"), None));
+    // A model file of a run (or of one of its checkpoints) is played with the run's config.
     let file = locate_model(&run.join("model.safetensors")).unwrap();
-    assert!(file.run_config.is_none());
+    assert_eq!(file.model, run.join("model.safetensors"));
+    assert_eq!(file.run_config.as_ref(), Some(&trained));
+    assert!(file.note.unwrap().contains("lies in the run directory"));
+    let step = run.join("checkpoints").join("step-0000000100");
+    std::fs::create_dir_all(&step).unwrap();
+    fresh(2).save(&step.join("online.safetensors")).unwrap();
+    let file = locate_model(&step.join("online.safetensors")).unwrap();
+    assert_eq!(file.run_config.as_ref(), Some(&trained));
+    // A file outside any run directory has no config.
+    let elsewhere = tempfile::tempdir().unwrap();
+    fresh(3).save(&elsewhere.path().join("dqn.safetensors")).unwrap();
+    let file = locate_model(&elsewhere.path().join("dqn.safetensors")).unwrap();
+    assert!(file.run_config.is_none() && file.note.is_none());
 
     std::fs::write(run.join("config.toml"), "gamma = ").unwrap();
     let msg = locate_model(run).unwrap_err().to_string();
