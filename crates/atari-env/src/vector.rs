@@ -33,6 +33,10 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+/// Opens a saved state; its version changes whenever the layout does, so that a state of
+/// another version is refused as such (2: `obs_infos` added).
+const STATE_TAG: &str = "VectorEnv/2";
+
 /// The outputs of the last reset or step, for every environment.
 #[derive(Debug)]
 struct Batch {
@@ -403,7 +407,7 @@ impl VectorEnv {
     pub fn save_state(&self) -> Result<Vec<u8>, EnvError> {
         self.check_usable()?;
         let mut out = Vec::new();
-        state::save_tag(&mut out, "VectorEnv");
+        state::save_tag(&mut out, STATE_TAG);
         self.num_envs.save(&mut out);
         self.started.save(&mut out);
         for env in &self.shared.envs {
@@ -438,7 +442,12 @@ impl VectorEnv {
     }
 
     fn load_from(&mut self, input: &mut &[u8]) -> Result<(), EnvError> {
-        state::load_tag(input, "VectorEnv")?;
+        match state::load_tag(input, STATE_TAG) {
+            Err(EnvError::StateMismatch { found, .. }) if found.starts_with("VectorEnv") => {
+                return Err(StateError::Invalid("the vector env's state in an older layout").into())
+            }
+            result => result?,
+        }
         let mut num_envs = 0usize;
         num_envs.load(input)?;
         if num_envs != self.num_envs {

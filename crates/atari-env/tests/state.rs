@@ -120,4 +120,19 @@ fn a_state_of_another_environment_is_refused() {
     assert!(err.to_string().contains("2 environments"), "{err}");
     let err = three.reset(Some(0)).err().expect("refused");
     assert!(matches!(err, EnvError::Broken(_)), "a failed load leaves it unusable: {err}");
+
+    // A state of the layout before version 2 (its tag without a version) is refused as such.
+    let tag = b"VectorEnv/2";
+    let at = state.windows(tag.len()).position(|w| w == tag).expect("the versioned tag");
+    assert_eq!(state[..at], (tag.len() as u64).to_le_bytes(), "a length-prefixed tag first");
+    let mut older = 9u64.to_le_bytes().to_vec();
+    older.extend_from_slice(b"VectorEnv");
+    older.extend_from_slice(&state[at + tag.len()..]);
+    let mut two = VectorEnv::new(envs(2), 1).unwrap();
+    let err = two.load_state(&older).unwrap_err();
+    assert!(matches!(err, EnvError::State(_)), "{err}");
+    assert!(
+        err.to_string().contains("older layout") && err.to_string().contains("afresh"),
+        "{err}"
+    );
 }
