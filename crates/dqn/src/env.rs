@@ -3,9 +3,8 @@
 //! The trainer is generic over [`Environment`] so that the learning test drives the very loop
 //! that trains on Atari, with the small [`crate::Catch`] game instead of an emulator.
 
-use atari_env::{
-    AtariEnv, BatchView, Env, EnvError, Episode, Pipeline, Preset, RomImage, Step, VectorEnv,
-};
+use atari_env::wrappers::FireStarts;
+use atari_env::{BatchView, EnvError, Pipeline, Preset, RomImage, VectorEnv};
 
 use crate::replay::ObsLayout;
 use crate::DqnError;
@@ -168,76 +167,4 @@ impl Environment for AtariVector {
 fn with_fire_starts(rom: &RomImage, preset: Preset, max: u32) -> Result<Pipeline, EnvError> {
     let env = preset.env(rom, &preset.base_config())?;
     Ok(Pipeline::new(Box::new(FireStarts::new(env, max)?)))
-}
-
-/// The report's loop starts each game with `random.randint(1, 30)` FIRE steps that it does not
-/// store; as a wrapper, those steps belong to the reset. The count is drawn from the base env's
-/// own generator, so that it follows the env's seeding.
-pub struct FireStarts<E> {
-    inner: E,
-    max: u32,
-}
-
-impl<E: Env> FireStarts<E> {
-    pub fn new(inner: E, max: u32) -> Result<FireStarts<E>, EnvError> {
-        let meanings = inner.atari().action_meanings();
-        if meanings.get(1) != Some(&"FIRE") || max == 0 {
-            return Err(EnvError::Incompatible {
-                wrapper: "FireStarts",
-                reason: format!("needs FIRE as action 1 and a positive count; actions {meanings:?}, count {max}"),
-            });
-        }
-        Ok(FireStarts { inner, max })
-    }
-}
-
-impl<E: Env> Env for FireStarts<E> {
-    fn obs_shape(&self) -> &[usize] {
-        self.inner.obs_shape()
-    }
-
-    fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
-        self.inner.reset(seed)?;
-        let presses = self.inner.atari_mut().np_random().integers(1, i64::from(self.max) + 1)?;
-        for _ in 0..presses {
-            // A game cannot end while being served; should one, start another.
-            if self.inner.step(1)?.done() {
-                self.inner.reset(None)?;
-            }
-        }
-        Ok(())
-    }
-
-    fn step(&mut self, action: usize) -> Result<Step, EnvError> {
-        self.inner.step(action)
-    }
-
-    fn observation(&mut self) -> &[u8] {
-        self.inner.observation()
-    }
-
-    fn atari(&self) -> &AtariEnv {
-        self.inner.atari()
-    }
-
-    fn atari_mut(&mut self) -> &mut AtariEnv {
-        self.inner.atari_mut()
-    }
-
-    fn episode(&self) -> Option<Episode> {
-        self.inner.episode()
-    }
-
-    fn save_state(&self, out: &mut Vec<u8>) {
-        // Nothing of its own changes: the presses are drawn from the base env's generator.
-        self.inner.save_state(out)
-    }
-
-    fn load_state(&mut self, input: &mut &[u8]) -> Result<(), EnvError> {
-        self.inner.load_state(input)
-    }
-
-    fn skip_drawing_next_step(&mut self) {
-        self.inner.skip_drawing_next_step()
-    }
 }

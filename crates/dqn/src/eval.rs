@@ -17,7 +17,7 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-use atari_env::wrappers::FireOnLifeLoss;
+use atari_env::wrappers::{FireOnLifeLoss, FireStarts};
 use atari_env::{Palette, Pipeline, Preset, RomImage};
 use qnet::{Head, NetSpec, QNet};
 use video::{VideoConfig, VideoWriter, Window, WindowState};
@@ -25,7 +25,6 @@ use video::{VideoConfig, VideoWriter, Window, WindowState};
 pub use video::{VideoFormat, VideoSummary, WindowConfig};
 
 use crate::config::Config;
-use crate::env::FireStarts;
 use crate::rng::Rng;
 use crate::DqnError;
 

@@ -43,7 +43,7 @@ pub use catch::{Catch, CatchBatch, CATCH_ACTIONS};
 pub use config::{
     Config, EnvPreset, LossKind, NetworkKind, OptimizerKind, DEFAULT_PRESET, PRESETS,
 };
-pub use env::{AtariVector, Environment, FireStarts, GameEnd, Outcome};
+pub use env::{AtariVector, Environment, GameEnd, Outcome};
 pub use error::DqnError;
 pub use progress::{ProgressBar, Status};
 pub use replay::{ObsLayout, ReplayMemory, SampleBuffers};

@@ -3,7 +3,8 @@
 //! (a seeded reset inside a wrapper's reset re-seeds, as in Python), the same buffers kept
 //! across steps and episodes, the same early exits.
 //!
-//! [`FireOnLifeLoss`] is this project's own, for evaluating over whole games.
+//! [`FireOnLifeLoss`] is this project's own, for evaluating over whole games, and
+//! [`FireStarts`] the report's FIRE presses before each game, from its training loop.
 //!
 //! Each wrapper allocates its buffers when it is built; stepping allocates nothing.
 
@@ -12,6 +13,7 @@ mod clip_reward;
 mod episodic_life;
 mod fire_on_life_loss;
 mod fire_reset;
+mod fire_starts;
 mod frame_stack;
 mod grayscale;
 mod max_and_skip;
@@ -25,6 +27,7 @@ pub use clip_reward::ClipReward;
 pub use episodic_life::EpisodicLife;
 pub use fire_on_life_loss::FireOnLifeLoss;
 pub use fire_reset::FireReset;
+pub use fire_starts::FireStarts;
 pub use frame_stack::FrameStackObservation;
 pub use grayscale::GrayscaleObservation;
 pub use max_and_skip::MaxAndSkip;

@@ -1,0 +1,80 @@
+//! The report's FIRE presses before each game.
+
+use crate::{AtariEnv, Env, EnvError, Episode, Step};
+
+/// Presses FIRE (action 1) a random 1 to `max` times after each reset, as the report's loop
+/// does with `for _ in range(random.randint(1, 30)): env.step(1)` before a game, steps it does
+/// not store. As a wrapper those presses belong to the reset. The count is drawn from the base
+/// env's own generator (`np_random`), so that it follows the env's seeding; the report draws it
+/// from Python's global `random`, which no seed of the environment reaches.
+pub struct FireStarts<E> {
+    inner: E,
+    max: u32,
+}
+
+impl<E: Env> FireStarts<E> {
+    /// Fails unless action 1 is FIRE and `max` is positive.
+    pub fn new(inner: E, max: u32) -> Result<FireStarts<E>, EnvError> {
+        let meanings = inner.atari().action_meanings();
+        if meanings.get(1) != Some(&"FIRE") || max == 0 {
+            return Err(super::incompatible(
+                "FireStarts",
+                format!(
+                    "needs FIRE as action 1 and a positive count; actions {meanings:?}, count {max}"
+                ),
+            ));
+        }
+        Ok(FireStarts { inner, max })
+    }
+}
+
+impl<E: Env> Env for FireStarts<E> {
+    fn obs_shape(&self) -> &[usize] {
+        self.inner.obs_shape()
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
+        self.inner.reset(seed)?;
+        let presses = self.inner.atari_mut().np_random().integers(1, i64::from(self.max) + 1)?;
+        for _ in 0..presses {
+            // A game cannot end while being served; should one, start another.
+            if self.inner.step(1)?.done() {
+                self.inner.reset(None)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn step(&mut self, action: usize) -> Result<Step, EnvError> {
+        self.inner.step(action)
+    }
+
+    fn observation(&mut self) -> &[u8] {
+        self.inner.observation()
+    }
+
+    fn atari(&self) -> &AtariEnv {
+        self.inner.atari()
+    }
+
+    fn atari_mut(&mut self) -> &mut AtariEnv {
+        self.inner.atari_mut()
+    }
+
+    fn episode(&self) -> Option<Episode> {
+        self.inner.episode()
+    }
+
+    fn save_state(&self, out: &mut Vec<u8>) {
+        // Nothing of its own changes: the presses are drawn from the base env's generator.
+        self.inner.save_state(out)
+    }
+
+    fn load_state(&mut self, input: &mut &[u8]) -> Result<(), EnvError> {
+        self.inner.load_state(input)
+    }
+
+    fn skip_drawing_next_step(&mut self) {
+        self.inner.skip_drawing_next_step()
+    }
+}

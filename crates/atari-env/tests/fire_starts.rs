@@ -1,0 +1,46 @@
+//! The report's FIRE presses before each game: 1 to N presses drawn from the env's own
+//! seeded generator, belonging to the reset.
+
+mod common;
+
+use atari_env::wrappers::FireStarts;
+use atari_env::{Env, EnvError, Preset};
+
+#[test]
+fn a_reset_presses_fire_a_seeded_random_number_of_times() {
+    let rom = common::rom("breakout");
+    let preset = Preset::Report;
+    let mut counts = Vec::new();
+    for seed in 0..8 {
+        let mut wrapped = FireStarts::new(preset.env(&rom, &preset.base_config()).unwrap(), 30)
+            .expect("Breakout has FIRE as action 1");
+        wrapped.reset(Some(seed)).unwrap();
+
+        // The same by hand: reset, draw the count from the env's generator, press FIRE.
+        let mut by_hand = preset.env(&rom, &preset.base_config()).unwrap();
+        by_hand.reset(Some(seed)).unwrap();
+        let presses = by_hand.atari_mut().np_random().integers(1, 31).unwrap();
+        assert!((1..=30).contains(&presses), "{presses}");
+        for _ in 0..presses {
+            assert!(!by_hand.step(1).unwrap().done());
+        }
+        assert_eq!(wrapped.observation(), by_hand.observation(), "seed {seed}");
+        let frames = wrapped.atari().info().episode_frame_number;
+        assert_eq!(frames, by_hand.atari().info().episode_frame_number, "seed {seed}");
+        // Each of the report's steps is 16 frames (v5's 4, then MaxAndSkip's 4).
+        assert_eq!(frames, 16 * presses as u64, "seed {seed}");
+        counts.push(presses);
+    }
+    counts.sort_unstable();
+    counts.dedup();
+    assert!(counts.len() >= 4, "the count varies with the seed: {counts:?}");
+}
+
+#[test]
+fn fire_starts_need_fire_and_a_positive_count() {
+    let rom = common::rom("breakout");
+    let env = Preset::Report.env(&rom, &Preset::Report.base_config()).unwrap();
+    let err = FireStarts::new(env, 0).err().expect("refused");
+    assert!(matches!(err, EnvError::Incompatible { wrapper: "FireStarts", .. }), "{err}");
+    assert!(err.to_string().contains("positive count"), "{err}");
+}
