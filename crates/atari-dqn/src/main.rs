@@ -53,7 +53,51 @@ fn main() {
         Command::Bench(args) => bench::run(args),
     };
     if let Err(e) = result {
-        eprintln!("error: {e:#}");
+        eprintln!("error: {}", error_message(&e));
         std::process::exit(1);
+    }
+}
+
+/// The error and its causes, each cause once: many of our errors already quote their source
+/// in their own message, which `{:#}` would print a second time.
+fn error_message(e: &anyhow::Error) -> String {
+    let mut message = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if message.contains(&text) {
+            continue;
+        }
+        if !message.is_empty() {
+            message.push_str(": ");
+        }
+        message.push_str(&text);
+    }
+    message
+}
+
+#[cfg(test)]
+mod tests {
+    use super::error_message;
+
+    #[test]
+    fn causes_are_printed_once_each() {
+        /// An error that quotes its source in its own message, as many of ours do.
+        #[derive(Debug)]
+        struct Quoting(std::io::Error);
+        impl std::fmt::Display for Quoting {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(f, "the state is invalid: {}", self.0)
+            }
+        }
+        impl std::error::Error for Quoting {
+            fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+                Some(&self.0)
+            }
+        }
+        let inner = std::io::Error::other("truncated");
+        let e = anyhow::Error::new(Quoting(inner)).context("cannot resume runs/x");
+        assert_eq!(error_message(&e), "cannot resume runs/x: the state is invalid: truncated");
+        let plain = anyhow::anyhow!("disk full").context("cannot write metrics.csv");
+        assert_eq!(error_message(&plain), "cannot write metrics.csv: disk full");
     }
 }
