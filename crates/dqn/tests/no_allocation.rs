@@ -3,42 +3,18 @@
 //! process through a wrapping global allocator (and holds one test, so that nothing else
 //! allocates while it measures).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::AtomicBool;
 
+use alloc_count::allocations_during;
 use dqn::{Catch, Config, ProgressBar, Trainer};
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards every call to the system allocator unchanged; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: alloc_count::Counting = alloc_count::Counting;
 
 #[test]
 fn the_warm_training_loop_does_not_allocate() {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    drop(std::hint::black_box(vec![1u8; 64]));
-    assert!(ALLOCATIONS.load(Ordering::SeqCst) > before, "the counter counts");
+    let counted = allocations_during(|| drop(std::hint::black_box(vec![1u8; 64])));
+    assert!(counted > 0, "the counter counts");
     let mut c = Config::preset("report-run1").unwrap();
     // Rows of the logs (which write the best model when it improved) and checkpoints allocate;
     // they come every thousands of steps, so they are kept out of the measured window.
@@ -63,9 +39,9 @@ fn the_warm_training_loop_does_not_allocate() {
     let mut quiet = ProgressBar::with(false);
     // Warm up past learning starts and the first wrap of the replay rings.
     t.train_until(2_000, &stop, &mut quiet).unwrap();
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    t.train_until(5_000, &stop, &mut quiet).unwrap();
-    let n = ALLOCATIONS.load(Ordering::SeqCst) - before;
+    let n = allocations_during(|| {
+        t.train_until(5_000, &stop, &mut quiet).unwrap();
+    });
     assert!(t.learner().updates() > 2_000);
     assert_eq!(n, 0, "{n} allocations in 3,000 warm steps");
 }
