@@ -18,6 +18,7 @@ mod frame_stack;
 mod grayscale;
 mod max_and_skip;
 mod noop_reset;
+mod observation;
 mod record_episode;
 mod resize;
 mod warp_frame;
@@ -29,12 +30,13 @@ pub use fire_on_life_loss::FireOnLifeLoss;
 pub use fire_reset::FireReset;
 pub use fire_starts::FireStarts;
 pub use frame_stack::FrameStackObservation;
-pub use grayscale::GrayscaleObservation;
+pub use grayscale::{GrayscaleObservation, GymnasiumGray};
 pub use max_and_skip::MaxAndSkip;
 pub use noop_reset::NoopReset;
+pub use observation::{ObservationWrapper, Transform};
 pub use record_episode::RecordEpisodeStatistics;
 pub use resize::ResizeObservation;
-pub use warp_frame::WarpFrame;
+pub use warp_frame::{Warp, WarpFrame};
 
 use crate::EnvError;
 

@@ -1,17 +1,19 @@
 //! Gymnasium's `ResizeObservation`.
 
+use super::observation::{ObservationWrapper, Transform};
 use crate::image::AreaResize;
-use crate::state;
-use crate::{AtariEnv, Env, EnvError, Episode, Step};
+use crate::{Env, EnvError};
 
 /// `cv2.resize(obs, (width, height), interpolation=cv2.INTER_AREA)` on each observation, for
 /// images of shape `(h, w)` or `(h, w, channels)`.
-pub struct ResizeObservation<E> {
-    inner: E,
-    shape: Vec<usize>,
-    resize: AreaResize,
-    out: Vec<u8>,
-    fresh: bool,
+pub type ResizeObservation<E> = ObservationWrapper<E, AreaResize>;
+
+impl Transform for AreaResize {
+    const NAME: &'static str = "ResizeObservation";
+
+    fn apply(&mut self, input: &[u8], out: &mut [u8]) {
+        self.run(input, out);
+    }
 }
 
 impl<E: Env> ResizeObservation<E> {
@@ -30,62 +32,6 @@ impl<E: Env> ResizeObservation<E> {
         let resize = AreaResize::new((h, w), shape, channels)?;
         let mut out_shape = vec![shape.0, shape.1];
         out_shape.extend_from_slice(&inner.obs_shape()[2..]);
-        Ok(ResizeObservation {
-            inner,
-            out: vec![0; resize.dst_len()],
-            shape: out_shape,
-            resize,
-            fresh: false,
-        })
-    }
-}
-
-impl<E: Env> Env for ResizeObservation<E> {
-    fn obs_shape(&self) -> &[usize] {
-        &self.shape
-    }
-
-    fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
-        self.fresh = false;
-        self.inner.reset(seed)
-    }
-
-    fn step(&mut self, action: usize) -> Result<Step, EnvError> {
-        self.fresh = false;
-        self.inner.step(action)
-    }
-
-    fn observation(&mut self) -> &[u8] {
-        if !self.fresh {
-            self.resize.run(self.inner.observation(), &mut self.out);
-            self.fresh = true;
-        }
-        &self.out
-    }
-
-    fn atari(&self) -> &AtariEnv {
-        self.inner.atari()
-    }
-
-    fn atari_mut(&mut self) -> &mut AtariEnv {
-        self.inner.atari_mut()
-    }
-
-    fn save_state(&self, out: &mut Vec<u8>) {
-        state::save_tag(out, "ResizeObservation");
-        self.inner.save_state(out);
-    }
-
-    fn load_state(&mut self, input: &mut &[u8]) -> Result<(), EnvError> {
-        state::load_tag(input, "ResizeObservation")?;
-        self.fresh = false;
-        self.inner.load_state(input)
-    }
-
-    fn episode(&self) -> Option<Episode> {
-        self.inner.episode()
-    }
-    fn skip_drawing_next_step(&mut self) {
-        self.inner.skip_drawing_next_step()
+        Ok(ObservationWrapper::with(inner, out_shape, resize))
     }
 }
