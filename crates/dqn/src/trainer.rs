@@ -811,4 +811,17 @@ mod tests {
         assert_eq!(unhex(&hex(&bytes)).unwrap(), bytes);
         assert_eq!(unhex("0g"), None);
     }
+
+    /// The checkpoint's `state.json` holds running sums (loss, Q) and other floats that a resume
+    /// must get back to the bit, or its logs differ from the uninterrupted run's in the last
+    /// digit (serde_json parses floats exactly only with its `float_roundtrip` feature).
+    #[test]
+    fn floats_of_the_saved_state_read_back_to_the_bit() {
+        let mut rng = Rng::new(11, 5);
+        for _ in 0..100_000 {
+            let x = rng.unit() * 10f64.powi(rng.below(12) as i32 - 4);
+            let back: f64 = serde_json::from_str(&serde_json::to_string(&x).unwrap()).unwrap();
+            assert_eq!(back.to_bits(), x.to_bits(), "{x:?}");
+        }
+    }
 }
