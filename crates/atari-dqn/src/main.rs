@@ -3,6 +3,15 @@
 //! This binary only parses the command line and hands each subcommand to the crate that does
 //! the work; see the workspace README for the tour.
 
+/// `eprintln!` that cannot panic: after SIGHUP the terminal may be gone, and a run must still
+/// write its checkpoint and exit cleanly rather than die on a failed message.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod bench;
 mod emulate;
 mod eval;
@@ -12,7 +21,10 @@ mod output;
 mod plot;
 mod reference;
 mod roms;
+mod signals;
 mod train;
+
+use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
@@ -41,21 +53,22 @@ enum Command {
     Bench(bench::BenchArgs),
 }
 
-fn main() {
+fn main() -> ExitCode {
     let cli = Cli::parse();
+    let done = |r: anyhow::Result<()>| r.map(|()| ExitCode::SUCCESS);
     let result = match cli.command {
-        Command::Roms(args) => roms::run(args),
-        Command::Emulate(args) => emulate::run(args),
-        Command::Observe(args) => observe::run(args),
+        Command::Roms(args) => done(roms::run(args)),
+        Command::Emulate(args) => done(emulate::run(args)),
+        Command::Observe(args) => done(observe::run(args)),
         Command::Train(args) => train::run(args),
-        Command::Eval(args) => eval::run(args),
-        Command::Plot(args) => plot::run(args),
-        Command::Bench(args) => bench::run(args),
+        Command::Eval(args) => done(eval::run(args)),
+        Command::Plot(args) => done(plot::run(args)),
+        Command::Bench(args) => done(bench::run(args)),
     };
-    if let Err(e) = result {
-        eprintln!("error: {}", error_message(&e));
-        std::process::exit(1);
-    }
+    result.unwrap_or_else(|e| {
+        say!("error: {}", error_message(&e));
+        ExitCode::FAILURE
+    })
 }
 
 /// The error and its causes, each cause once: many of our errors already quote their source

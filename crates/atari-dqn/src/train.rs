@@ -1,8 +1,7 @@
 //! `atari-dqn train`: a DQN run from a preset, or the continuation of one.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
+use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use atari_env::RomImage;
@@ -10,6 +9,7 @@ use clap::Args;
 use dqn::{AtariVector, Catch, Config, EnvPreset, Environment, Finish, ProgressBar, Trainer};
 
 use crate::game::GameArgs;
+use crate::signals::StopSignals;
 
 #[derive(Args)]
 pub struct TrainArgs {
@@ -23,14 +23,19 @@ pub struct TrainArgs {
     /// A TOML file whose keys replace the preset's.
     #[arg(long, value_name = "FILE", conflicts_with = "resume")]
     config: Option<PathBuf>,
-    /// Where the run writes its files [default: runs/<game>-<preset>-<unix time>].
+    /// Where the run writes its files [default: runs/<game>-<preset>-<unix time>, with -2,
+    /// -3, ... when that exists].
     #[arg(long, value_name = "DIR", conflicts_with = "resume")]
     run_dir: Option<PathBuf>,
+    /// With --run-dir: start afresh in a directory that holds a run, deleting that run's
+    /// checkpoints, logs and models (nothing else: a directory with other files is refused).
+    #[arg(long, requires = "run_dir")]
+    restart: bool,
     /// Override a config key (repeatable), e.g. --set total_steps=20000.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// Continue the run in RUN_DIR from its latest checkpoint (with --set total_steps=N to
-    /// extend a finished run).
+    /// Continue the run in RUN_DIR from its newest complete checkpoint (with --set
+    /// total_steps=N to extend a finished run).
     #[arg(long, value_name = "RUN_DIR")]
     resume: Option<PathBuf>,
     /// Save the replay memory in checkpoints, for exact resumes (files as large as the memory).
@@ -41,28 +46,26 @@ pub struct TrainArgs {
     print_config: bool,
 }
 
-/// Stops the loop after the current step on SIGINT or SIGTERM; a second signal exits at once.
-fn stop_flag() -> Result<Arc<AtomicBool>> {
-    let flag = Arc::new(AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&flag))
-            .context("cannot install the signal handler")?;
-        signal_hook::flag::register(sig, Arc::clone(&flag))
-            .context("cannot install the signal handler")?;
-    }
-    Ok(flag)
-}
-
-pub fn run(args: TrainArgs) -> Result<()> {
+pub fn run(args: TrainArgs) -> Result<ExitCode> {
+    // First, so that a signal while the run is being set up is not the default kill.
+    let signals = StopSignals::install("finishing the step and writing a checkpoint")?;
     let mut overrides = args.set.clone();
     if args.save_replay {
         overrides.push("save_replay=true".into());
     }
     if let Some(dir) = &args.resume {
-        let saved =
-            Config::from_toml(&std::fs::read_to_string(dir.join("config.toml")).with_context(
-                || format!("{} is not a run directory (no config.toml)", dir.display()),
-            )?)?;
+        let path = dir.join("config.toml");
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!("cannot read {}: is {} a run directory?", path.display(), dir.display())
+        })?;
+        let saved = Config::from_toml(&text).with_context(|| {
+            format!(
+                "{} is damaged; repair it, or start afresh with `atari-dqn train --run-dir {} \
+                 --restart`",
+                path.display(),
+                dir.display()
+            )
+        })?;
         if let Some(id) = args.game.game.as_deref().filter(|id| *id != saved.game) {
             bail!(
                 "{} trains `{}`, not `{id}`; leave out --game to resume it",
@@ -71,10 +74,12 @@ pub fn run(args: TrainArgs) -> Result<()> {
             );
         }
         return match saved.env_preset {
-            EnvPreset::Catch => resume(dir, &overrides, |c| Ok(Catch::new(c.num_envs))),
+            EnvPreset::Catch => {
+                train(resume(dir, &overrides, |c| Ok(Catch::new(c.num_envs)))?, &signals)
+            }
             _ => {
-                let rom = load_rom(&args.game, &saved.game)?;
-                resume(dir, &overrides, |c| atari(&rom, c))
+                let rom = load_run_rom(&args.game, &saved)?;
+                train(resume(dir, &overrides, |c| atari(&rom, c))?, &signals)
             }
         };
     }
@@ -92,34 +97,51 @@ pub fn run(args: TrainArgs) -> Result<()> {
         EnvPreset::Catch => None,
         _ => {
             let rom = load_rom(&args.game, &config.game)?;
-            if let Some(info) = rom.info {
-                config.game = info.id.to_string();
-            }
+            record_rom(&mut config, &rom, args.game.rom.as_deref())?;
             Some(rom)
         }
     };
     if args.print_config {
         print!("{}", config.to_toml());
-        return Ok(());
+        return Ok(ExitCode::SUCCESS);
     }
-    let dir = args.run_dir.clone().unwrap_or_else(|| {
-        let now = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_secs());
-        let name = if config.env_preset == EnvPreset::Catch { "catch" } else { &config.game };
-        PathBuf::from("runs").join(format!("{name}-{}-{now}", args.preset))
-    });
+    for w in config.warnings() {
+        say!("warning: {w}");
+    }
+    let dir = match &args.run_dir {
+        Some(dir) => dir.clone(),
+        None => {
+            let now = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs());
+            let name = if config.env_preset == EnvPreset::Catch { "catch" } else { &config.game };
+            dqn::claim_run_dir(Path::new("runs"), &format!("{name}-{}-{now}", args.preset))?
+        }
+    };
     match rom {
         None => {
             let env = Catch::new(config.num_envs);
-            check_memory(&config, env.layout());
-            train(Trainer::new(config, env, &dir)?)
+            check_memory(&config, env.layout())?;
+            train(begin(config, env, &dir, args.restart)?, &signals)
         }
         Some(rom) => {
             let env = atari(&rom, &config)?;
-            check_memory(&config, env.layout());
-            train(Trainer::new(config, env, &dir)?)
+            check_memory(&config, env.layout())?;
+            train(begin(config, env, &dir, args.restart)?, &signals)
         }
+    }
+}
+
+fn begin<E: Environment>(
+    config: Config,
+    env: E,
+    dir: &Path,
+    restart: bool,
+) -> Result<Trainer<E>, dqn::DqnError> {
+    if restart {
+        Trainer::restart(config, env, dir)
+    } else {
+        Trainer::new(config, env, dir)
     }
 }
 
@@ -131,8 +153,64 @@ fn load_rom(game: &GameArgs, configured: &str) -> Result<atari_roms::Rom> {
     game.load()
 }
 
+/// Records in the config which ROM a run trains on: its ALE id, and for a ROM given as a file
+/// its path and MD5, so that a resume and `eval` load that same file.
+fn record_rom(config: &mut Config, rom: &atari_roms::Rom, given: Option<&Path>) -> Result<()> {
+    match rom.info {
+        Some(info) => config.game = info.id.to_string(),
+        None => {
+            config.game =
+                rom.path.file_stem().map_or("rom".into(), |s| s.to_string_lossy().into_owned())
+        }
+    }
+    if let Some(path) = given {
+        let path = std::fs::canonicalize(path)
+            .with_context(|| format!("cannot resolve the ROM path {}", path.display()))?;
+        config.rom = Some(path.to_string_lossy().into_owned());
+        config.rom_md5 = Some(rom.md5.clone());
+    }
+    Ok(())
+}
+
+/// The ROM a run trained on: its recorded file (or the `--rom` given instead, which must be
+/// the same ROM), else the installed ROM of its game id.
+fn load_run_rom(game: &GameArgs, run: &Config) -> Result<atari_roms::Rom> {
+    let Some(md5) = &run.rom_md5 else {
+        let rom = load_rom(game, &run.game)?;
+        if let Some(id) = rom.info.map(|i| i.id).filter(|id| *id != run.game) {
+            bail!(
+                "{} is the ROM of `{id}`, but the run trains on `{}`",
+                rom.path.display(),
+                run.game
+            );
+        }
+        return Ok(rom);
+    };
+    let path = match (&game.rom, &run.rom) {
+        (Some(given), _) => given.clone(),
+        (None, Some(recorded)) => PathBuf::from(recorded),
+        (None, None) => bail!("the run's config.toml has rom_md5 but no rom; pass --rom PATH"),
+    };
+    let rom = atari_roms::load_path(&path, true).with_context(|| {
+        format!(
+            "the run trains on the ROM file {} (MD5 {md5}); pass --rom PATH with a copy of it",
+            path.display()
+        )
+    })?;
+    if rom.md5 != *md5 {
+        bail!(
+            "{} has MD5 {}, but the run trained on the ROM with MD5 {md5}; pass --rom PATH with              that ROM",
+            path.display(),
+            rom.md5
+        );
+    }
+    Ok(rom)
+}
+
 fn atari(rom: &atari_roms::Rom, c: &Config) -> Result<AtariVector, dqn::DqnError> {
-    let preset = c.env_preset.atari().expect("an Atari preset");
+    let Some(preset) = c.env_preset.atari() else {
+        return Err(dqn::DqnError::Config(format!("{} is not an Atari preset", c.env_preset)));
+    };
     AtariVector::new(&RomImage::from(rom), preset, c.num_envs, c.threads, c.fire_starts)
 }
 
@@ -140,64 +218,71 @@ fn resume<E: Environment>(
     dir: &Path,
     overrides: &[String],
     make_env: impl FnOnce(&Config) -> Result<E, dqn::DqnError>,
-) -> Result<()> {
+) -> Result<Trainer<E>> {
     let make_env = |c: &Config| {
         let env = make_env(c)?;
-        check_memory(c, env.layout());
+        check_memory(c, env.layout())?;
         Ok(env)
     };
-    let trainer = Trainer::resume(dir, overrides, make_env, &mut |note| eprintln!("note: {note}"))?;
-    eprintln!("resuming {} at step {}", dir.display(), trainer.step());
-    train(trainer)
+    let trainer = Trainer::resume(dir, overrides, make_env, &mut |note| say!("note: {note}"))?;
+    for w in trainer.config().warnings() {
+        say!("warning: {w}");
+    }
+    say!("resuming {} at step {}", dir.display(), trainer.step());
+    Ok(trainer)
 }
 
-/// Warns when the replay memory will not fit in the memory the machine has free: it fills
-/// gradually, so the run would only fail hours later.
-fn check_memory(c: &Config, layout: dqn::ObsLayout) {
+/// Refuses a replay memory larger than the machine's memory, and warns when it will not fit in
+/// the memory free now: it fills gradually, so the run would only fail hours later.
+fn check_memory(c: &Config, layout: dqn::ObsLayout) -> Result<(), dqn::DqnError> {
     let need = dqn::ReplayMemory::bytes_when_full(layout, c.buffer_size, c.num_envs);
-    let available = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
-        let line = m.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let meminfo = std::fs::read_to_string("/proc/meminfo").unwrap_or_default();
+    let field = |name: &str| {
+        let line = meminfo.lines().find(|l| l.starts_with(name))?;
         line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kb| kb * 1024)
-    });
-    if let Some(available) = available.filter(|&a| need > a) {
-        eprintln!(
-            "warning: the replay memory will take {:.1} GB when full ({} transitions of {} planes \
-             of {}x{} each), more than the {:.1} GB available; lower buffer_size",
-            need as f64 / 1e9,
-            c.buffer_size,
-            layout.planes_per_step,
-            layout.height,
-            layout.width,
+    };
+    let what = format!(
+        "the replay memory will take {:.1} GB when full ({} transitions of {} planes of {}x{}          each)",
+        need as f64 / 1e9,
+        c.buffer_size,
+        layout.planes_per_step,
+        layout.height,
+        layout.width
+    );
+    if let Some(total) = field("MemTotal:").filter(|&t| need > t) {
+        return Err(dqn::DqnError::Config(format!(
+            "{what}, more than this machine's {:.1} GB of memory; lower buffer_size",
+            total as f64 / 1e9
+        )));
+    }
+    if let Some(available) = field("MemAvailable:").filter(|&a| need > a) {
+        say!(
+            "warning: {what}, more than the {:.1} GB available; lower buffer_size",
             available as f64 / 1e9
         );
     }
+    Ok(())
 }
 
-fn train<E: Environment>(mut trainer: Trainer<E>) -> Result<()> {
-    let stop = stop_flag()?;
+/// Runs the loop until the end or a stop signal; a run stopped by a signal exits with 128 + the
+/// signal's number (130 for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP), as a shell reports a
+/// process the signal killed, so that scripts do not read it as finished.
+fn train<E: Environment>(mut trainer: Trainer<E>, signals: &StopSignals) -> Result<ExitCode> {
     let c = trainer.config();
-    if trainer.step() >= c.total_steps {
-        bail!(
-            "the run is already at step {} of total_steps = {}; resume with --set total_steps=N \
-             (N larger) to extend it",
-            trainer.step(),
-            c.total_steps
-        );
-    }
-    eprintln!(
+    say!(
         "training {} ({} env) for {} steps in {}",
         if c.env_preset == EnvPreset::Catch { "catch".to_string() } else { c.game.clone() },
         c.env_preset,
         c.total_steps,
         trainer.dir().display()
     );
-    let summary = trainer.run(&stop, &mut ProgressBar::new())?;
+    let summary = trainer.run(signals.flag(), &mut ProgressBar::new())?;
     let best = summary.best_score.map_or("-".into(), |b| format!("{b}"));
     let how = match summary.finish {
         Finish::Completed => "finished",
         Finish::Interrupted => "stopped",
     };
-    eprintln!(
+    say!(
         "{how} at step {} ({} updates, {} games, best score {best}); checkpoint {}",
         summary.step,
         summary.updates,
@@ -205,7 +290,8 @@ fn train<E: Environment>(mut trainer: Trainer<E>) -> Result<()> {
         summary.checkpoint.display()
     );
     if summary.finish == Finish::Interrupted {
-        eprintln!("continue with: atari-dqn train --resume {}", trainer.dir().display());
+        say!("continue with: atari-dqn train --resume {}", trainer.dir().display());
+        return Ok(ExitCode::from(signals.exit_status()));
     }
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }

@@ -16,8 +16,16 @@ use crate::DqnError;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Config {
-    /// ALE ROM id of the game (`breakout`, `pong`, ...); ignored by the `catch` environment.
+    /// ALE ROM id of the game (`breakout`, `pong`, ...), or the ROM file's name for a ROM ALE
+    /// does not know; ignored by the `catch` environment.
     pub game: String,
+    /// The ROM file a run trains on when it was given as `--rom PATH`; omitted for games
+    /// installed by id. A resume loads it again and checks it against `rom_md5`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rom: Option<String>,
+    /// MD5 of the ROM the run trains on (recorded with `rom`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rom_md5: Option<String>,
     /// The environment: an `atari-env` preset (`report`, `cleanrl`, `sb3`, `gymnasium`), which
     /// fixes the wrappers (no-op and FIRE resets, frame skip, life-loss episodes, resizing), or
     /// `catch`, the small built-in pixel game used by the learning test.
@@ -95,6 +103,10 @@ pub struct Config {
     pub seed: u64,
     /// Write a checkpoint every this many steps (the report: 500,000).
     pub checkpoint_every: u64,
+    /// How many of the newest checkpoints stay resumable (older ones keep only their network
+    /// and state): a resume falls back to an older one when the newest is damaged. Omitted: 2.
+    #[serde(default = "default_keep_checkpoints")]
+    pub keep_checkpoints: usize,
     /// The best model is the one with the highest mean raw score over the last `best_window`
     /// games (fewer before that many have been played); 1 keeps the single best game, as the
     /// report does.
@@ -206,6 +218,8 @@ pub fn keys() -> Vec<&'static str> {
 
 const KEY_NAMES: &[&str] = &[
     "game",
+    "rom",
+    "rom_md5",
     "env_preset",
     "fire_starts",
     "total_steps",
@@ -234,6 +248,7 @@ const KEY_NAMES: &[&str] = &[
     "threads",
     "seed",
     "checkpoint_every",
+    "keep_checkpoints",
     "best_window",
     "log_every_updates",
     "save_replay",
@@ -241,7 +256,23 @@ const KEY_NAMES: &[&str] = &[
 
 /// Keys that may be left out (meaning the default the field's doc names); `none` removes them.
 const OPTIONAL_KEYS: &[&str] =
-    &["optimizer_eps", "optimizer_decay", "max_grad_norm", "life_loss_penalty"];
+    &["rom", "rom_md5", "optimizer_eps", "optimizer_decay", "max_grad_norm", "life_loss_penalty"];
+
+/// Keys that configurations written before them lack, read as their default.
+const DEFAULTED_KEYS: &[&str] = &["keep_checkpoints"];
+
+fn default_keep_checkpoints() -> usize {
+    2
+}
+
+/// The largest replay memory, minibatch and vector env accepted: far beyond any published
+/// setting (1M transitions, 32 to 512 per batch, 256 environments), and small enough that the
+/// sizes computed from them cannot overflow.
+const MAX_BUFFER_SIZE: usize = 100_000_000;
+const MAX_BATCH_SIZE: usize = 65_536;
+const MAX_NUM_ENVS: usize = 4_096;
+/// Every FIRE start is a whole agent step; the report draws 1 to 30.
+pub const MAX_FIRE_STARTS: u32 = 1_000;
 
 fn is_zero(x: &f64) -> bool {
     *x == 0.0
@@ -283,9 +314,9 @@ impl Config {
         if let Some(k) = table.keys().find(|k| !KEY_NAMES.contains(&k.as_str())) {
             return Err(unknown_key(k));
         }
-        if let Some(k) =
-            KEY_NAMES.iter().find(|k| !OPTIONAL_KEYS.contains(k) && !table.contains_key(**k))
-        {
+        if let Some(k) = KEY_NAMES.iter().find(|k| {
+            !OPTIONAL_KEYS.contains(k) && !DEFAULTED_KEYS.contains(k) && !table.contains_key(**k)
+        }) {
             return Err(config_err(format!("key `{k}` is missing")));
         }
         for (key, value) in &table {
@@ -390,6 +421,7 @@ impl Config {
             ("train_frequency", self.train_frequency),
             ("target_update", self.target_update),
             ("checkpoint_every", self.checkpoint_every),
+            ("keep_checkpoints", self.keep_checkpoints as u64),
             ("log_every_updates", self.log_every_updates),
             ("buffer_size", self.buffer_size as u64),
             ("batch_size", self.batch_size as u64),
@@ -446,6 +478,43 @@ impl Config {
                 self.threads
             )));
         }
+        for (k, v, max) in [
+            ("buffer_size", self.buffer_size, MAX_BUFFER_SIZE),
+            ("batch_size", self.batch_size, MAX_BATCH_SIZE),
+            ("num_envs", self.num_envs, MAX_NUM_ENVS),
+        ] {
+            if v > max {
+                return Err(config_err(format!("`{k}` must be at most {max}, got {v}")));
+            }
+        }
+        if self.fire_starts > MAX_FIRE_STARTS {
+            return Err(config_err(format!(
+                "`fire_starts` must be at most {MAX_FIRE_STARTS} (the report uses 30), got {}",
+                self.fire_starts
+            )));
+        }
+        if self.batch_size > self.buffer_size {
+            return Err(config_err(format!(
+                "`batch_size` ({}) cannot exceed `buffer_size` ({}): a minibatch is drawn from \
+                 the replay memory",
+                self.batch_size, self.buffer_size
+            )));
+        }
+        // The first update is at the first multiple of train_frequency past learning_starts.
+        let first_update = (self.learning_starts / self.train_frequency)
+            .checked_add(1)
+            .and_then(|k| k.checked_mul(self.train_frequency));
+        if first_update.is_none_or(|s| s >= self.total_steps) {
+            return Err(config_err(format!(
+                "with learning_starts = {}, train_frequency = {} and total_steps = {} the run \
+                 makes no update at all (yet would save a \"best\" model); lower \
+                 learning_starts or raise total_steps",
+                self.learning_starts, self.train_frequency, self.total_steps
+            )));
+        }
+        if self.rom.is_some() != self.rom_md5.is_some() {
+            return Err(config_err("`rom` and `rom_md5` are set together or not at all"));
+        }
         if self.buffer_size < self.num_envs {
             return Err(config_err(format!(
                 "`buffer_size` ({}) must be at least `num_envs` ({}): each environment gets \
@@ -467,6 +536,22 @@ impl Config {
             ));
         }
         Ok(())
+    }
+
+    /// Settings that are valid but probably not what was meant, each with its consequence.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.exploration_steps > self.total_steps {
+            out.push(format!(
+                "exploration_steps ({}) is beyond total_steps ({}): epsilon ends the run at {:.3}, \
+                 not at epsilon_end = {}",
+                self.exploration_steps,
+                self.total_steps,
+                self.epsilon(self.total_steps),
+                self.epsilon_end
+            ));
+        }
+        out
     }
 
     /// The optimizer with its hyperparameters.

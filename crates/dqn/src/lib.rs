@@ -26,6 +26,7 @@
 //! ```
 
 mod catch;
+pub mod checkpoint;
 pub mod config;
 mod env;
 mod error;
@@ -48,4 +49,4 @@ pub use error::DqnError;
 pub use progress::{ProgressBar, Status};
 pub use replay::{ObsLayout, ReplayMemory, SampleBuffers};
 pub use rng::Rng;
-pub use trainer::{evaluate, network_spec, Finish, Summary, Trainer};
+pub use trainer::{claim_run_dir, evaluate, network_spec, Finish, Summary, Trainer};

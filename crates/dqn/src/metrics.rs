@@ -20,10 +20,16 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use crate::tensorboard::{truncated_for_append, EventWriter};
+use std::time::{Duration, Instant};
+
+use crate::tensorboard::{cut_for_append, open_for_append, EventWriter};
 use crate::DqnError;
 
 pub const CSV_HEADER: &str = "kind,step,return,length,epsilon,loss,mean_q,steps_per_s,wall_time\n";
+
+/// Rows reach the files at least this often, so that `plot`, `tail -f` and TensorBoard follow
+/// a running run even when its `train` rows are far apart (a write each time, no fsync).
+pub const FLUSH_EVERY: Duration = Duration::from_secs(2);
 
 /// The CSV and event writers of one run directory.
 pub struct Metrics {
@@ -31,6 +37,11 @@ pub struct Metrics {
     csv: BufWriter<File>,
     events: EventWriter,
     line: String,
+    flush_every: Duration,
+    /// When the rows last reached the files; `None` before the first row.
+    last_flush: Option<Instant>,
+    /// The lengths to cut the files to before the first row of a resumed run.
+    cut_to: Option<(u64, u64)>,
 }
 
 impl Metrics {
@@ -41,10 +52,32 @@ impl Metrics {
         let mut csv = BufWriter::new(file);
         csv.write_all(CSV_HEADER.as_bytes()).map_err(DqnError::io(&csv_path))?;
         let events = EventWriter::create(dir, wall_time)?;
-        Ok(Metrics { csv_path, csv, events, line: String::with_capacity(256) })
+        let mut m = Metrics::with(csv_path, csv, events, None);
+        m.flush()?;
+        m.last_flush = None;
+        Ok(m)
     }
 
-    /// The files of `dir` cut to the lengths a checkpoint recorded, appended to from there.
+    fn with(
+        csv_path: PathBuf,
+        csv: BufWriter<File>,
+        events: EventWriter,
+        cut_to: Option<(u64, u64)>,
+    ) -> Metrics {
+        Metrics {
+            csv_path,
+            csv,
+            events,
+            line: String::with_capacity(256),
+            flush_every: FLUSH_EVERY,
+            last_flush: None,
+            cut_to,
+        }
+    }
+
+    /// The files of `dir`, to be continued from the lengths a checkpoint recorded. Nothing is
+    /// changed until [`Metrics::cut`], so that a resume refused later leaves the logs as they
+    /// were.
     pub fn resume(
         dir: &Path,
         csv_len: u64,
@@ -52,9 +85,39 @@ impl Metrics {
         events_len: u64,
     ) -> Result<Metrics, DqnError> {
         let csv_path = dir.join("metrics.csv");
-        let csv = BufWriter::new(truncated_for_append(&csv_path, csv_len)?);
+        let csv = BufWriter::new(open_for_append(&csv_path, csv_len)?);
         let events = EventWriter::resume(&dir.join(events_file), events_len)?;
-        Ok(Metrics { csv_path, csv, events, line: String::with_capacity(256) })
+        Ok(Metrics::with(csv_path, csv, events, Some((csv_len, events_len))))
+    }
+
+    /// Drops the rows written after the checkpoint a resume continues from.
+    pub fn cut(&mut self) -> Result<(), DqnError> {
+        if let Some((csv_len, events_len)) = self.cut_to.take() {
+            cut_for_append(self.csv.get_mut(), &self.csv_path, csv_len)?;
+            self.events.cut(events_len)?;
+        }
+        Ok(())
+    }
+
+    /// How often rows reach the files at least (tests shorten it).
+    pub fn set_flush_every(&mut self, every: Duration) {
+        self.flush_every = every;
+    }
+
+    /// Flushes both files when [`Metrics::set_flush_every`]'s interval has passed since the
+    /// last flush, or at the first row.
+    fn flush_if_due(&mut self) -> Result<(), DqnError> {
+        if self.last_flush.is_some_and(|t| t.elapsed() < self.flush_every) {
+            return Ok(());
+        }
+        self.flush()
+    }
+
+    fn flush(&mut self) -> Result<(), DqnError> {
+        self.csv.flush().map_err(DqnError::io(&self.csv_path))?;
+        self.events.flush()?;
+        self.last_flush = Some(Instant::now());
+        Ok(())
     }
 
     pub fn events_file(&self) -> String {
@@ -80,7 +143,8 @@ impl Metrics {
                 ("charts/episodic_length", length as f32),
                 ("charts/epsilon", epsilon as f32),
             ],
-        )
+        )?;
+        self.flush_if_due()
     }
 
     pub fn train(
@@ -109,13 +173,12 @@ impl Metrics {
         )?;
         // These rows come every `log_every_updates` updates: the moment to let `plot`, `tail`
         // and TensorBoard see a running run (a write each, no fsync).
-        self.csv.flush().map_err(DqnError::io(&self.csv_path))?;
-        self.events.flush()
+        self.flush()
     }
 
     /// Flushes and syncs both files; returns their lengths (CSV, events).
     pub fn sync(&mut self) -> Result<(u64, u64), DqnError> {
-        self.csv.flush().map_err(DqnError::io(&self.csv_path))?;
+        self.flush()?;
         let f = self.csv.get_ref();
         f.sync_data().map_err(DqnError::io(&self.csv_path))?;
         let csv_len = f.metadata().map_err(DqnError::io(&self.csv_path))?.len();
@@ -141,5 +204,52 @@ mod tests {
         let events = crate::tensorboard::read_events(&dir.path().join(m.events_file())).unwrap();
         let sps = events.iter().find(|e| e.step == 40).expect("the train row's event");
         assert!(sps.scalars.contains(&("charts/SPS".to_string(), 99.0)), "{:?}", sps.scalars);
+    }
+
+    /// A run whose `train` rows are far apart (few updates, a long checkpoint interval) still
+    /// shows its games: the first row at once, later ones within the flush interval.
+    #[test]
+    fn game_rows_reach_the_files_without_train_rows() {
+        let dir = tempfile::tempdir().unwrap();
+        let csv = dir.path().join("metrics.csv");
+        let mut m = Metrics::create(dir.path(), 1.0).unwrap();
+        m.game(2.0, 10, 3.0, 120, 0.9).unwrap();
+        let rows = |p: &Path| std::fs::read_to_string(p).unwrap().lines().count();
+        assert_eq!(rows(&csv), 2, "header and the first game");
+        m.set_flush_every(Duration::from_secs(3600));
+        m.game(3.0, 20, 4.0, 130, 0.9).unwrap();
+        assert_eq!(rows(&csv), 2, "within the interval the row waits in the buffer");
+        m.set_flush_every(Duration::ZERO);
+        m.game(4.0, 30, 5.0, 140, 0.9).unwrap();
+        assert_eq!(rows(&csv), 4);
+        let events = crate::tensorboard::read_events(&dir.path().join(m.events_file())).unwrap();
+        assert!(events.iter().any(|e| e.step == 30), "{events:?}");
+    }
+
+    /// A resume's files stay as they were until `cut`, then continue from the recorded lengths.
+    #[test]
+    fn a_resume_changes_the_logs_only_when_cut() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut m = Metrics::create(dir.path(), 1.0).unwrap();
+        m.game(2.0, 10, 3.0, 120, 0.9).unwrap();
+        let (csv_len, events_len) = m.sync().unwrap();
+        m.game(3.0, 20, 4.0, 130, 0.9).unwrap();
+        m.sync().unwrap();
+        let events = m.events_file();
+        drop(m);
+        let csv = dir.path().join("metrics.csv");
+        let before = std::fs::read(&csv).unwrap();
+        let mut r = Metrics::resume(dir.path(), csv_len, &events, events_len).unwrap();
+        assert_eq!(std::fs::read(&csv).unwrap(), before);
+        r.cut().unwrap();
+        r.game(5.0, 30, 6.0, 140, 0.9).unwrap();
+        r.sync().unwrap();
+        let text = std::fs::read_to_string(&csv).unwrap();
+        assert_eq!(
+            text,
+            format!("{CSV_HEADER}game,10,3,120,0.9,,,,2.000\ngame,30,6,140,0.9,,,,5.000\n")
+        );
+        let too_long = Metrics::resume(dir.path(), 1 << 30, &events, events_len);
+        assert!(too_long.is_err());
     }
 }

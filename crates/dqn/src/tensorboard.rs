@@ -118,15 +118,21 @@ impl EventWriter {
         Ok(w)
     }
 
-    /// Continues an existing file after its first `len` bytes (what a checkpoint recorded).
+    /// Opens an existing file to be continued after its first `len` bytes (what a checkpoint
+    /// recorded), once [`EventWriter::cut`] has dropped the rest.
     pub fn resume(path: &Path, len: u64) -> Result<EventWriter, DqnError> {
-        let file = truncated_for_append(path, len)?;
+        let file = open_for_append(path, len)?;
         Ok(EventWriter {
             path: path.to_path_buf(),
             file: BufWriter::new(file),
             record: Vec::new(),
             framed: Vec::new(),
         })
+    }
+
+    /// Drops what follows the first `len` bytes; later events are appended from there.
+    pub fn cut(&mut self, len: u64) -> Result<(), DqnError> {
+        cut_for_append(self.file.get_mut(), &self.path, len)
     }
 
     pub fn path(&self) -> &Path {
@@ -170,7 +176,9 @@ impl EventWriter {
 
 /// Opens `path` for appending after its first `len` bytes, cutting what a run wrote after its
 /// last checkpoint.
-pub(crate) fn truncated_for_append(path: &Path, len: u64) -> Result<File, DqnError> {
+/// Opens `path` for writing at `len`, checking that it is at least that long, without changing
+/// it yet: a resume writes nothing before all its checks have passed ([`cut_for_append`] does).
+pub(crate) fn open_for_append(path: &Path, len: u64) -> Result<File, DqnError> {
     let file = std::fs::OpenOptions::new()
         .read(true)
         .write(true)
@@ -183,11 +191,15 @@ pub(crate) fn truncated_for_append(path: &Path, len: u64) -> Result<File, DqnErr
             message: format!("is {actual} bytes, shorter than the {len} the checkpoint recorded"),
         });
     }
-    file.set_len(len).map_err(DqnError::io(path))?;
-    let mut file = file;
-    use std::io::Seek;
-    file.seek(std::io::SeekFrom::End(0)).map_err(DqnError::io(path))?;
     Ok(file)
+}
+
+/// Cuts a file from [`open_for_append`] to `len` (dropping what was written after the
+/// checkpoint) and moves to its end.
+pub(crate) fn cut_for_append(file: &mut File, path: &Path, len: u64) -> Result<(), DqnError> {
+    use std::io::Seek;
+    file.set_len(len).map_err(DqnError::io(path))?;
+    file.seek(std::io::SeekFrom::End(0)).map(|_| ()).map_err(DqnError::io(path))
 }
 
 /// One event read back: wall time, step, and its scalars.
@@ -335,6 +347,7 @@ mod tests {
             r.len() as u64 + 16
         };
         let mut w = EventWriter::resume(&path, second_end).unwrap();
+        w.cut(second_end).unwrap();
         w.scalars(5.0, 7, &[("a", 1.0)]).unwrap();
         w.sync().unwrap();
         let events = read_events(&path).unwrap();

@@ -26,21 +26,28 @@
 //!
 //! **Run directory**:
 //!
-//! - `config.toml`: the resolved configuration (rewritten on resume with its overrides).
+//! - `lock`: held (an OS file lock, released by the kernel when the process ends in any way)
+//!   by the one process that trains in the directory; a second is refused with its PID.
+//! - `config.toml`: the resolved configuration (rewritten on resume with its overrides, once
+//!   every check of the resume has passed).
 //! - `metrics.csv`, `events.out.tfevents.<time>.<host>`: see [`crate::metrics`].
 //! - `model.safetensors`: the online network at the last checkpoint, under the PyTorch names of
 //!   the report's `DQN` module (`network.0.weight`, ...).
+//!   `model.json` records its step, length and checksum.
 //! - `best.safetensors`, `best.json`: the network with the highest mean raw score over the last
 //!   `best_window` games, kept in memory when it improves and written at the next `train` row,
-//!   checkpoint or stop.
+//!   checkpoint or stop; `best.json` holds its score, step, length and checksum. It is derived
+//!   data: a missing or damaged one is rebuilt from the games after a resume.
 //! - `checkpoints/step-<t>/`: `online.safetensors`, `target.safetensors`,
 //!   `optimizer.safetensors`, `state.json` (step, generators, statistics, log positions),
-//!   `env.bin` (the environments' state, when they can save it) and `replay.bin` (with
-//!   `save_replay`). `checkpoints/latest` names the newest complete one; older ones keep only
-//!   their network and `state.json`. A checkpoint is written into `step-<t>.partial/`, synced,
-//!   renamed, and only then named in `latest`, so a failed write leaves the previous one whole.
+//!   `env.bin` (the environments' state, when they can save it), `replay.bin` (with
+//!   `save_replay`) and `manifest.json` (every file's length and checksum); see
+//!   [`crate::checkpoint`]. The newest `keep_checkpoints` stay resumable, older ones keep only
+//!   their network and `state.json`. `checkpoints/latest` names the newest.
 //!
-//! **Resume** continues from `latest`. It is exact (the same numbers as an uninterrupted run)
+//! **Resume** continues from the newest checkpoint that verifies, saying which it passed over
+//! and why; a run stopped before its first checkpoint starts again from step 0 with its saved
+//! config. Nothing in the directory changes before every check has passed. It is exact (the same numbers as an uninterrupted run)
 //! when the checkpoint has the replay memory and the environments' state, and `threads` is
 //! unchanged (the update sums its threads' gradients in a fixed order per thread count).
 //! The Atari vector env and Catch save their state (emulators, wrapper buffers, random
@@ -58,6 +65,9 @@ use std::time::{Instant, SystemTime, UNIX_EPOCH};
 use qnet::{Head, Learner, LearnerConfig, Loss, NetSpec, QNet, TargetRule};
 use serde::{Deserialize, Serialize};
 
+use durable::DirLock;
+
+use crate::checkpoint::{self, FileDigest, Manifest};
 use crate::config::{Config, LossKind, NetworkKind, FIXED_ON_RESUME};
 use crate::env::{Environment, Outcome};
 use crate::files::{sync_dir, write_atomic, write_bytes_atomic};
@@ -96,6 +106,95 @@ struct Best {
     score: f64,
     step: u64,
     games: u64,
+}
+
+/// `best.json` and `model.json`: what the model file beside them is, with its digest.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct ModelRecord {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    score: Option<f64>,
+    step: u64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    games: Option<u64>,
+    file: FileDigest,
+}
+
+/// The files of a run directory, which `--restart` (and a resume with no checkpoint) removes;
+/// anything else in the directory is not the trainer's, and is never deleted.
+fn is_run_file(name: &str) -> bool {
+    matches!(
+        name,
+        "config.toml"
+            | "metrics.csv"
+            | "model.safetensors"
+            | "model.json"
+            | "best.safetensors"
+            | "best.json"
+            | "checkpoints"
+    ) || name.starts_with("events.out.tfevents.")
+        || (name.starts_with('.') && name.ends_with(".tmp"))
+}
+
+/// Removes a run's files from `dir` (whose lock the caller holds), or none when something
+/// else is there.
+fn clear_run_files(dir: &Path) -> Result<(), DqnError> {
+    let run_err = |message: String| DqnError::RunDir { path: dir.to_path_buf(), message };
+    let mut doomed = Vec::new();
+    for e in std::fs::read_dir(dir).map_err(DqnError::io(dir))? {
+        let e = e.map_err(DqnError::io(dir))?;
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name == DirLock::FILE_NAME {
+            continue;
+        }
+        if !is_run_file(&name) {
+            return Err(run_err(format!(
+                "holds `{name}`, which is not a file of a training run; nothing was deleted                  (a restart deletes only a run's own files): move it away or choose another                  directory"
+            )));
+        }
+        doomed.push(e.path());
+    }
+    for path in doomed {
+        let removed = if path.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+        removed.map_err(DqnError::io(&path))?;
+    }
+    Ok(())
+}
+
+/// Takes the run directory's lock, with the message a second process gets.
+fn lock_run_dir(dir: &Path) -> Result<DirLock, DqnError> {
+    DirLock::acquire(dir).map_err(|e| match e {
+        durable::LockError::Held { pid, .. } => DqnError::RunDir {
+            path: dir.to_path_buf(),
+            message: format!(
+                "is in use by another atari-dqn process{}; wait for it to finish (or stop it                  with Ctrl-C or `kill`, which writes a checkpoint), or choose another directory",
+                pid.map_or(String::new(), |p| format!(" (PID {p})"))
+            ),
+        },
+        durable::LockError::Io { path, source } => DqnError::Io { path, source },
+    })
+}
+
+/// Claims a new, empty run directory `parent/base` (or `base-2`, `base-3`, ...): creating a
+/// directory is atomic, so two runs started at the same moment never share one.
+pub fn claim_run_dir(parent: &Path, base: &str) -> Result<PathBuf, DqnError> {
+    std::fs::create_dir_all(parent).map_err(DqnError::io(parent))?;
+    for k in 1..=10_000u32 {
+        let name = if k == 1 { base.to_string() } else { format!("{base}-{k}") };
+        let path = parent.join(name);
+        match std::fs::create_dir(&path) {
+            Ok(()) => return Ok(path),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(DqnError::Io { path, source: e }),
+        }
+    }
+    Err(DqnError::RunDir {
+        path: parent.join(base),
+        message: "and 10,000 more of that name exist; give the run a name with --run-dir".into(),
+    })
 }
 
 /// Everything in `state.json`.
@@ -172,6 +271,8 @@ pub struct Trainer<E: Environment> {
     loss: Loss,
     /// The step and directory of the last checkpoint this process wrote.
     last_checkpoint: Option<(u64, PathBuf)>,
+    /// Held for the trainer's life (declared last, so released after everything is written).
+    _lock: DirLock,
 }
 
 fn wall_time() -> f64 {
@@ -218,6 +319,22 @@ pub fn network_spec(config: &Config, layout: ObsLayout) -> Result<NetSpec, DqnEr
     }
 }
 
+/// What `checkpoints/latest` names, or why it names nothing usable.
+fn read_latest(root: &Path) -> Result<String, String> {
+    let path = root.join("latest");
+    let text = match std::fs::read(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Err("is missing".into()),
+        Err(e) => return Err(format!("cannot be read ({e})")),
+    };
+    let name = String::from_utf8_lossy(&text).trim().to_string();
+    if checkpoint::step_of(&name).is_none() || !root.join(&name).is_dir() {
+        let shown: String = name.chars().take(40).collect();
+        return Err(format!("is damaged (it names `{shown}`, which is no checkpoint)"));
+    }
+    Ok(name)
+}
+
 fn state_err(path: &Path, message: impl Into<String>) -> DqnError {
     DqnError::Checkpoint { path: path.to_path_buf(), message: message.into() }
 }
@@ -228,6 +345,7 @@ impl<E: Environment> Trainer<E> {
         config: Config,
         env: E,
         dir: &Path,
+        lock: DirLock,
         metrics: impl FnOnce() -> Result<Metrics, DqnError>,
     ) -> Result<Trainer<E>, DqnError> {
         config.validate()?;
@@ -286,6 +404,7 @@ impl<E: Environment> Trainer<E> {
             rule,
             loss,
             last_checkpoint: None,
+            _lock: lock,
             config,
             env,
             learner,
@@ -298,28 +417,49 @@ impl<E: Environment> Trainer<E> {
 
     /// A new run in `dir`, which must not exist yet or be empty.
     pub fn new(config: Config, env: E, dir: &Path) -> Result<Trainer<E>, DqnError> {
+        Trainer::create(config, env, dir, false)
+    }
+
+    /// A new run in `dir` that replaces the run there (its checkpoints, logs and models are
+    /// deleted); refused if the directory holds anything that is not a run's file.
+    pub fn restart(config: Config, env: E, dir: &Path) -> Result<Trainer<E>, DqnError> {
+        Trainer::create(config, env, dir, true)
+    }
+
+    fn create(config: Config, env: E, dir: &Path, restart: bool) -> Result<Trainer<E>, DqnError> {
         config.validate()?;
         let run_err = |message: String| DqnError::RunDir { path: dir.to_path_buf(), message };
-        if dir.exists() {
-            let mut entries =
-                std::fs::read_dir(dir).map_err(|e| run_err(format!("cannot be read: {e}")))?;
-            if entries.next().is_some() {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            let what = if dir.exists() { "cannot be written to" } else { "cannot be created" };
+            run_err(format!("{what}: {e}"))
+        })?;
+        let lock = lock_run_dir(dir)?;
+        let entries =
+            std::fs::read_dir(dir).map_err(|e| run_err(format!("cannot be read: {e}")))?;
+        let mut others = entries.flatten().filter(|e| e.file_name() != DirLock::FILE_NAME);
+        if others.next().is_some() {
+            if !restart {
                 return Err(run_err(
-                    "already holds files; continue that run with --resume, or choose another \
+                    "already holds files; continue that run with --resume, start it afresh \
+                     with --restart (deletes its checkpoints and logs), or choose another \
                      directory"
                         .into(),
                 ));
             }
+            clear_run_files(dir)?;
         }
+        Trainer::start(config, env, dir, lock)
+    }
+
+    /// Step 0 of a run in the locked, empty (but for the lock) directory `dir`.
+    fn start(config: Config, env: E, dir: &Path, lock: DirLock) -> Result<Trainer<E>, DqnError> {
         let files = || {
-            std::fs::create_dir_all(dir.join("checkpoints")).map_err(|e| {
-                let what = if dir.exists() { "cannot be written to" } else { "cannot be created" };
-                run_err(format!("{what}: {e}"))
-            })?;
+            let ckpt = dir.join("checkpoints");
+            std::fs::create_dir_all(&ckpt).map_err(DqnError::io(&ckpt))?;
             write_bytes_atomic(&dir.join("config.toml"), config.to_toml().as_bytes())?;
             Metrics::create(dir, wall_time())
         };
-        let mut t = Trainer::build(config.clone(), env, dir, files)?;
+        let mut t = Trainer::build(config.clone(), env, dir, lock, files)?;
         let seed = t.config.seed;
         t.start_episodes(seed)?;
         Ok(t)
@@ -337,9 +477,10 @@ impl<E: Environment> Trainer<E> {
         Ok(())
     }
 
-    /// Continues the run in `dir` from its latest checkpoint, with `overrides` applied to its
-    /// config (e.g. `total_steps=N` to extend it). `make_env` builds the environments from the
-    /// resolved config; `note` hears what will not be exact.
+    /// Continues the run in `dir` from its newest checkpoint that verifies, with `overrides`
+    /// applied to its config (e.g. `total_steps=N` to extend it). `make_env` builds the
+    /// environments from the resolved config; `note` hears what will not be exact and which
+    /// checkpoints were passed over. Nothing in `dir` changes unless the resume goes ahead.
     pub fn resume(
         dir: &Path,
         overrides: &[String],
@@ -347,11 +488,26 @@ impl<E: Environment> Trainer<E> {
         note: &mut dyn FnMut(&str),
     ) -> Result<Trainer<E>, DqnError> {
         let config_path = dir.join("config.toml");
-        let text = std::fs::read_to_string(&config_path).map_err(|e| DqnError::RunDir {
-            path: dir.to_path_buf(),
-            message: format!("has no readable config.toml ({e}); is it a run directory?"),
+        if !config_path.exists() {
+            return Err(DqnError::RunDir {
+                path: dir.to_path_buf(),
+                message: "has no config.toml: it is not a run directory (a run is started with \
+                          `train --run-dir DIR`)"
+                    .into(),
+            });
+        }
+        let lock = lock_run_dir(dir)?;
+        let text = std::fs::read_to_string(&config_path).map_err(DqnError::io(&config_path))?;
+        let saved = Config::from_toml(&text).map_err(|e| {
+            state_err(
+                &config_path,
+                format!(
+                    "is damaged ({e}); repair it, or start afresh with `train --run-dir {} \
+                     --restart`",
+                    dir.display()
+                ),
+            )
         })?;
-        let saved = Config::from_toml(&text)?;
         let mut config = saved.clone();
         config.apply_overrides(overrides)?;
         let diff = config.differences(&saved);
@@ -362,14 +518,57 @@ impl<E: Environment> Trainer<E> {
                 FIXED_ON_RESUME.join(", ")
             )));
         }
-        let latest = dir.join("checkpoints").join("latest");
-        let name = std::fs::read_to_string(&latest).map_err(|e| {
-            state_err(
-                &latest,
-                format!("cannot be read ({e}): the run has no checkpoint to resume from"),
-            )
-        })?;
-        let ckpt = dir.join("checkpoints").join(name.trim());
+        let root = dir.join("checkpoints");
+        let latest = read_latest(&root);
+        let choice = match checkpoint::choose(&root) {
+            Ok(Some(choice)) => choice,
+            Ok(None) => {
+                note(&format!(
+                    "{} has no checkpoint (the run was stopped before its first one, at \
+                     checkpoint_every = {} steps): it starts again from step 0 with its saved \
+                     configuration",
+                    dir.display(),
+                    saved.checkpoint_every
+                ));
+                let env = make_env(&config)?;
+                clear_run_files(dir)?;
+                return Trainer::start(config, env, dir, lock);
+            }
+            Err(damaged) => {
+                let list: Vec<String> =
+                    damaged.iter().map(|(e, d)| format!("{}: {d}", e.name)).collect();
+                return Err(state_err(
+                    &root,
+                    format!(
+                        "holds no checkpoint that can be resumed ({}); start the run afresh \
+                         with `train --run-dir {} --restart`",
+                        list.join("; "),
+                        dir.display()
+                    ),
+                ));
+            }
+        };
+        for (entry, damage) in &choice.skipped {
+            note(&format!(
+                "checkpoint {} cannot be used ({damage}); resuming from the older {} instead",
+                entry.name, choice.entry.name
+            ));
+        }
+        match &latest {
+            Err(why) => note(&format!(
+                "{}: {why}; using {}",
+                root.join("latest").display(),
+                choice.entry.name
+            )),
+            Ok(name) if *name != choice.entry.name && choice.skipped.is_empty() => note(&format!(
+                "{} names {name}, but {} is newer and complete (the run stopped before naming \
+                 it); resuming from it",
+                root.join("latest").display(),
+                choice.entry.name
+            )),
+            Ok(_) => {}
+        }
+        let ckpt = choice.entry.path.clone();
         let state_path = ckpt.join("state.json");
         let bytes = std::fs::read(&state_path).map_err(DqnError::io(&state_path))?;
         let state: TrainerState = serde_json::from_slice(&bytes)
@@ -380,13 +579,36 @@ impl<E: Environment> Trainer<E> {
                 format!("has format {}, this build reads {STATE_FORMAT}", state.format),
             ));
         }
+        if state.step >= config.total_steps {
+            return Err(DqnError::RunDir {
+                path: dir.to_path_buf(),
+                message: format!(
+                    "is already at step {} of total_steps = {}; resume with --set \
+                     total_steps=N (N larger) to extend it",
+                    state.step, config.total_steps
+                ),
+            });
+        }
+        if state.prev_lives.len() != config.num_envs {
+            return Err(state_err(
+                &state_path,
+                format!(
+                    "holds the lives of {} environments, the run has num_envs = {}",
+                    state.prev_lives.len(),
+                    config.num_envs
+                ),
+            ));
+        }
         let env = make_env(&config)?;
         let metrics =
             || Metrics::resume(dir, state.metrics_len, &state.events_file, state.events_len);
-        let mut t = Trainer::build(config, env, dir, metrics)?;
+        let mut t = Trainer::build(config, env, dir, lock, metrics)?;
         t.learner.load(&ckpt)?;
         if t.learner.updates() != state.updates {
             return Err(state_err(&ckpt, "the optimizer's step count does not match state.json"));
+        }
+        if state.scores.len() > t.stats.scores.capacity() {
+            return Err(state_err(&state_path, "holds more recent scores than the run keeps"));
         }
         t.step = state.step;
         t.learn_base = state.learn_base;
@@ -398,8 +620,28 @@ impl<E: Environment> Trainer<E> {
         t.stats.q_sum = state.q_sum;
         t.stats.row_updates = state.row_updates;
         t.stats.row_step = state.step;
-        if t.stats.best.is_some() {
-            t.best_net.load(&dir.join("best.safetensors"))?;
+        if let Some(best) = &t.stats.best {
+            let path = dir.join("best.safetensors");
+            let loaded = checkpoint::verify_model_file(&path)
+                .and_then(|verified| {
+                    if verified {
+                        Ok(())
+                    } else {
+                        Err("has no record in best.json to check it against".into())
+                    }
+                })
+                .and_then(|()| t.best_net.load(&path).map_err(|e| e.to_string()));
+            if let Err(why) = loaded {
+                note(&format!(
+                    "{} {why}: it is a copy kept for evaluation, so the run goes on and writes \
+                     a new one at the next finished game (the record of {} at step {} is \
+                     dropped)",
+                    path.display(),
+                    best.score,
+                    best.step
+                ));
+                t.stats.best = None;
+            }
         }
         if state.threads != t.config.threads {
             note(&format!(
@@ -459,14 +701,11 @@ impl<E: Environment> Trainer<E> {
                  not logged"
             ));
         }
-        // Checkpoints a crash left half-written are of no use.
-        if let Ok(entries) = std::fs::read_dir(dir.join("checkpoints")) {
-            for e in entries.flatten() {
-                if e.file_name().to_string_lossy().ends_with(".partial") {
-                    let _ = std::fs::remove_dir_all(e.path());
-                }
-            }
-        }
+        // Every check has passed: from here on the directory changes. The logs lose what was
+        // written after the checkpoint; what a crash left half-written goes.
+        t.metrics.cut()?;
+        checkpoint::remove_leftovers(&root)?;
+        durable::remove_stale_temps(dir, durable::Stale::AllButOurs).map_err(DqnError::io(dir))?;
         t.last_checkpoint = Some((t.step, ckpt));
         write_bytes_atomic(&config_path, t.config.to_toml().as_bytes())?;
         Ok(t)
@@ -684,40 +923,47 @@ impl<E: Environment> Trainer<E> {
 
     fn flush_best(&mut self) -> Result<(), DqnError> {
         if let (true, Some(best)) = (self.stats.best_dirty, &self.stats.best) {
-            self.best_net.save(&self.dir.join("best.safetensors"))?;
-            let json = serde_json::to_string_pretty(best).expect("plain data");
+            let digest = self.best_net.save(&self.dir.join("best.safetensors"))?;
+            let record = ModelRecord {
+                score: Some(best.score),
+                step: best.step,
+                games: Some(best.games),
+                file: digest.into(),
+            };
+            let json = serde_json::to_string_pretty(&record).expect("plain data");
             write_bytes_atomic(&self.dir.join("best.json"), json.as_bytes())?;
             self.stats.best_dirty = false;
         }
         Ok(())
     }
 
-    /// Step 5: writes a complete checkpoint and names it in `checkpoints/latest`; returns its
+    /// Step 5: writes a complete checkpoint, publishes it and names it in
+    /// `checkpoints/latest`, then strips the checkpoints past `keep_checkpoints`; returns its
     /// directory.
     pub fn checkpoint(&mut self) -> Result<PathBuf, DqnError> {
         self.flush_best()?;
         let (metrics_len, events_len) = self.metrics.sync()?;
         let root = self.dir.join("checkpoints");
         std::fs::create_dir_all(&root).map_err(DqnError::io(&root))?;
-        let mut name = format!("step-{:010}", self.step);
-        let mut k = 1;
-        while root.join(&name).exists() {
-            name = format!("step-{:010}-{k}", self.step);
-            k += 1;
-        }
+        let name = checkpoint::dir_name(self.step);
         let done = root.join(&name);
         let tmp = root.join(format!("{name}.partial"));
         if tmp.exists() {
             std::fs::remove_dir_all(&tmp).map_err(DqnError::io(&tmp))?;
         }
         std::fs::create_dir(&tmp).map_err(DqnError::io(&tmp))?;
-        self.learner.save(&tmp)?;
+        let mut manifest = Manifest::new(self.step);
+        let digests = self.learner.save(&tmp)?;
+        for (file, digest) in Learner::FILES.iter().zip(digests) {
+            manifest.add(file, digest);
+        }
         let env_state = self.env.save_state();
         if let Some(bytes) = &env_state {
-            write_bytes_atomic(&tmp.join("env.bin"), bytes)?;
+            manifest.add("env.bin", write_bytes_atomic(&tmp.join("env.bin"), bytes)?);
         }
         if self.config.save_replay {
-            write_atomic(&tmp.join("replay.bin"), |w| self.replay.save(w))?;
+            let digest = write_atomic(&tmp.join("replay.bin"), |w| self.replay.save(w))?;
+            manifest.add("replay.bin", digest);
         }
         let state = TrainerState {
             format: STATE_FORMAT,
@@ -742,24 +988,23 @@ impl<E: Environment> Trainer<E> {
             threads: self.config.threads,
         };
         let json = serde_json::to_vec_pretty(&state).expect("plain data");
-        write_bytes_atomic(&tmp.join("state.json"), &json)?;
+        manifest.add("state.json", write_bytes_atomic(&tmp.join("state.json"), &json)?);
+        // Last: the manifest is what makes the directory a checkpoint.
+        manifest.write(&tmp)?;
         sync_dir(&tmp)?;
+        if done.exists() {
+            // A checkpoint of this step from before a resume that passed over it as damaged.
+            std::fs::remove_dir_all(&done).map_err(DqnError::io(&done))?;
+        }
         std::fs::rename(&tmp, &done).map_err(DqnError::io(&done))?;
         sync_dir(&root)?;
-        let previous = std::fs::read_to_string(root.join("latest")).ok();
         write_bytes_atomic(&root.join("latest"), name.as_bytes())?;
-        self.learner.online().save(&self.dir.join("model.safetensors"))?;
+        let digest = self.learner.online().save(&self.dir.join("model.safetensors"))?;
+        let record = ModelRecord { score: None, step: self.step, games: None, file: digest.into() };
+        let json = serde_json::to_string_pretty(&record).expect("plain data");
+        write_bytes_atomic(&self.dir.join("model.json"), json.as_bytes())?;
         sync_dir(&self.dir)?;
-        if let Some(prev) =
-            previous.map(|p| p.trim().to_string()).filter(|p| !p.is_empty() && *p != name)
-        {
-            let old = root.join(prev);
-            for f in ["target.safetensors", "optimizer.safetensors", "env.bin", "replay.bin"] {
-                // Older checkpoints keep their network and state; losing the rest of one is
-                // harmless, so a failure to delete is not an error.
-                let _ = std::fs::remove_file(old.join(f));
-            }
-        }
+        checkpoint::prune(&root, self.config.keep_checkpoints)?;
         self.last_checkpoint = Some((self.step, done.clone()));
         Ok(done)
     }

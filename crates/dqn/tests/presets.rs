@@ -58,8 +58,15 @@ fn transitions(t: &Trainer<AtariVector>) -> Vec<(f32, f32)> {
 
 #[test]
 fn dqn_punish_costs_exactly_one_per_lost_life_and_changes_nothing_else() {
-    // Long enough to lose lives, with no update (the two runs then act alike).
-    let budget = ["total_steps=400", "learning_starts=400", "buffer_size=400"];
+    // Long enough to lose lives, acting at random whatever is learnt (the two runs then act
+    // alike).
+    let budget = [
+        "total_steps=400",
+        "learning_starts=300",
+        "buffer_size=400",
+        "epsilon_start=1",
+        "epsilon_end=1",
+    ];
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     let plain = transitions(&trained("report-run1", &budget, a.path()));
     let punished = transitions(&trained("report-punish", &budget, b.path()));

@@ -274,7 +274,8 @@ impl Environment for FailingCatch {
             for entry in std::fs::read_dir(self.dir.join("checkpoints")).unwrap() {
                 let p = entry.unwrap().path();
                 if p.to_str().unwrap().ends_with(".partial") {
-                    std::fs::create_dir_all(p.join("env.bin.partial")).unwrap();
+                    // A folder where the file should go: its write fails.
+                    std::fs::create_dir_all(p.join("env.bin").join("x")).unwrap();
                 }
             }
         }
@@ -646,8 +647,9 @@ impl Environment for LivesCatch {
 #[test]
 fn a_life_lost_at_the_first_step_after_an_autoreset_is_terminal_and_punished() {
     let dir = tempfile::tempdir().unwrap();
+    // 300 steps of a run that would start learning at 1,000.
     let config = catch_config(&[
-        "total_steps=300",
+        "total_steps=2000",
         "learning_starts=1000",
         "life_loss_terminal=true",
         "life_loss_penalty=0.5",

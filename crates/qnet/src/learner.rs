@@ -409,14 +409,22 @@ impl Learner {
         Ok(UpdateStats { loss: loss_value, mean_q: (q_sum / n as f64) as f32, grad_norm: norm })
     }
 
+    /// The files [`Learner::save`] writes.
+    pub const FILES: [&'static str; 3] =
+        ["online.safetensors", "target.safetensors", "optimizer.safetensors"];
+
     /// Writes `online.safetensors`, `target.safetensors` and `optimizer.safetensors` into `dir`
-    /// (created if needed): everything needed to resume training exactly.
-    pub fn save(&self, dir: &Path) -> Result<(), QnetError> {
+    /// (created if needed): everything needed to resume training exactly. Returns each file's
+    /// digest, in the order of [`Learner::FILES`].
+    pub fn save(&self, dir: &Path) -> Result<[durable::Digest; 3], QnetError> {
         std::fs::create_dir_all(dir)
             .map_err(|source| QnetError::Io { path: dir.to_path_buf(), source })?;
-        self.online.save(&dir.join("online.safetensors"))?;
-        self.target.save(&dir.join("target.safetensors"))?;
-        self.optimizer.save(&dir.join("optimizer.safetensors"), self.online.tensors())
+        let [online, target, optimizer] = Learner::FILES;
+        Ok([
+            self.online.save(&dir.join(online))?,
+            self.target.save(&dir.join(target))?,
+            self.optimizer.save(&dir.join(optimizer), self.online.tensors())?,
+        ])
     }
 
     /// Restores what [`Learner::save`] wrote. Nothing changes unless all three files load.

@@ -763,7 +763,7 @@ impl QNet {
 
     /// Writes the weights as safetensors, F32, under their PyTorch names and layouts, so that
     /// `model.load_state_dict(safetensors.torch.load_file(path))` loads them.
-    pub fn save(&self, path: &Path) -> Result<(), QnetError> {
+    pub fn save(&self, path: &Path) -> Result<durable::Digest, QnetError> {
         let tensors: Vec<(&str, &[usize], &[f32])> = self
             .tensors
             .iter()

@@ -280,7 +280,7 @@ impl Optimizer {
 
     /// Saves the state buffers under `{buffer}.{parameter name}` (e.g. `exp_avg.network.0.weight`)
     /// with the optimizer kind, its hyperparameters and the step count in the metadata.
-    pub fn save(&self, path: &Path, tensors: &[TensorSpec]) -> Result<(), QnetError> {
+    pub fn save(&self, path: &Path, tensors: &[TensorSpec]) -> Result<durable::Digest, QnetError> {
         let names: Vec<Vec<String>> = self
             .config
             .buffers()

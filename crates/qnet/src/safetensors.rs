@@ -3,7 +3,6 @@
 //! the raw little-endian tensor bytes. Small enough to write here rather than depend on a crate.
 
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde_json::{json, Map, Value};
@@ -14,12 +13,13 @@ use crate::QnetError;
 const MAX_HEADER: u64 = 100 << 20;
 
 /// Writes `tensors` (name, shape, values) with string `metadata`, atomically (a temporary file
-/// renamed over `path`), so that an interrupted save never leaves a truncated checkpoint.
+/// renamed over `path`, removed if the write fails), so that an interrupted save never leaves a
+/// truncated checkpoint; returns the file's digest, for checkpoint manifests.
 pub(crate) fn write(
     path: &Path,
     tensors: &[(&str, &[usize], &[f32])],
     metadata: &[(&str, String)],
-) -> Result<(), QnetError> {
+) -> Result<durable::Digest, QnetError> {
     let mut header = Map::new();
     if !metadata.is_empty() {
         let meta: Map<String, Value> =
@@ -49,13 +49,8 @@ pub(crate) fn write(
             bytes.extend_from_slice(&v.to_le_bytes());
         }
     }
-    let io = |source| QnetError::Io { path: path.to_path_buf(), source };
-    let tmp = path.with_extension("safetensors.partial");
-    let mut file = std::fs::File::create(&tmp).map_err(io)?;
-    file.write_all(&bytes).map_err(io)?;
-    file.sync_all().map_err(io)?;
-    drop(file);
-    std::fs::rename(&tmp, path).map_err(io)
+    durable::write(path, &bytes)
+        .map_err(|source| QnetError::Io { path: path.to_path_buf(), source })
 }
 
 #[derive(Debug)]

@@ -1,0 +1,251 @@
+//! `atari-dqn train` under what experiment scripts do to it: a second process on the same run
+//! directory, a resume while the run goes on, SIGTERM, SIGHUP and Ctrl-C (twice), and runs on
+//! a ROM file. Every case must leave a run directory that resumes.
+
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, ChildStderr, Command, Output, Stdio};
+use std::sync::mpsc::{channel, Receiver};
+use std::time::Duration;
+
+fn atari_dqn(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_atari-dqn"));
+    c.args(args);
+    c
+}
+
+fn run(c: &mut Command) -> (Option<i32>, String) {
+    let Output { status, stderr, .. } = c.output().expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "the command panicked:\n{stderr}");
+    (status.code(), stderr)
+}
+
+/// Catch with the tiny network: thousands of steps a second, so a test can train for real.
+const CATCH: &[&str] = &[
+    "--set",
+    "env_preset=catch",
+    "--set",
+    "network=tiny",
+    "--set",
+    "fire_starts=0",
+    "--set",
+    "learning_starts=200",
+    "--set",
+    "buffer_size=20000",
+    "--set",
+    "log_every_updates=50",
+];
+
+/// A running `train` whose standard error is read line by line.
+struct Running {
+    child: Child,
+    lines: Receiver<String>,
+    seen: Vec<String>,
+}
+
+impl Running {
+    fn start(args: &[&str]) -> Running {
+        let mut child = atari_dqn(args)
+            .stderr(Stdio::piped())
+            .stdout(Stdio::null())
+            .spawn()
+            .expect("the binary starts");
+        let stderr: ChildStderr = child.stderr.take().unwrap();
+        let (tx, lines) = channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines() {
+                let Ok(line) = line else { break };
+                if tx.send(line).is_err() {
+                    break;
+                }
+            }
+        });
+        Running { child, lines, seen: Vec::new() }
+    }
+
+    /// Waits (at most a minute) for a line containing `text`; returns it.
+    fn wait_for(&mut self, text: &str) -> String {
+        loop {
+            match self.lines.recv_timeout(Duration::from_secs(60)) {
+                Ok(line) => {
+                    self.seen.push(line.clone());
+                    if line.contains(text) {
+                        return line;
+                    }
+                }
+                Err(_) => panic!("no line with {text:?} came; the output was:\n{:#?}", self.seen),
+            }
+        }
+    }
+
+    fn signal(&self, name: &str) {
+        let ok = Command::new("kill")
+            .args([&format!("-{name}"), &self.child.id().to_string()])
+            .status()
+            .expect("kill runs")
+            .success();
+        assert!(ok, "kill -{name} failed");
+    }
+
+    /// Waits for the exit; its status code and the rest of its output.
+    fn finish(mut self) -> (Option<i32>, String) {
+        let status = self.child.wait().unwrap();
+        self.seen.extend(self.lines.iter());
+        let text = self.seen.join("\n");
+        assert!(!text.contains("panicked"), "the command panicked:\n{text}");
+        (status.code(), text)
+    }
+}
+
+/// Every metrics.csv line has the header's nine columns: no interleaved or torn lines.
+fn assert_metrics_intact(dir: &Path) {
+    let csv = std::fs::read_to_string(dir.join("metrics.csv")).unwrap();
+    assert!(csv.starts_with("kind,step,"), "{csv}");
+    for (i, line) in csv.lines().enumerate() {
+        assert_eq!(line.split(',').count(), 9, "line {} of metrics.csv: {line}", i + 1);
+    }
+}
+
+fn step_of(line: &str) -> u64 {
+    let tail = line.rsplit("at step ").next().unwrap();
+    tail.split(|c: char| !c.is_ascii_digit()).next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn a_second_process_and_a_resume_during_a_run_are_refused_and_signals_checkpoint() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("run");
+    let d = dir.to_str().unwrap();
+    let mut args = vec!["train", "--run-dir", d, "--set", "total_steps=50000000"];
+    args.extend_from_slice(CATCH);
+    let mut first = Running::start(&args);
+    first.wait_for("training");
+    let pid = first.child.id();
+    let (code, err) = run(&mut atari_dqn(&args));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains(&format!("in use by another atari-dqn process (PID {pid})")), "{err}");
+    let (code, err) = run(&mut atari_dqn(&["train", "--resume", d]));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains(&format!("(PID {pid})")), "{err}");
+    let (code, err) = run(atari_dqn(&["train", "--restart"]).args(&args[1..]));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("in use"), "{err}");
+
+    // SIGTERM (a cluster's preemption): a checkpoint and 143.
+    std::thread::sleep(Duration::from_millis(300));
+    first.signal("TERM");
+    first.wait_for("SIGTERM: finishing the step and writing a checkpoint");
+    let (code, out) = first.finish();
+    assert_eq!(code, Some(143), "{out}");
+    assert!(out.contains("continue with: atari-dqn train --resume"), "{out}");
+    assert_metrics_intact(&dir);
+
+    // SIGHUP (the terminal closed) during the resumed run: another checkpoint and 129.
+    let mut second = Running::start(&["train", "--resume", d]);
+    let resumed_at = step_of(&second.wait_for("resuming"));
+    assert!(resumed_at > 0);
+    second.wait_for("training");
+    std::thread::sleep(Duration::from_millis(300));
+    second.signal("HUP");
+    let (code, out) = second.finish();
+    assert_eq!(code, Some(129), "{out}");
+    let stopped_at = step_of(out.lines().find(|l| l.starts_with("stopped at step")).unwrap());
+    assert!(stopped_at >= resumed_at, "{out}");
+    assert_metrics_intact(&dir);
+
+    // And the run goes on from there.
+    let mut third = Running::start(&["train", "--resume", d]);
+    assert_eq!(step_of(&third.wait_for("resuming")), stopped_at);
+    third.signal("INT");
+    let (code, out) = third.finish();
+    assert_eq!(code, Some(130), "{out}");
+}
+
+#[test]
+fn a_second_ctrl_c_during_the_checkpoint_leaves_a_run_that_resumes() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("run");
+    let d = dir.to_str().unwrap();
+    let mut args = vec![
+        "train",
+        "--run-dir",
+        d,
+        "--save-replay",
+        "--set",
+        "total_steps=50000000",
+        "--set",
+        "checkpoint_every=3000",
+    ];
+    args.extend_from_slice(CATCH);
+    let mut run1 = Running::start(&args);
+    run1.wait_for("training");
+    std::thread::sleep(Duration::from_millis(1500));
+    run1.signal("INT");
+    run1.wait_for("Ctrl-C: finishing the step and writing a checkpoint (Ctrl-C again to abort)");
+    run1.signal("INT");
+    let (code, out) = run1.finish();
+    assert_eq!(code, Some(130), "{out}");
+    // Whatever the abort cut short, the run resumes: from the newest complete checkpoint.
+    let mut run2 = Running::start(&["train", "--resume", d]);
+    run2.wait_for("resuming");
+    run2.signal("INT");
+    let (code, out) = run2.finish();
+    assert_eq!(code, Some(130), "{out}");
+    assert_metrics_intact(&dir);
+    let leftovers: Vec<String> = std::fs::read_dir(dir.join("checkpoints"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".partial") || n.ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+#[test]
+fn a_run_on_a_rom_file_records_it_and_resumes_only_on_that_rom() {
+    let root = tempfile::tempdir().unwrap();
+    let store = atari_roms::RomDir::default_location();
+    let breakout = store
+        .load_or_install("breakout", |m| eprintln!("note: {m}"))
+        .unwrap_or_else(|e| panic!("the tests need ALE's Breakout ROM: {e}"));
+    // A ROM ALE does not know: Breakout with one byte of its last bank changed.
+    let mut bytes = breakout.bytes.clone();
+    let last = bytes.len() - 100;
+    bytes[last] ^= 0xff;
+    let rom = root.path().join("hacked-breakout.bin");
+    std::fs::write(&rom, &bytes).unwrap();
+    let dir = root.path().join("run");
+    let d = dir.to_str().unwrap();
+    let budget = [
+        "--set",
+        "fire_starts=0",
+        "--set",
+        "buffer_size=1000",
+        "--set",
+        "learning_starts=100",
+        "--set",
+        "total_steps=150",
+        "--set",
+        "checkpoint_every=100",
+    ];
+    let r = rom.to_str().unwrap();
+    let (code, err) =
+        run(atari_dqn(&["train", "--rom", r, "--allow-unknown-rom", "--run-dir", d]).args(budget));
+    assert_eq!(code, Some(0), "{err}");
+    let config = std::fs::read_to_string(dir.join("config.toml")).unwrap();
+    let md5 = format!("{:x}", md5::compute(&bytes));
+    assert!(config.contains("game = \"hacked-breakout\""), "{config}");
+    assert!(config.contains(&format!("rom_md5 = \"{md5}\"")), "{config}");
+    let canonical = std::fs::canonicalize(&rom).unwrap();
+    assert!(config.contains(&format!("rom = \"{}\"", canonical.display())), "{config}");
+    // The resume loads that file again, by itself.
+    let (code, err) = run(&mut atari_dqn(&["train", "--resume", d, "--set", "total_steps=200"]));
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("resuming") && err.contains("at step 150"), "{err}");
+    // A different ROM under that name is refused, naming both MD5s.
+    bytes[last] ^= 0x0f;
+    std::fs::write(&rom, &bytes).unwrap();
+    let (code, err) = run(&mut atari_dqn(&["train", "--resume", d, "--set", "total_steps=250"]));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains(&md5) && err.contains("pass --rom PATH"), "{err}");
+}
