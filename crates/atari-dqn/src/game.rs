@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use atari_roms::Rom;
 use clap::Args;
 
@@ -27,10 +27,55 @@ impl GameArgs {
         match (&self.game, &self.rom) {
             (Some(id), None) => {
                 let store = rom_dir(None);
-                Ok(store.load_or_install(id, |msg| eprintln!("note: {msg}"))?)
+                Ok(store.load_or_install(id, |msg| say!("note: {msg}"))?)
             }
             (None, Some(path)) => Ok(atari_roms::load_path(path, self.allow_unknown_rom)?),
             _ => bail!("choose a game with --game ID (see `atari-dqn roms list`) or --rom PATH"),
         }
+    }
+
+    /// The ROM of --game/--rom, else the installed ROM of the configured game id.
+    pub fn load_or_configured(&self, configured: &str) -> Result<Rom> {
+        if self.game.is_none() && self.rom.is_none() {
+            let with_id = GameArgs { game: Some(configured.to_string()), ..self.clone() };
+            return with_id.load();
+        }
+        self.load()
+    }
+
+    /// The ROM a run trained on: its recorded file (or the `--rom` given instead, which must be
+    /// the same ROM), else the installed ROM of its game id.
+    pub fn load_for_run(&self, run: &dqn::Config) -> Result<Rom> {
+        let Some(md5) = &run.rom_md5 else {
+            let rom = self.load_or_configured(&run.game)?;
+            if let Some(id) = rom.info.map(|i| i.id).filter(|id| *id != run.game) {
+                bail!(
+                    "{} is the ROM of `{id}`, but the run trains on `{}`",
+                    rom.path.display(),
+                    run.game
+                );
+            }
+            return Ok(rom);
+        };
+        let path = match (&self.rom, &run.rom) {
+            (Some(given), _) => given.clone(),
+            (None, Some(recorded)) => PathBuf::from(recorded),
+            (None, None) => bail!("the run's config.toml has rom_md5 but no rom; pass --rom PATH"),
+        };
+        let rom = atari_roms::load_path(&path, true).with_context(|| {
+            format!(
+                "the run trains on the ROM file {} (MD5 {md5}); pass --rom PATH with a copy of it",
+                path.display()
+            )
+        })?;
+        if rom.md5 != *md5 {
+            bail!(
+                "{} has MD5 {}, but the run trained on the ROM with MD5 {md5}; pass --rom PATH \
+                 with that ROM",
+                path.display(),
+                rom.md5
+            );
+        }
+        Ok(rom)
     }
 }

@@ -78,7 +78,7 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
                 train(resume(dir, &overrides, |c| Ok(Catch::new(c.num_envs)))?, &signals)
             }
             _ => {
-                let rom = load_run_rom(&args.game, &saved)?;
+                let rom = args.game.load_for_run(&saved)?;
                 train(resume(dir, &overrides, |c| atari(&rom, c))?, &signals)
             }
         };
@@ -96,7 +96,7 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
     let rom = match config.env_preset {
         EnvPreset::Catch => None,
         _ => {
-            let rom = load_rom(&args.game, &config.game)?;
+            let rom = args.game.load_or_configured(&config.game)?;
             record_rom(&mut config, &rom, args.game.rom.as_deref())?;
             Some(rom)
         }
@@ -145,14 +145,6 @@ fn begin<E: Environment>(
     }
 }
 
-fn load_rom(game: &GameArgs, configured: &str) -> Result<atari_roms::Rom> {
-    if game.game.is_none() && game.rom.is_none() {
-        let with_id = GameArgs { game: Some(configured.to_string()), ..game.clone() };
-        return with_id.load();
-    }
-    game.load()
-}
-
 /// Records in the config which ROM a run trains on: its ALE id, and for a ROM given as a file
 /// its path and MD5, so that a resume and `eval` load that same file.
 fn record_rom(config: &mut Config, rom: &atari_roms::Rom, given: Option<&Path>) -> Result<()> {
@@ -170,41 +162,6 @@ fn record_rom(config: &mut Config, rom: &atari_roms::Rom, given: Option<&Path>) 
         config.rom_md5 = Some(rom.md5.clone());
     }
     Ok(())
-}
-
-/// The ROM a run trained on: its recorded file (or the `--rom` given instead, which must be
-/// the same ROM), else the installed ROM of its game id.
-fn load_run_rom(game: &GameArgs, run: &Config) -> Result<atari_roms::Rom> {
-    let Some(md5) = &run.rom_md5 else {
-        let rom = load_rom(game, &run.game)?;
-        if let Some(id) = rom.info.map(|i| i.id).filter(|id| *id != run.game) {
-            bail!(
-                "{} is the ROM of `{id}`, but the run trains on `{}`",
-                rom.path.display(),
-                run.game
-            );
-        }
-        return Ok(rom);
-    };
-    let path = match (&game.rom, &run.rom) {
-        (Some(given), _) => given.clone(),
-        (None, Some(recorded)) => PathBuf::from(recorded),
-        (None, None) => bail!("the run's config.toml has rom_md5 but no rom; pass --rom PATH"),
-    };
-    let rom = atari_roms::load_path(&path, true).with_context(|| {
-        format!(
-            "the run trains on the ROM file {} (MD5 {md5}); pass --rom PATH with a copy of it",
-            path.display()
-        )
-    })?;
-    if rom.md5 != *md5 {
-        bail!(
-            "{} has MD5 {}, but the run trained on the ROM with MD5 {md5}; pass --rom PATH with              that ROM",
-            path.display(),
-            rom.md5
-        );
-    }
-    Ok(rom)
 }
 
 fn atari(rom: &atari_roms::Rom, c: &Config) -> Result<AtariVector, dqn::DqnError> {
