@@ -658,6 +658,63 @@ mod tests {
     }
 
     #[test]
+    fn sizes_are_checked_before_anything_is_allocated() {
+        let c = Config::preset("report-run1").unwrap();
+        let e = |o: &[&str]| c.clone().apply_overrides(o).unwrap_err().to_string();
+        let msg = e(&["batch_size=100000000"]);
+        assert!(msg.contains("`batch_size` must be at most 65536"), "{msg}");
+        let msg = e(&["batch_size=200000"]);
+        assert!(msg.contains("at most"), "{msg}");
+        let msg = e(&["batch_size=5000", "buffer_size=1000"]);
+        assert!(msg.contains("cannot exceed `buffer_size` (1000)"), "{msg}");
+        let msg = e(&["buffer_size=1000000000000"]);
+        assert!(msg.contains("`buffer_size` must be at most"), "{msg}");
+        let msg = e(&["fire_starts=4294967295"]);
+        assert!(msg.contains("`fire_starts` must be at most 1000"), "{msg}");
+        let msg = e(&["num_envs=100000"]);
+        assert!(msg.contains("`num_envs` must be at most"), "{msg}");
+        let msg = e(&["rom_md5=abc"]);
+        assert!(msg.contains("`rom` and `rom_md5`"), "{msg}");
+    }
+
+    #[test]
+    fn a_run_that_would_make_no_update_is_refused() {
+        let c = Config::preset("report-run1").unwrap();
+        let e = c.clone().apply_overrides(&["total_steps=3000"]).unwrap_err().to_string();
+        assert!(e.contains("makes no update at all"), "{e}");
+        // The first update is at the first multiple of train_frequency past learning_starts.
+        let ok = ["total_steps=5005", "learning_starts=5000", "train_frequency=4"];
+        assert!(c.clone().apply_overrides(&ok).is_ok());
+        let none = ["total_steps=5004", "learning_starts=5000", "train_frequency=4"];
+        assert!(c.clone().apply_overrides(&none).is_err());
+        let big = ["learning_starts=18446744073709551615", "train_frequency=7"];
+        assert!(c.clone().apply_overrides(&big).is_err());
+    }
+
+    #[test]
+    fn an_exploration_longer_than_the_run_is_warned_about() {
+        let mut c = Config::preset("report-run1").unwrap();
+        assert!(c.warnings().is_empty());
+        c.apply_overrides(&["total_steps=50000", "learning_starts=1000"]).unwrap();
+        let w = c.warnings();
+        assert_eq!(w.len(), 1);
+        assert!(w[0].contains("epsilon ends the run at 0.550"), "{w:?}");
+    }
+
+    #[test]
+    fn configs_without_the_newer_keys_still_read() {
+        let mut text = Config::preset("report-run1").unwrap().to_toml();
+        text = text
+            .lines()
+            .filter(|l| !l.starts_with("keep_checkpoints"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let c = Config::from_toml(&text).unwrap();
+        assert_eq!(c.keep_checkpoints, 2);
+        assert_eq!(c.rom, None);
+    }
+
+    #[test]
     fn epsilon_follows_the_linear_schedule() {
         let c = Config::preset("report-run1").unwrap();
         assert_eq!(c.epsilon(0), 1.0);

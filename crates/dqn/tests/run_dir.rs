@@ -307,3 +307,29 @@ fn a_state_that_does_not_fit_the_run_is_an_error_not_a_panic() {
     let e = t.err().unwrap().to_string();
     assert!(e.contains("state.json") && e.contains("lives of 1 environments"), "{e}");
 }
+
+#[test]
+fn eval_refuses_a_damaged_model_file_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    finished_run(dir.path(), &[]);
+    let flip = |path: &Path| {
+        let mut bytes = read(path);
+        bytes[200] ^= 1;
+        std::fs::write(path, bytes).unwrap();
+    };
+    let source = dqn::eval::locate_model(dir.path()).unwrap();
+    assert_eq!(source.model, dir.path().join("best.safetensors"));
+    for model in [
+        dir.path().join("best.safetensors"),
+        dir.path().join("model.safetensors"),
+        ckpt(dir.path(), 3000).join("online.safetensors"),
+        ckpt(dir.path(), 1000).join("online.safetensors"),
+    ] {
+        dqn::eval::locate_model(&model).unwrap();
+        flip(&model);
+        let e = dqn::eval::locate_model(&model).err().unwrap().to_string();
+        assert!(e.contains(&model.display().to_string()) && e.contains("damaged"), "{e}");
+    }
+    let e = dqn::eval::locate_model(dir.path()).err().unwrap().to_string();
+    assert!(e.contains("best.safetensors"), "{e}");
+}
