@@ -1,7 +1,6 @@
 //! `atari-dqn emulate`: play a fixed action sequence and write ALE's per-frame trace.
 
 use std::fs;
-use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 
 use ale::{Ale, AleSettings};
@@ -9,6 +8,7 @@ use anyhow::{anyhow, Context, Result};
 use clap::Args;
 
 use crate::game::GameArgs;
+use crate::output::write_atomically;
 
 #[derive(Args)]
 pub struct EmulateArgs {
@@ -17,7 +17,7 @@ pub struct EmulateArgs {
     /// One ALE action id (0-17, the full action set) per line.
     #[arg(long, value_name = "FILE")]
     actions: PathBuf,
-    /// Where to write the trace (one JSON line per frame).
+    /// Where to write the trace (one JSON line per frame); it appears only once complete.
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
 }
@@ -33,10 +33,5 @@ pub fn run(args: EmulateArgs) -> Result<()> {
         AleSettings { random_seed: 0, repeat_action_probability: 0.0, ..Default::default() };
     let mut ale = Ale::new(&rom.bytes, &rom.md5, settings)
         .with_context(|| format!("cannot start {}", rom.path.display()))?;
-    let file = fs::File::create(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let mut out = BufWriter::new(file);
-    ale::trace::run(&mut ale, &actions, &mut out)?;
-    out.flush().with_context(|| format!("cannot write {}", args.out.display()))?;
-    Ok(())
+    write_atomically(&args.out, &args.actions, |out| Ok(ale::trace::run(&mut ale, &actions, out)?))
 }

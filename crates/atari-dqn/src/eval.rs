@@ -1,7 +1,8 @@
 //! `atari-dqn eval`: whole games of a trained agent, scored as the report's Table 7.2 scores
 //! them (see `dqn::eval` for what an evaluation game is).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 use anyhow::{bail, Result};
 use atari_env::{Preset, RomImage};
@@ -14,6 +15,7 @@ use dqn::Config;
 
 use crate::game::GameArgs;
 use crate::output::emit;
+use crate::signals::StopSignals;
 
 #[derive(Args)]
 pub struct EvalArgs {
@@ -23,14 +25,16 @@ pub struct EvalArgs {
     model: PathBuf,
     #[command(flatten)]
     game: GameArgs,
-    /// Games to play (each a whole game: all lives, up to 108,000 frames).
-    #[arg(long, default_value_t = 10)]
+    // Every number accepts a leading minus, so that a negative one is refused by its own
+    // check with the valid range instead of being taken for an unknown flag.
+    /// Games to play (each a whole game: all lives, up to 108,000 frames), at most 1,000,000.
+    #[arg(long, default_value_t = 10, allow_negative_numbers = true)]
     episodes: usize,
-    /// Probability of a uniformly random action at each step.
-    #[arg(long, default_value_t = dqn::eval::DEFAULT_EPSILON)]
+    /// Probability of a uniformly random action at each step, in [0, 1].
+    #[arg(long, default_value_t = dqn::eval::DEFAULT_EPSILON, allow_negative_numbers = true)]
     epsilon: f64,
     /// Seeds the first game and the random actions: the same seed gives the same scores.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     seed: u64,
     /// Also print the result as one JSON object, on the last line.
     #[arg(long)]
@@ -54,17 +58,38 @@ pub struct EvalArgs {
     env_preset: Option<String>,
     /// Press FIRE a random 1 to N times when each game starts (the report's fire_starts,
     /// report preset only), instead of the run's or the preset's setting; 0 presses once.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     fire_starts: Option<u32>,
     /// Cut games off after this many frames instead of ALE v5's 108,000 (for tests).
-    #[arg(long, value_name = "FRAMES", default_value_t = MAX_EPISODE_FRAMES, hide = true)]
+    #[arg(
+        long,
+        value_name = "FRAMES",
+        default_value_t = MAX_EPISODE_FRAMES,
+        hide = true,
+        allow_negative_numbers = true
+    )]
     max_episode_frames: u32,
 }
 
-pub fn run(args: EvalArgs) -> Result<()> {
+/// Removes the temporary files that killed evaluations (a `kill -9`, a second Ctrl-C) left in
+/// the video directory; those of evaluations still running are kept.
+fn remove_stale_videos(dir: &Path) {
+    match durable::remove_stale_temps(dir, durable::Stale::DeadOwners) {
+        Ok(removed) if !removed.is_empty() => say!(
+            "note: removed {} temporary file(s) that an interrupted evaluation left in {}",
+            removed.len(),
+            dir.display()
+        ),
+        Ok(_) => {}
+        // Not fatal: creating the directory or the videos reports the real problem, if any.
+        Err(e) => say!("note: cannot look for temporary files left in {}: {e}", dir.display()),
+    }
+}
+
+pub fn run(args: EvalArgs) -> Result<ExitCode> {
     let source = locate_model(&args.model)?;
     if let Some(note) = &source.note {
-        eprintln!("note: {note}");
+        say!("note: {note}");
     }
     let config = match (&source.run_config, &args.preset) {
         (Some(_), Some(_)) => bail!(
@@ -77,7 +102,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
             let name = preset.as_deref().unwrap_or(dqn::DEFAULT_PRESET);
             let c = Config::preset(name)?;
             if preset.is_none() && args.env_preset.is_none() {
-                eprintln!(
+                say!(
                     "note: {} is a model file without its run directory; playing on the {} \
                      preset's environment (env_preset {}, fire_starts {}); pass --preset or \
                      --env-preset if it was trained on another",
@@ -100,17 +125,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
                     run.game
                 );
             }
-            let game = GameArgs { game: Some(run.game.clone()), ..args.game.clone() };
-            let rom = if args.game.rom.is_some() { args.game.load()? } else { game.load()? };
-            if let Some(id) = rom.info.map(|i| i.id).filter(|id| *id != run.game) {
-                bail!(
-                    "{} is the ROM of `{id}`, but {} trained on `{}`",
-                    rom.path.display(),
-                    args.model.display(),
-                    run.game
-                );
-            }
-            rom
+            args.game.load_for_run(run)?
         }
         None => args.game.load()?,
     };
@@ -123,10 +138,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
     if let Some(name) = &args.env_preset {
         let preset: Preset = name.parse()?;
         if preset != eval.env_preset && source.run_config.is_some() {
-            eprintln!(
-                "note: the run trained on the {} preset; playing on {preset}",
-                eval.env_preset
-            );
+            say!("note: the run trained on the {} preset; playing on {preset}", eval.env_preset);
         }
         if !preset.is_report() {
             eval.fire_starts = 0;
@@ -146,14 +158,17 @@ pub fn run(args: EvalArgs) -> Result<()> {
     // SB3's WarpFrame keeps a channel axis of 1: the same bytes as [stack, height, width].
     let (&[c, h, w] | &[c, h, w, 1]) = env.obs_shape() else {
         bail!(
-            "the {} preset gives observations of shape {:?}, not image stacks",
+            "the {} preset gives observations of shape {}, not image stacks",
             eval.env_preset,
-            env.obs_shape()
+            env.obs_shape().iter().map(usize::to_string).collect::<Vec<_>>().join("x")
         );
     };
     let mut net = load_network(&source.model, [c, h, w], &game, &env.action_meanings())?;
     drop(env);
 
+    if let Some(dir) = &args.video {
+        remove_stale_videos(dir);
+    }
     let format = if args.gif { VideoFormat::Gif } else { VideoFormat::Mp4 };
     let recording = Recording {
         video: args.video.clone().map(|dir| (dir, format)),
@@ -165,7 +180,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         let video = e.video.as_ref().map_or(String::new(), |v| {
             format!("; {} ({} frames, {} KiB)", v.path.display(), v.frames, v.bytes.div_ceil(1024))
         });
-        eprintln!(
+        say!(
             "episode {}/{total}: score {} in {} steps ({} frames{cut}){video}",
             i + 1,
             e.score,
@@ -173,14 +188,31 @@ pub fn run(args: EvalArgs) -> Result<()> {
             e.frames
         );
     };
-    let result = evaluate_agent(&mut net, &image, &game, &eval, recording, &mut report)?;
+    // Installed only now, so that until the games start a signal kills at once as usual.
+    let signals = StopSignals::install("stopping the evaluation; the game in play is dropped")?;
+    let result =
+        evaluate_agent(&mut net, &image, &game, &eval, recording, signals.flag(), &mut report)?;
+    // Every temporary video file is gone by now: the writers were dropped inside
+    // evaluate_agent. The exit status (128 + the signal) says the evaluation was cut short.
+    let exit = signals.stopped().then(|| signals.exit_status());
+    if exit.is_some() {
+        say!(
+            "note: stopped; {} of {total} episodes were played{}",
+            result.episodes.len(),
+            if result.interrupted { " (the game in play was dropped)" } else { "" }
+        );
+    }
     if result.window_closed {
-        eprintln!(
+        say!(
             "note: the window was closed; {} of {total} episodes were played",
             result.episodes.len()
         );
     }
     let Some(stats) = result.stats else {
+        if let Some(status) = exit {
+            say!("error: stopped before the first game ended: there are no scores");
+            return Ok(ExitCode::from(status));
+        }
         bail!("the window was closed before the first game ended: there are no scores");
     };
     let mut out = format!(
@@ -200,5 +232,6 @@ pub fn run(args: EvalArgs) -> Result<()> {
         out.push_str(&stats.json());
         out.push('\n');
     }
-    emit(&out)
+    emit(&out)?;
+    Ok(exit.map_or(ExitCode::SUCCESS, ExitCode::from))
 }

@@ -61,7 +61,7 @@ fn main() -> ExitCode {
         Command::Emulate(args) => done(emulate::run(args)),
         Command::Observe(args) => done(observe::run(args)),
         Command::Train(args) => train::run(args),
-        Command::Eval(args) => done(eval::run(args)),
+        Command::Eval(args) => eval::run(args),
         Command::Plot(args) => done(plot::run(args)),
         Command::Bench(args) => done(bench::run(args)),
     };

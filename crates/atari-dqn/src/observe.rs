@@ -2,7 +2,6 @@
 //! write the MD5 of every observation (the protocol of `atari_env::observe`).
 
 use std::fs;
-use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 
 use anyhow::{anyhow, Context, Result};
@@ -10,6 +9,7 @@ use atari_env::{observe, RomImage};
 use clap::Args;
 
 use crate::game::GameArgs;
+use crate::output::write_atomically;
 
 #[derive(Args)]
 pub struct ObserveArgs {
@@ -18,7 +18,8 @@ pub struct ObserveArgs {
     /// One action per line: an index into the game's minimal action set.
     #[arg(long, value_name = "FILE")]
     actions: PathBuf,
-    /// Where to write the output (one JSON line per reset and per step).
+    /// Where to write the output (one JSON line per reset and per step); it appears only once
+    /// complete.
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
 }
@@ -31,11 +32,5 @@ pub fn run(args: ObserveArgs) -> Result<()> {
         .with_context(|| format!("cannot start {}", rom.path.display()))?;
     let actions = observe::parse_actions(&text, env.num_actions())
         .map_err(|e| anyhow!("{}: {e}", args.actions.display()))?;
-    let file = fs::File::create(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let mut out = BufWriter::new(file);
-    observe::run(&mut env, &actions, &mut out)
-        .with_context(|| format!("while writing {}", args.out.display()))?;
-    out.flush().with_context(|| format!("cannot write {}", args.out.display()))?;
-    Ok(())
+    write_atomically(&args.out, &args.actions, |out| Ok(observe::run(&mut env, &actions, out)?))
 }

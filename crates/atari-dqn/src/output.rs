@@ -1,8 +1,9 @@
 //! Writing results to standard output.
 
 use std::io::{self, Write};
+use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 
 /// Writes `text` to stdout. A closed pipe (`atari-dqn roms list | head`) is the reader saying it
 /// has seen enough, so it ends the program quietly instead of being reported as an error.
@@ -12,4 +13,28 @@ pub fn emit(text: &str) -> Result<()> {
         Err(e) if e.kind() == io::ErrorKind::BrokenPipe => std::process::exit(0),
         r => r.context("cannot write to standard output"),
     }
+}
+
+/// Writes the file `out` with what `fill` writes, through a temporary file beside it that is
+/// renamed over `out` only once complete: a full disk, an error or a kill leaves the old file
+/// (or none), never a truncated one under the real name. `input` (`--actions`) is the file
+/// the output is made from; an `out` that is the same file would destroy it, so it is refused
+/// before anything is written.
+pub fn write_atomically(
+    out: &Path,
+    input: &Path,
+    fill: impl FnOnce(&mut durable::AtomicFile) -> Result<()>,
+) -> Result<()> {
+    if durable::same_file(out, input) {
+        bail!(
+            "--out {} is the --actions file itself, which writing would destroy; choose another \
+             --out",
+            out.display()
+        );
+    }
+    let mut file = durable::AtomicFile::create(out)
+        .with_context(|| format!("cannot create {}", out.display()))?;
+    fill(&mut file).with_context(|| format!("cannot write {}", out.display()))?;
+    file.commit().with_context(|| format!("cannot write {}", out.display()))?;
+    Ok(())
 }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use dqn::figures::{write_figures, FigureOptions, RunLog};
+use dqn::figures::{write_figures, FigureOptions, RunLog, MAX_SIZE, MIN_SIZE};
 
 use crate::output::emit;
 
@@ -17,14 +17,26 @@ pub struct PlotArgs {
     /// Where the PNGs go [default: RUN_DIR/plots for one run, ./plots for several].
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-    /// Steps per block that scores, losses and Q values are averaged over.
-    #[arg(long, value_name = "STEPS", default_value_t = 10_000)]
+    /// Steps per block that scores, losses and Q values are averaged over (at least 1).
+    #[arg(
+        long,
+        value_name = "STEPS",
+        default_value_t = 10_000,
+        value_parser = clap::value_parser!(u64).range(1..),
+        allow_negative_numbers = true
+    )]
     every: u64,
-    /// Image size in pixels.
-    #[arg(long, value_name = "W", default_value_t = 1000)]
+    /// Image width in pixels (16 to 8192).
+    #[arg(long, value_name = "W", default_value_t = 1000, value_parser = size(), allow_negative_numbers = true)]
     width: u32,
-    #[arg(long, value_name = "H", default_value_t = 600)]
+    /// Image height in pixels (16 to 8192).
+    #[arg(long, value_name = "H", default_value_t = 600, value_parser = size(), allow_negative_numbers = true)]
     height: u32,
+}
+
+/// Chart sides as the plot crate draws them: a size outside would be clamped silently.
+fn size() -> clap::builder::RangedI64ValueParser<u32> {
+    clap::value_parser!(u32).range(i64::from(MIN_SIZE)..=i64::from(MAX_SIZE))
 }
 
 pub fn run(args: PlotArgs) -> Result<()> {

@@ -46,7 +46,7 @@ pub fn run(args: RomsArgs) -> Result<()> {
             let report = match &from {
                 Some(src) => store.install_from_dir(src)?,
                 None => {
-                    eprintln!("downloading ale-py {} with pip ...", atari_roms::ALE_PY_VERSION);
+                    say!("downloading ale-py {} with pip ...", atari_roms::ALE_PY_VERSION);
                     store.install_from_pypi()?
                 }
             };
@@ -80,10 +80,10 @@ pub fn run(args: RomsArgs) -> Result<()> {
 
 fn print_report(store: &RomDir, report: &InstallReport) {
     for e in &report.rejected {
-        eprintln!("rejected: {e}");
+        say!("rejected: {e}");
     }
     for p in &report.skipped {
-        eprintln!("skipped (not a ROM ALE supports): {}", p.display());
+        say!("skipped (not a ROM ALE supports): {}", p.display());
     }
     println!("installed {} ROM(s) into {}", report.installed.len(), store.dir.display());
 }

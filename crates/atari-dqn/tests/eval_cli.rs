@@ -324,3 +324,88 @@ fn the_window_shows_the_game_at_60_fps_under_xvfb() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(!out.status.success() && stderr.contains("the window was closed"), "{stderr}");
 }
+
+#[test]
+fn eval_refuses_absurd_counts_negative_numbers_and_broken_weights_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let fresh = model(dir.path(), "fresh.safetensors", 4);
+    let expect = |extra: &[&str], wanted: &str| {
+        let start = Instant::now();
+        let (ok, out, err) = eval(&fresh, &[&["--game", "breakout"][..], extra].concat());
+        assert!(!ok, "expected a failure: {out}{err}");
+        assert!(err.contains(wanted), "expected {wanted:?} in:\n{err}");
+        // One line of error, and no game was played to find out.
+        assert_eq!(err.lines().filter(|l| l.starts_with("error: ")).count(), 1, "{err}");
+        assert!(!err.contains("episode 1/"), "{err}");
+        assert!(start.elapsed() < Duration::from_secs(20), "{extra:?} took {:?}", start.elapsed());
+    };
+    expect(&["--episodes", "18446744073709551615"], "at most 1000000");
+    expect(&["--episodes", "1000000000000"], "at most 1000000");
+    expect(&["--epsilon", "-0.5"], "epsilon must be in [0, 1], got -0.5");
+    expect(&["--epsilon", "NaN"], "epsilon must be in [0, 1]");
+    expect(&["--fire-starts", "4294967295"], "use at most 6749");
+    expect(&["--fire-starts", "25", "--max-episode-frames", "400"], "use at most 24");
+    expect(&["--seed", "-1"], "invalid value '-1' for '--seed");
+    expect(&["--episodes", "-3"], "invalid value '-3' for '--episodes");
+
+    let mut net = QNet::new(&NetSpec::nature(Head::Standard), 4, 5).unwrap();
+    let mut params = net.params().to_vec();
+    let last = params.len() - 1;
+    params[last] = f32::INFINITY;
+    net.set_params(&params).unwrap();
+    let broken = dir.path().join("diverged.safetensors");
+    net.save(&broken).unwrap();
+    let (ok, _, err) = eval(&broken, &["--game", "breakout"]);
+    assert!(!ok, "{err}");
+    assert!(err.contains("diverged.safetensors") && err.contains("`network.9.bias`"), "{err}");
+    assert!(err.contains("not finite"), "{err}");
+}
+
+/// Starts `eval --video` with endless games in play, sends `signal` once a game is being
+/// recorded, and returns the exit status, stderr and the video folder's files.
+fn interrupted_eval(signal: &str) -> (Option<i32>, String, Vec<String>) {
+    let dir = tempfile::tempdir().unwrap();
+    let file = model(dir.path(), "fresh.safetensors", 4);
+    let videos = dir.path().join("videos");
+    std::fs::create_dir(&videos).unwrap();
+    // What a killed evaluation left (no process has so large a pid) is cleaned up at start.
+    let stale = videos.join(".breakout-episode-001.mp4.mdat.4194999999.0.tmp");
+    std::fs::write(&stale, b"stale").unwrap();
+    let child = atari_dqn(&["eval", file.to_str().unwrap(), "--game", "breakout"])
+        .args(["--episodes", "1000", "--video", videos.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let listing = || -> Vec<String> {
+        std::fs::read_dir(&videos)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect()
+    };
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while !listing().iter().any(|n| n.ends_with(".tmp") && !n.contains(".4194999999.")) {
+        assert!(Instant::now() < deadline, "no game was recorded: {:?}", listing());
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let sent = Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
+    assert!(sent.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!stale.exists(), "the stale temporary was removed: {stderr}");
+    (out.status.code(), stderr, listing())
+}
+
+#[test]
+fn a_signal_stops_eval_after_the_step_without_leaving_temporaries() {
+    for (signal, status) in [("-INT", 130), ("-TERM", 143)] {
+        let (code, stderr, files) = interrupted_eval(signal);
+        assert_eq!(code, Some(status), "{signal}: {stderr}");
+        assert!(stderr.contains("note: stopped;"), "{stderr}");
+        assert!(files.iter().all(|f| !f.ends_with(".tmp")), "{signal}: {files:?}");
+        // Every video left is a finished game's.
+        let finished = stderr.lines().filter(|l| l.starts_with("episode ")).count();
+        assert_eq!(files.len(), finished, "{files:?}\n{stderr}");
+    }
+}

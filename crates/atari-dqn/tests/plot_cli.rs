@@ -82,3 +82,24 @@ fn plots_one_run_and_several_and_refuses_what_is_not_a_run() {
     assert!(!ok);
     assert!(err.contains("line 1"), "{err}");
 }
+
+#[test]
+fn sizes_outside_the_drawable_range_are_refused_with_the_range() {
+    let tmp = tempfile::tempdir().unwrap();
+    // A run that has logged nothing yet: plotting it succeeds, with every figure skipped.
+    let header = "kind,step,return,length,epsilon,loss,mean_q,steps_per_s,wall_time\n";
+    fs::write(tmp.path().join("metrics.csv"), header).unwrap();
+    let run = tmp.path().to_str().unwrap();
+    let (ok, out, err) = atari_dqn(&["plot", run, "--width", "16", "--height", "8192"]);
+    assert!(ok, "{out}{err}");
+    for (flag, value) in
+        [("--width", "0"), ("--width", "8193"), ("--height", "15"), ("--height", "-600")]
+    {
+        let (ok, out, err) = atari_dqn(&["plot", run, flag, value]);
+        assert!(!ok, "{flag} {value}: {out}");
+        assert!(err.contains(&format!("invalid value '{value}' for '{flag}")), "{err}");
+        assert!(err.contains("16..=8192"), "{err}");
+    }
+    let (ok, _, err) = atari_dqn(&["plot", run, "--every", "0"]);
+    assert!(!ok && err.contains("invalid value '0' for '--every"), "{err}");
+}

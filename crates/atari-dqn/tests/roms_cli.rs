@@ -151,10 +151,12 @@ fn unwritable_rom_dir_is_reported() {
 #[test]
 fn bad_rom_files_are_refused() {
     let t = tempfile::tempdir().unwrap();
-    let cases: [(&str, Vec<u8>, &str); 4] = [
+    let cases: [(&str, Vec<u8>, &str); 6] = [
         ("empty.bin", vec![], "the file is empty"),
         ("huge.bin", vec![0; 600 * 1024], "larger than any Atari 2600 cartridge"),
-        ("short.bin", vec![0xEA; 1500], "not the size of any Atari 2600 cartridge"),
+        ("tiny.bin", vec![1, 2, 3], "3 byte(s) is too short to be an Atari 2600 ROM"),
+        ("short.bin", vec![0xEA; 1500], "too short to be an Atari 2600 ROM"),
+        ("odd.bin", vec![0xEA; 3000], "not the size of any Atari 2600 cartridge"),
         ("breakout.bin", genuine_breakout()[..1024].to_vec(), "truncated or padded"),
     ];
     for (name, bytes, msg) in cases {
@@ -170,6 +172,47 @@ fn bad_rom_files_are_refused() {
         assert!(!ok, "{name}");
         assert!(err.contains(msg), "{name}: {err}");
     }
+    // Without --allow-unknown-rom, a stub is still too short rather than an unknown game.
+    let tiny = t.path().join("tiny.bin");
+    let (ok, _, err) = run(&mut atari_dqn(&["roms", "check", "--rom", tiny.to_str().unwrap()]));
+    assert!(!ok && err.contains("too short") && !err.contains("--allow-unknown-rom"), "{err}");
+}
+
+/// A stand-in Python, `dir/name`, for `python3 -m pip download ... -d DIR`: `body` runs with
+/// `$dest` set to DIR.
+fn fake_pip(dir: &Path, name: &str, body: &str) -> std::path::PathBuf {
+    let fake = dir.join(name);
+    let script = format!(
+        "#!/bin/sh\nwhile [ $# -gt 0 ]; do [ \"$1\" = -d ] && dest=$2; shift; done\n{body}\n"
+    );
+    fs::write(&fake, script).unwrap();
+    make_executable(&fake);
+    fake
+}
+
+#[test]
+fn pip_failures_read_as_prose_and_advise_what_can_be_done() {
+    let t = tempfile::tempdir().unwrap();
+    let roms = t.path().join("r");
+    let install = |fake: &Path| {
+        run(atari_dqn(&["roms", "install", "--dir", roms.to_str().unwrap()])
+            .env("ATARI_DQN_PYTHON", fake))
+    };
+    let failing = fake_pip(t.path(), "failing", "echo 'ERROR: no network' >&2; exit 1");
+    let (ok, _, err) = install(&failing);
+    assert!(!ok);
+    assert!(err.contains("(exit status: 1)") && err.contains("ERROR: no network"), "{err}");
+    assert!(!err.contains("exit status exit status"), "{err}");
+
+    // A damaged download: the wheel lay in a temporary folder that is gone by now.
+    let damaged =
+        fake_pip(t.path(), "damaged", "echo garbage > \"$dest/ale_py-0.12.1-py3-none-any.whl\"");
+    let (ok, _, err) = install(&damaged);
+    assert!(!ok);
+    assert!(err.contains("wheel that pip downloaded is not usable"), "{err}");
+    assert!(err.contains("pip cache remove ale_py") && !err.contains("Delete it"), "{err}");
+    let left: Vec<_> = fs::read_dir(&roms).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(left.is_empty(), "the download folder is removed: {left:?}");
 }
 
 #[test]

@@ -242,10 +242,24 @@ fn a_run_on_a_rom_file_records_it_and_resumes_only_on_that_rom() {
     let (code, err) = run(&mut atari_dqn(&["train", "--resume", d, "--set", "total_steps=200"]));
     assert_eq!(code, Some(0), "{err}");
     assert!(err.contains("resuming") && err.contains("at step 150"), "{err}");
+    // eval plays the run's model on that same ROM file.
+    let (code, err) = run(&mut atari_dqn(&[
+        "eval",
+        d,
+        "--episodes",
+        "1",
+        "--max-episode-frames",
+        "300",
+    ]));
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("episode 1/1"), "{err}");
     // A different ROM under that name is refused, naming both MD5s.
     bytes[last] ^= 0x0f;
     std::fs::write(&rom, &bytes).unwrap();
     let (code, err) = run(&mut atari_dqn(&["train", "--resume", d, "--set", "total_steps=250"]));
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains(&md5) && err.contains("pass --rom PATH"), "{err}");
+    let (code, err) = run(&mut atari_dqn(&["eval", d, "--episodes", "1"]));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains(&md5), "{err}");
 }

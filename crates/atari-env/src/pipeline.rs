@@ -196,6 +196,18 @@ impl Preset {
         matches!(self, Preset::Report | Preset::ReportNoFrameSelection)
     }
 
+    /// Emulated frames per agent step: the base env's frameskip times the repeats of the
+    /// frame-skipping wrapper on it (MaxAndSkip's or AtariPreprocessing's 4; none in the
+    /// report's variant without frame selection). It says how many steps a frame limit holds,
+    /// e.g. how many of the report's FIRE presses fit into a game.
+    pub fn frames_per_step(self) -> u32 {
+        let repeats = match self {
+            Preset::Sb3 | Preset::CleanRl | Preset::Gymnasium | Preset::Report => 4,
+            Preset::ReportNoFrameSelection => 1,
+        };
+        self.base_config().frameskip * repeats
+    }
+
     /// Whether an observation is the maximum of two whole frame stacks (the report's
     /// MaxAndSkipEnv over FrameStackObservation), so that consecutive observations share no
     /// frame; in every other composition the stack slides by one frame per step.

@@ -99,7 +99,7 @@ pub fn read(zip: &[u8], entry: &Entry) -> Result<Vec<u8>, ZipError> {
     let bytes = match entry.method {
         0 => data.to_vec(),
         8 => miniz_oxide::inflate::decompress_to_vec_with_limit(data, entry.size)
-            .map_err(|e| ZipError(format!("cannot inflate {}: {e:?}", entry.name)))?,
+            .map_err(|e| ZipError(format!("cannot inflate {}: {e}", entry.name)))?,
         m => return err(format!("{} uses unsupported compression method {m}", entry.name)),
     };
     if bytes.len() != entry.size {
@@ -178,5 +178,14 @@ mod tests {
         let mut cut = z.clone();
         cut.truncate(40);
         assert!(read(&cut, &e[0]).is_err());
+        // Damaged deflate data is described in words, not as the decoder's debug dump.
+        let payload = [9u8; 3000];
+        let mut z = archive("ale_py/roms/x.bin", &payload, true);
+        let start = 30 + "ale_py/roms/x.bin".len();
+        z[start..start + 4].fill(0xFF);
+        let e = entries(&z).unwrap();
+        let msg = read(&z, &e[0]).unwrap_err().0;
+        assert!(msg.starts_with("cannot inflate ale_py/roms/x.bin: "), "{msg}");
+        assert!(!msg.contains("DecompressError") && !msg.contains('['), "{msg}");
     }
 }

@@ -16,6 +16,7 @@
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use atari_env::wrappers::{FireOnLifeLoss, FireStarts};
 use atari_env::{Palette, Pipeline, Preset, RomImage};
@@ -33,6 +34,10 @@ pub const DEFAULT_EPSILON: f64 = 0.05;
 
 /// ALE v5's `max_num_frames_per_episode`: a game is cut off after 30 minutes at 60 fps.
 pub const MAX_EPISODE_FRAMES: u32 = 108_000;
+
+/// The most games one evaluation plays. A million full-length games is about 60 years of play
+/// at 60 fps (weeks of emulation); a larger count is a typo, not a plan.
+pub const MAX_EPISODES: usize = 1_000_000;
 
 /// The generator stream of the ε decisions (the trainer's streams are 0 to 3).
 const EPSILON_STREAM: u64 = 4;
@@ -81,6 +86,13 @@ impl EvalConfig {
         if self.episodes == 0 {
             return bad("evaluation needs at least 1 episode".into());
         }
+        if self.episodes > MAX_EPISODES {
+            return bad(format!(
+                "{} episodes is more than an evaluation plays (at most {MAX_EPISODES}); ask for \
+                 fewer, e.g. 100 as DQN reports use",
+                self.episodes
+            ));
+        }
         if !(0.0..=1.0).contains(&self.epsilon) {
             return bad(format!("epsilon must be in [0, 1], got {}", self.epsilon));
         }
@@ -91,6 +103,21 @@ impl EvalConfig {
             return bad(format!(
                 "the report's FIRE starts (fire_starts = {}) need the report preset, not {}",
                 self.fire_starts, self.env_preset
+            ));
+        }
+        // The presses are frames of the game: a count whose largest draw fills the frame limit
+        // would end games before the agent plays.
+        let per_press = u64::from(self.env_preset.frames_per_step());
+        let most = (u64::from(self.max_episode_frames) - 1) / per_press;
+        if u64::from(self.fire_starts) > most {
+            return bad(format!(
+                "fire_starts = {} presses FIRE up to {} times at {per_press} frames each (up to {} \
+                 frames) when a game starts, but the frame limit is {} frames: the game could \
+                 end before the agent plays; use at most {most} (the report used 30)",
+                self.fire_starts,
+                self.fire_starts,
+                u64::from(self.fire_starts) * per_press,
+                self.max_episode_frames
             ));
         }
         Ok(())
@@ -154,8 +181,24 @@ fn read_run_config(run: &Path) -> Result<Config, DqnError> {
 
 /// Resolves what the user named: a run directory (its `best.safetensors`, else its
 /// `model.safetensors` with a note, and its `config.toml`), or a safetensors model file (with
-/// the `config.toml` of the run directory it lies in, if any).
+/// the `config.toml` of the run directory it lies in, if any). A model file that has a record
+/// (its checkpoint's manifest, or its run's `best.json` / `model.json`) is checked against it,
+/// and a damaged one is refused, named.
 pub fn locate_model(path: &Path) -> Result<ModelSource, DqnError> {
+    let source = locate_unverified(path)?;
+    if let Err(reason) = crate::checkpoint::verify_model_file(&source.model) {
+        return Err(DqnError::Checkpoint {
+            path: source.model.clone(),
+            message: format!(
+                "{reason}: the model file is damaged; evaluate another (a checkpoint's \
+                 online.safetensors under checkpoints/, or the run's model.safetensors)"
+            ),
+        });
+    }
+    Ok(source)
+}
+
+fn locate_unverified(path: &Path) -> Result<ModelSource, DqnError> {
     let fail = |message: String| Err(DqnError::Checkpoint { path: path.to_path_buf(), message });
     let meta = match std::fs::metadata(path) {
         Ok(m) => m,
@@ -234,7 +277,8 @@ pub fn load_network(
         if spec.input != input {
             return fail(format!(
                 "the file is a Nature CNN, which reads 4x84x84 stacks, but this environment gives \
-                 {input:?}"
+                 {}",
+                dims(&input)
             ));
         }
         // The last tensor is the output layer's bias, one value per action.
@@ -242,11 +286,14 @@ pub fn load_network(
         let shape = tensors.iter().find(|(n, _, _)| n == output).map(|(_, _, s)| s.as_slice());
         let n = match shape {
             Some([n]) if *n > 0 => *n,
-            other => {
+            Some(other) => {
                 return fail(format!(
-                    "the output layer `{output}` has shape {other:?}, not [actions]"
+                    "the output layer's bias `{output}` has shape {}, but it must hold one value \
+                     per action; the file is damaged or not a DQN network",
+                    dims(other)
                 ))
             }
+            None => return fail(format!("the file has no output layer bias `{output}`")),
         };
         if n != actions.len() {
             return fail(format!(
@@ -257,7 +304,9 @@ pub fn load_network(
                 actions.join(", ")
             ));
         }
-        return Ok(QNet::from_file(&spec, n, path)?);
+        let net = QNet::from_file(&spec, n, path)?;
+        check_finite(&net, path)?;
+        return Ok(net);
     }
     let present: Vec<&str> = names.into_iter().collect();
     Err(DqnError::Checkpoint {
@@ -269,6 +318,36 @@ pub fn load_network(
             if present.is_empty() { "no tensors".to_string() } else { present.join(", ") }
         ),
     })
+}
+
+/// A shape as the user reads it: `4x84x84`, or `empty` for a scalar's no dimensions.
+fn dims(shape: &[usize]) -> String {
+    if shape.is_empty() {
+        return "empty".into();
+    }
+    shape.iter().map(usize::to_string).collect::<Vec<_>>().join("x")
+}
+
+/// Refuses weights that are not all finite: a NaN or an infinity (a diverged run, a damaged
+/// copy) makes every Q-value NaN, and the "greedy" action is then always the first one, so
+/// the scores would measure nothing while looking like results.
+fn check_finite(net: &QNet, path: &Path) -> Result<(), DqnError> {
+    for t in net.tensors() {
+        let values = &net.params()[t.range()];
+        let bad = values.iter().filter(|v| !v.is_finite()).count();
+        if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(DqnError::Checkpoint {
+                path: path.into(),
+                message: format!(
+                    "tensor `{}` holds {bad} value(s) that are not finite (the first, at index \
+                     {i}, is {v}): the training diverged or the file is damaged; evaluate an \
+                     earlier checkpoint",
+                    t.name
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Where an evaluation shows or records its games (nothing by default).
@@ -403,6 +482,9 @@ pub struct Evaluation {
     pub stats: Option<ScoreStats>,
     /// The user closed the window: the games after the finished ones were not played.
     pub window_closed: bool,
+    /// The stop flag was raised (Ctrl-C): the game being played was abandoned, its video
+    /// not written, and the games after it were not played.
+    pub interrupted: bool,
 }
 
 /// Where the frames of the current episode go.
@@ -432,23 +514,26 @@ impl Sinks {
 /// Plays `config.episodes` whole games of `net` on `rom` (ALE id `game`, for names), calling
 /// `on_episode` with each finished one. Video files are created before each game is played,
 /// so an unwritable directory fails before anything runs; closing the window stops the
-/// evaluation after the games already finished.
+/// evaluation after the games already finished. `stop` (set by a signal handler) is looked at
+/// after every agent step: once it is set, the game in progress is abandoned and its
+/// temporary video files removed before this returns.
 pub fn evaluate_agent(
     net: &mut QNet,
     rom: &RomImage,
     game: &str,
     config: &EvalConfig,
     recording: Recording,
+    stop: &AtomicBool,
     on_episode: &mut dyn FnMut(usize, &EpisodeResult),
 ) -> Result<Evaluation, DqnError> {
     let mut env = config.pipeline(rom)?;
     if net.obs_len() != env.obs_len() || net.n_actions() != env.num_actions() {
         return Err(DqnError::Config(format!(
-            "the network reads {} bytes and has {} outputs, the environment gives {:?} and has {} \
-             actions",
+            "the network reads {} bytes and has {} outputs, the environment gives {} \
+             observations and has {} actions",
             net.obs_len(),
             net.n_actions(),
-            env.obs_shape(),
+            dims(env.obs_shape()),
             env.num_actions()
         )));
     }
@@ -468,8 +553,14 @@ pub fn evaluate_agent(
         Sinks { writer: None, window, rgb: vec![0; screen_len * 3], window_closed: false };
     let mut rng = Rng::new(config.seed, EPSILON_STREAM);
     let n_actions = env.num_actions() as u64;
-    let mut episodes = Vec::with_capacity(config.episodes);
+    // Grown as games finish: the count is the user's, and what it would reserve is not.
+    let mut episodes = Vec::new();
+    let mut interrupted = false;
     'games: for i in 0..config.episodes {
+        if stop.load(Ordering::Relaxed) {
+            interrupted = true;
+            break;
+        }
         if let Some((dir, format)) = &recording.video {
             let name = format!("{game}-episode-{:03}.{}", i + 1, format.extension());
             let video = VideoConfig::new(width, height);
@@ -477,8 +568,15 @@ pub fn evaluate_agent(
         }
         env.reset((i == 0).then_some(config.seed))?;
         env.atari_mut().drain_frames(|s, p| sinks.push(s, p))?;
+        if sinks.window_closed {
+            break;
+        }
         let mut steps = 0u64;
         let step = loop {
+            if stop.load(Ordering::Relaxed) {
+                interrupted = true;
+                break 'games;
+            }
             let action = if rng.unit() < config.epsilon {
                 rng.below(n_actions) as usize
             } else {
@@ -509,7 +607,12 @@ pub fn evaluate_agent(
         episodes.push(result);
     }
     let scores: Vec<f64> = episodes.iter().map(|e| e.score).collect();
-    Ok(Evaluation { stats: ScoreStats::of(&scores), episodes, window_closed: sinks.window_closed })
+    Ok(Evaluation {
+        stats: ScoreStats::of(&scores),
+        episodes,
+        window_closed: sinks.window_closed,
+        interrupted,
+    })
 }
 
 #[cfg(test)]

@@ -11,6 +11,8 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use plot::{stats, Chart, Series, Spread};
+/// The chart sizes the figures can be drawn at, for callers that validate a user's size.
+pub use plot::{MAX_SIZE, MIN_SIZE};
 
 use crate::metrics::CSV_HEADER;
 use crate::DqnError;
@@ -185,6 +187,8 @@ pub fn write_figures(
             options.block
         )));
     }
+    // Before the folder is created: a size that render would clamp is the caller's mistake.
+    plot::check_size(options.width, options.height)?;
     fs::create_dir_all(out).map_err(DqnError::io(out))?;
     let mut written = Written::default();
     for figure in &FIGURES {

@@ -389,9 +389,19 @@ impl ReplayMemory {
             self.rings.len(),
         ];
         if head.iter().zip(want).any(|(&a, b)| a != b as u64) {
+            let show = |v: &mut dyn Iterator<Item = u64>| {
+                let v: Vec<u64> = v.collect();
+                format!(
+                    "{}x{}x{} stacks of {} new planes, {} transitions and {} planes per \
+                     environment, {} environments",
+                    v[0], v[1], v[2], v[3], v[4], v[5], v[6]
+                )
+            };
             return Err(format!(
-                "saved for layout/capacity/envs {head:?}, this memory is {want:?} (buffer_size and \
-                 num_envs must not change on resume)"
+                "was saved for {}; this memory holds {} (buffer_size and num_envs must not \
+                 change on resume)",
+                show(&mut head.iter().copied()),
+                show(&mut want.iter().map(|&w| w as u64))
             ));
         }
         let mut line = Vec::new();

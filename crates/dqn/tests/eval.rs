@@ -4,11 +4,12 @@
 
 use std::path::Path;
 use std::process::Command;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use atari_env::{Preset, RomImage};
 use dqn::eval::{
     evaluate_agent, load_network, locate_model, EpisodeResult, EvalConfig, Recording, ScoreStats,
-    VideoFormat,
+    VideoFormat, MAX_EPISODES,
 };
 use dqn::{Config, DqnError};
 use qnet::{Head, NetSpec, QNet};
@@ -35,11 +36,12 @@ fn fresh(seed: u64) -> QNet {
 
 fn run(net: &mut QNet, c: &EvalConfig, recording: Recording) -> Vec<EpisodeResult> {
     let mut seen = Vec::new();
-    let result = evaluate_agent(net, &rom(), "breakout", c, recording, &mut |i, e| {
+    let stop = AtomicBool::new(false);
+    let result = evaluate_agent(net, &rom(), "breakout", c, recording, &stop, &mut |i, e| {
         seen.push((i, e.clone()))
     })
     .unwrap();
-    assert!(!result.window_closed);
+    assert!(!result.window_closed && !result.interrupted);
     assert_eq!(
         seen.iter().map(|(i, _)| *i).collect::<Vec<_>>(),
         (0..c.episodes).collect::<Vec<_>>()
@@ -157,11 +159,17 @@ fn an_unwritable_video_directory_fails_before_playing() {
     let recording =
         Recording { video: Some((file.join("videos"), VideoFormat::Mp4)), window: None };
     let mut played = 0;
-    let err =
-        evaluate_agent(&mut fresh(0), &rom(), "breakout", &config(1, 0), recording, &mut |_, _| {
-            played += 1
-        })
-        .unwrap_err();
+    let stop = AtomicBool::new(false);
+    let err = evaluate_agent(
+        &mut fresh(0),
+        &rom(),
+        "breakout",
+        &config(1, 0),
+        recording,
+        &stop,
+        &mut |_, _| played += 1,
+    )
+    .unwrap_err();
     assert!(matches!(err, DqnError::VideoDir { .. }), "{err:?}");
     let msg = err.to_string();
     assert!(msg.contains("cannot create the video directory") && msg.contains("a-file"), "{msg}");
@@ -302,4 +310,113 @@ fn run_directories_give_their_best_model_else_the_last_one() {
     assert!(c.pipeline(&rom()).err().unwrap().to_string().contains("epsilon"));
     let c = EvalConfig { episodes: 0, ..config(1, 0) };
     assert!(c.pipeline(&rom()).err().unwrap().to_string().contains("at least 1 episode"));
+}
+
+#[test]
+fn absurd_counts_are_refused_before_anything_is_reserved_or_played() {
+    for episodes in [MAX_EPISODES + 1, 1_000_000_000_000, usize::MAX] {
+        let c = EvalConfig { episodes, ..config(1, 0) };
+        let msg = c.pipeline(&rom()).err().unwrap().to_string();
+        assert!(msg.contains("at most 1000000"), "{msg}");
+        let stop = AtomicBool::new(false);
+        let err = evaluate_agent(
+            &mut fresh(0),
+            &rom(),
+            "breakout",
+            &c,
+            Recording::default(),
+            &stop,
+            &mut |_, _| {},
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("more than an evaluation plays"), "{err}");
+    }
+    // The report's FIRE presses are 16 frames each: 6,749 of them fit into 108,000 frames.
+    let c = EvalConfig { fire_starts: 6_749, episodes: 1, ..config(1, 0) };
+    assert!(c.pipeline(&rom()).is_ok());
+    for (fire_starts, limit) in [(6_750, 108_000), (u32::MAX, 108_000), (25, 400)] {
+        let c = EvalConfig { fire_starts, max_episode_frames: limit, ..config(1, 0) };
+        let msg = c.pipeline(&rom()).err().unwrap().to_string();
+        assert!(msg.contains(&format!("the frame limit is {limit} frames")), "{msg}");
+        assert!(msg.contains("use at most"), "{msg}");
+    }
+}
+
+#[test]
+fn the_stop_flag_ends_the_evaluation_after_the_game_in_play() {
+    let dir = tempfile::tempdir().unwrap();
+    let videos = dir.path().join("videos");
+    let recording = Recording { video: Some((videos.clone(), VideoFormat::Mp4)), window: None };
+    let c = EvalConfig { max_episode_frames: 200, fire_starts: 0, ..config(3, 0) };
+    let stop = AtomicBool::new(false);
+    let mut played = Vec::new();
+    let result =
+        evaluate_agent(&mut fresh(0), &rom(), "breakout", &c, recording, &stop, &mut |i, _| {
+            played.push(i);
+            stop.store(true, Ordering::Relaxed);
+        })
+        .unwrap();
+    assert!(result.interrupted && !result.window_closed);
+    assert_eq!((played, result.episodes.len()), (vec![0], 1));
+    let files: Vec<String> = std::fs::read_dir(&videos)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(files, ["breakout-episode-001.mp4"], "no temporary or later video");
+
+    // Raised before the first step: no game is played, and no video is left behind.
+    let empty = dir.path().join("none");
+    let recording = Recording { video: Some((empty.clone(), VideoFormat::Mp4)), window: None };
+    let result =
+        evaluate_agent(&mut fresh(0), &rom(), "breakout", &c, recording, &stop, &mut |_, _| {})
+            .unwrap();
+    assert!(result.interrupted && result.episodes.is_empty() && result.stats.is_none());
+    assert_eq!(std::fs::read_dir(&empty).unwrap().count(), 0);
+}
+
+#[test]
+fn weights_that_are_not_finite_are_refused_naming_the_file_and_tensor() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = [4, 84, 84];
+    for (bad, name) in [(f32::NAN, "nan.safetensors"), (f32::NEG_INFINITY, "inf.safetensors")] {
+        let mut net = fresh(0);
+        let t = net.tensors().iter().find(|t| t.name == "network.7.weight").unwrap().clone();
+        let mut params = net.params().to_vec();
+        params[t.offset + 5] = bad;
+        net.set_params(&params).unwrap();
+        let path = dir.path().join(name);
+        net.save(&path).unwrap();
+        let msg = load_network(&path, input, "breakout", &BREAKOUT).unwrap_err().to_string();
+        assert!(msg.contains(name) && msg.contains("`network.7.weight`"), "{msg}");
+        assert!(msg.contains("not finite") && msg.contains("index 5"), "{msg}");
+    }
+}
+
+#[test]
+fn a_damaged_output_layer_is_described_in_prose() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("empty-bias.safetensors");
+    let net = fresh(0);
+    let mut header = serde_json::Map::new();
+    let mut data = Vec::new();
+    for t in net.tensors() {
+        let shape = if t.name == "network.9.bias" { vec![0] } else { t.shape.clone() };
+        let values = if t.name == "network.9.bias" { &[][..] } else { &net.params()[t.range()] };
+        let begin = data.len();
+        for v in values {
+            data.extend_from_slice(&v.to_le_bytes());
+        }
+        header.insert(
+            t.name.clone(),
+            serde_json::json!({"dtype": "F32", "shape": shape, "data_offsets": [begin, data.len()]}),
+        );
+    }
+    let text = serde_json::to_string(&header).unwrap();
+    let mut bytes = (text.len() as u64).to_le_bytes().to_vec();
+    bytes.extend_from_slice(text.as_bytes());
+    bytes.extend_from_slice(&data);
+    std::fs::write(&path, bytes).unwrap();
+    let msg = load_network(&path, [4, 84, 84], "breakout", &BREAKOUT).unwrap_err().to_string();
+    assert!(msg.contains("`network.9.bias` has shape 0, but it must hold one value"), "{msg}");
+    assert!(!msg.contains("Some("), "{msg}");
 }

@@ -2,6 +2,7 @@ use crate::font::{self, CAP_H, GLYPH_H};
 use crate::image::{Image, Mask, Rgb};
 use crate::stats::{Aggregate, Spread};
 use crate::ticks::{self, Ticks};
+use crate::PlotError;
 
 /// Distinct, colour-blind-friendly line colours, used in order for series without one.
 pub const PALETTE: [Rgb; 10] = [
@@ -96,6 +97,25 @@ pub struct Chart {
     y_range: Option<(f64, f64)>,
 }
 
+/// The smallest chart side in pixels that [`Chart::render`] draws.
+pub const MIN_SIZE: u32 = 16;
+
+/// The largest chart side in pixels. Drawing holds the image (3 bytes a pixel), a coverage
+/// mask of the plot area (4 bytes a pixel) and the PNG's rows at once: about 750 MB at
+/// 8192x8192, four times that at twice the side.
+pub const MAX_SIZE: u32 = 8192;
+
+/// Refuses a chart size outside [`MIN_SIZE`]..=[`MAX_SIZE`], which [`Chart::render`] would
+/// silently clamp.
+pub fn check_size(width: u32, height: u32) -> Result<(), PlotError> {
+    let ok = |v: u32| (MIN_SIZE..=MAX_SIZE).contains(&v);
+    if ok(width) && ok(height) {
+        Ok(())
+    } else {
+        Err(PlotError::Size { width, height })
+    }
+}
+
 impl Chart {
     pub fn new(title: impl Into<String>) -> Chart {
         Chart { title: title.into(), ..Chart::default() }
@@ -135,10 +155,13 @@ impl Chart {
         self
     }
 
-    /// Draws the chart. Sizes are clamped to 16..=16384 pixels. Charts of at least 600x360
-    /// pixels use text twice as large, so labels stay readable in a report. Empty data gives axes with a "no data" note.
+    /// Draws the chart. Sizes are clamped to [`MIN_SIZE`]..=[`MAX_SIZE`] pixels (callers that
+    /// take a size from a user refuse one outside with [`check_size`] first). Charts of at
+    /// least 600x360 pixels use text twice as large, so labels stay readable in a report.
+    /// Empty data gives axes with a "no data" note.
     pub fn render(&self, width: u32, height: u32) -> Image {
-        let (w, h) = (width.clamp(16, 16_384) as i64, height.clamp(16, 16_384) as i64);
+        let (w, h) =
+            (width.clamp(MIN_SIZE, MAX_SIZE) as i64, height.clamp(MIN_SIZE, MAX_SIZE) as i64);
         let mut img = Image::new(w as u32, h as u32, BACKGROUND);
         let s: usize = if w >= 600 && h >= 360 { 2 } else { 1 };
         let si = s as i64;

@@ -1,6 +1,8 @@
 use std::io;
 use std::path::PathBuf;
 
+use crate::chart::{MAX_SIZE, MIN_SIZE};
+
 /// Why a chart could not be saved. Each variant names the file or directory involved.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
@@ -17,4 +19,10 @@ pub enum PlotError {
         "{path}: the image has no pixels, and a PNG needs at least one; render a larger chart"
     )]
     Empty { path: PathBuf },
+
+    #[error(
+        "a chart of {width}x{height} pixels cannot be drawn: width and height must each be \
+         {MIN_SIZE} to {MAX_SIZE} pixels (e.g. 1000x600)"
+    )]
+    Size { width: u32, height: u32 },
 }

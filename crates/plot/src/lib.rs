@@ -30,7 +30,7 @@ pub mod ticks;
 #[cfg(test)]
 mod tests;
 
-pub use chart::{Chart, Series, PALETTE};
+pub use chart::{check_size, Chart, Series, MAX_SIZE, MIN_SIZE, PALETTE};
 pub use error::PlotError;
 pub use image::{Image, Rgb};
 pub use stats::{Aggregate, Spread};

@@ -2,7 +2,7 @@
 //! (inflate, then undo each row's filter) and looking at pixels.
 
 use crate::stats::{aggregate, bucket_mean, Spread};
-use crate::{Chart, Image, Series, PALETTE};
+use crate::{check_size, Chart, Image, Series, MAX_SIZE, MIN_SIZE, PALETTE};
 
 /// Decodes an 8-bit RGB, non-interlaced PNG into (width, height, pixels), checking every
 /// chunk's CRC.
@@ -208,4 +208,19 @@ fn bucketed_curves_share_x_values_for_aggregation() {
     let b = bucket_mean(&[(700.0, 3.0), (1200.0, 5.0)], 1000.0);
     let agg = aggregate(&[a, b], &[1000.0, 2000.0]);
     assert_eq!(agg.mean, vec![2.0, 4.0]);
+}
+
+#[test]
+fn sizes_outside_the_drawable_range_are_refused_by_check_size() {
+    for (w, h) in [(16, 16), (1000, 600), (MAX_SIZE, MAX_SIZE)] {
+        check_size(w, h).unwrap();
+    }
+    for (w, h) in [(0, 600), (15, 600), (1000, 0), (MAX_SIZE + 1, 600), (u32::MAX, u32::MAX)] {
+        let msg = check_size(w, h).unwrap_err().to_string();
+        assert!(msg.contains(&format!("{w}x{h} pixels")), "{msg}");
+        assert!(msg.contains(&format!("{MIN_SIZE} to {MAX_SIZE} pixels")), "{msg}");
+    }
+    // What render clamps to is what check_size allows.
+    let img = Chart::new("").render(u32::MAX, 0);
+    assert_eq!((img.width(), img.height()), (MAX_SIZE, MIN_SIZE));
 }

@@ -22,7 +22,10 @@ pub(crate) struct TempFile {
 }
 
 impl TempFile {
-    /// `tag` keeps the names of several temporary files of one writer apart.
+    /// `tag` keeps the names of several temporary files of one writer apart. The name is
+    /// `.<name>.<tag>.<pid>.<n>.tmp`: the workspace's pattern for temporaries
+    /// (`.<name>.<pid>.<n>.tmp`, with `<name>.<tag>` as the name), so that the cleanup of a
+    /// later run (`durable::remove_stale_temps`) recognises those a killed process left.
     pub(crate) fn create_beside(dest: &Path, tag: &str) -> Result<TempFile, VideoError> {
         let dir = parent_dir(dest);
         let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).ok_or_else(|| {
@@ -34,7 +37,7 @@ impl TempFile {
         })?;
         loop {
             let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-            let path = dir.join(format!(".{name}.{}.{n}.{tag}.tmp", std::process::id()));
+            let path = dir.join(format!(".{name}.{tag}.{}.{n}.tmp", std::process::id()));
             match OpenOptions::new().read(true).write(true).create_new(true).open(&path) {
                 Ok(file) => {
                     return Ok(TempFile {
@@ -109,5 +112,30 @@ fn parent_dir(path: &Path) -> PathBuf {
     match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn temporaries_of_a_dead_writer_are_found_by_the_stale_temporary_cleanup() {
+        let dir = tempfile::tempdir().unwrap();
+        let dest = dir.path().join("breakout-episode-001.mp4");
+        let ours = TempFile::create_beside(&dest, "mdat").unwrap();
+        let name = ours.path.file_name().unwrap().to_str().unwrap().to_string();
+        let pid = format!(".{}.", std::process::id());
+        assert!(name.starts_with(".breakout-episode-001.mp4.mdat.") && name.contains(&pid));
+        // The same name from a process that died (no pid is this large; Linux's limit is 2^22).
+        let dead = dir.path().join(name.replace(&pid, ".4194999999."));
+        fs::write(&dead, b"").unwrap();
+        let removed = durable::remove_stale_temps(dir.path(), durable::Stale::DeadOwners).unwrap();
+        if Path::new("/proc/self").exists() {
+            assert_eq!(removed, vec![dead], "{name}");
+        }
+        assert!(ours.path.exists(), "a live writer's temporary stays");
+        drop(ours);
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 0, "removed on drop");
     }
 }

@@ -23,8 +23,8 @@ pub struct EmulatorArgs {
     /// Games to measure (ALE ids, comma-separated).
     #[arg(long, value_delimiter = ',', default_values_t = GAMES.iter().map(|s| s.to_string()).collect::<Vec<_>>())]
     games: Vec<String>,
-    /// Seconds of emulation per game and per measurement.
-    #[arg(long, default_value_t = 5.0)]
+    /// Seconds of emulation per game and per measurement (above 0, at most a day).
+    #[arg(long, default_value_t = 5.0, value_parser = super::seconds, allow_negative_numbers = true)]
     seconds: f64,
     /// Skip ALE even when ale-py is installed.
     #[arg(long)]
@@ -42,7 +42,7 @@ pub fn run(args: EmulatorArgs) -> Result<()> {
     let store = atari_roms::RomDir::default_location();
     let reference = !args.no_reference && reference::has_module("ale_py");
     if !reference && !args.no_reference && !args.json {
-        eprintln!(
+        say!(
             "note: ale-py is not importable by {}; measuring ours only (set ATARI_DQN_PYTHON to a Python with ale-py==0.12.1)",
             reference::python().to_string_lossy()
         );
@@ -55,7 +55,7 @@ pub fn run(args: EmulatorArgs) -> Result<()> {
     }
     let duration = Duration::from_secs_f64(args.seconds);
     for game in &args.games {
-        let rom = store.load_or_install(game, |m| eprintln!("note: {m}"))?;
+        let rom = store.load_or_install(game, |m| say!("note: {m}"))?;
         let play = |draw| {
             ale::bench::random_play(&rom.bytes, &rom.md5, duration, 0, draw)
                 .with_context(|| format!("cannot run {game}"))

@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use atari_env::{bench, RomImage};
 use clap::Args;
 
@@ -16,11 +16,11 @@ const GAME: &str = "breakout";
 
 #[derive(Args)]
 pub struct EnvArgs {
-    /// Seconds per measurement.
-    #[arg(long, default_value_t = 3.0)]
+    /// Seconds per measurement (above 0, at most a day).
+    #[arg(long, default_value_t = 3.0, value_parser = super::seconds, allow_negative_numbers = true)]
     seconds: f64,
-    /// Rounds; each measures ours and ale-py back to back in every configuration.
-    #[arg(long, default_value_t = 3)]
+    /// Rounds (1 to 100); each measures ours and ale-py back to back in every configuration.
+    #[arg(long, default_value_t = 3, value_parser = super::rounds, allow_negative_numbers = true)]
     rounds: usize,
     /// Skip ale-py even when it is installed.
     #[arg(long)]
@@ -31,14 +31,11 @@ pub struct EnvArgs {
 }
 
 pub fn run(args: EnvArgs) -> Result<()> {
-    if !(args.seconds.is_finite() && args.seconds > 0.0) || args.rounds == 0 {
-        bail!("--seconds must be a positive number and --rounds at least 1");
-    }
     let rom =
-        atari_roms::RomDir::default_location().load_or_install(GAME, |m| eprintln!("note: {m}"))?;
+        atari_roms::RomDir::default_location().load_or_install(GAME, |m| say!("note: {m}"))?;
     let with_reference = !args.no_reference && reference::has_module("ale_py");
     if !with_reference && !args.no_reference {
-        eprintln!(
+        say!(
             "note: ale-py is not importable by {}; measuring ours only (set ATARI_DQN_PYTHON to a Python with ale-py==0.12.1)",
             reference::python().to_string_lossy()
         );
@@ -61,7 +58,7 @@ pub fn run(args: EnvArgs) -> Result<()> {
             .with_context(|| format!("unexpected output from tools/env_bench_ale.py: {line}"))?;
         Ok(Some(rate))
     };
-    let progress = |line: &str| eprintln!("{line}");
+    let progress = |line: &str| say!("{line}");
     let rows = bench::run(&RomImage::from(&rom), duration, args.rounds, ale_py, progress)?;
     emit(&if args.json {
         bench::json(&rows, GAME, duration, args.rounds)

@@ -12,10 +12,10 @@ const TORCH_BENCH: &str = include_str!("../../../../tools/qnet_bench_torch.py");
 #[derive(Args)]
 pub struct LearnerArgs {
     /// Threads for both engines (PyTorch's `set_num_threads`).
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = 2, value_parser = super::threads, allow_negative_numbers = true)]
     threads: usize,
-    /// Seconds per engine (half on updates, half on actions).
-    #[arg(long, default_value_t = 10.0)]
+    /// Seconds per engine (half on updates, half on actions; above 0, at most a day).
+    #[arg(long, default_value_t = 10.0, value_parser = super::seconds, allow_negative_numbers = true)]
     seconds: f64,
     /// Skip PyTorch even when it is installed.
     #[arg(long)]
@@ -44,7 +44,7 @@ pub fn run(args: LearnerArgs) -> Result<()> {
         ))
     } else {
         if !args.no_reference && !args.json {
-            eprintln!(
+            say!(
                 "note: torch is not importable by {}; measuring ours only (set ATARI_DQN_PYTHON)",
                 reference::python().to_string_lossy()
             );

@@ -33,14 +33,19 @@ const END: &str = "<!-- atari-dqn bench report: end -->";
 
 #[derive(Args)]
 pub struct ReportArgs {
-    /// Random steps of the environment-only row (the report used 10,000).
-    #[arg(long, default_value_t = 10_000)]
+    /// Random steps of the environment-only row (the report used 10,000; 1 to 10,000,000).
+    #[arg(long, default_value_t = 10_000, value_parser = super::steps, allow_negative_numbers = true)]
     env_steps: u64,
-    /// Steps that fill the replay memory before the full-DQN row is timed.
-    #[arg(long, default_value_t = 5_000)]
+    /// Steps that fill the replay memory before the full-DQN row is timed (32 to 10,000,000).
+    #[arg(
+        long,
+        default_value_t = 5_000,
+        value_parser = super::learning_starts,
+        allow_negative_numbers = true
+    )]
     learning_starts: u64,
-    /// Steps timed in the full-DQN row.
-    #[arg(long, default_value_t = 2_000)]
+    /// Steps timed in the full-DQN row (1 to 10,000,000).
+    #[arg(long, default_value_t = 2_000, value_parser = super::steps, allow_negative_numbers = true)]
     train_steps: u64,
     /// Skip the Python references even when installed.
     #[arg(long)]
@@ -64,22 +69,23 @@ struct Row {
 }
 
 pub fn run(args: ReportArgs) -> Result<()> {
-    if args.env_steps == 0 || args.train_steps == 0 || args.learning_starts < 32 {
-        bail!("--env-steps and --train-steps must be at least 1, --learning-starts at least 32");
+    // The benchmarks take minutes: a --write that cannot be done fails before them.
+    if let Some(path) = &args.write {
+        check_destination(path)?;
     }
     let rom = atari_roms::RomDir::default_location()
-        .load_or_install("breakout", |m| eprintln!("note: {m}"))?;
+        .load_or_install("breakout", |m| say!("note: {m}"))?;
     let rom = RomImage::from(&rom);
     let modules = "torch, stable_baselines3, gymnasium, ale_py";
     let with_reference = !args.no_reference && reference::has_module(modules);
     if !with_reference && !args.no_reference {
-        eprintln!(
+        say!(
             "note: {} cannot import {modules}; measuring ours only (set ATARI_DQN_PYTHON)",
             reference::python().to_string_lossy()
         );
     }
 
-    eprintln!("environment only: {} random steps through the report's pipeline", args.env_steps);
+    say!("environment only: {} random steps through the report's pipeline", args.env_steps);
     let mut pipeline = Preset::Report.pipeline(&rom)?;
     let env_ours = bench::random_steps(&mut pipeline, args.env_steps, 0)?.per_second();
     let mut versions = String::new();
@@ -96,9 +102,10 @@ pub fn run(args: ReportArgs) -> Result<()> {
         None
     };
 
-    eprintln!(
+    say!(
         "full DQN: report-run1 on one env, {} steps timed after {} steps of filling",
-        args.train_steps, args.learning_starts
+        args.train_steps,
+        args.learning_starts
     );
     let train_ours = training_rate(
         &rom,
@@ -138,7 +145,7 @@ pub fn run(args: ReportArgs) -> Result<()> {
     let table = markdown(&rows, &versions, &args);
     if let Some(path) = &args.write {
         write_section(path, &table)?;
-        eprintln!("wrote the table into {}", path.display());
+        say!("wrote the table into {}", path.display());
     }
     if args.json {
         let mut line =
@@ -223,15 +230,21 @@ fn hours(seconds: f64) -> String {
     format!("{:.1} h", seconds / 3600.0)
 }
 
-/// Replaces the marked section of `path` with `table` (or appends one), atomically.
-fn write_section(path: &Path, table: &str) -> Result<()> {
-    let old = match fs::read_to_string(path) {
-        Ok(s) => s,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
-        Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
-    };
+/// The text of the file `--write` updates; empty when it does not exist yet.
+fn read_destination(path: &Path) -> Result<String> {
+    match fs::read_to_string(path) {
+        Ok(s) => Ok(s),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(String::new()),
+        Err(e) => Err(e).with_context(|| {
+            format!("cannot read {} (--write updates a Markdown file in place)", path.display())
+        }),
+    }
+}
+
+/// `old` (the text of `path`) with its marked section replaced by `table`, or one appended.
+fn splice(path: &Path, old: &str, table: &str) -> Result<String> {
     let section = format!("{BEGIN}\n{table}{END}");
-    let new = match (old.find(BEGIN), old.find(END)) {
+    Ok(match (old.find(BEGIN), old.find(END)) {
         (Some(b), Some(e)) if b < e => format!("{}{section}{}", &old[..b], &old[e + END.len()..]),
         (None, None) => {
             let sep = if old.is_empty() || old.ends_with("\n\n") { "" } else { "\n" };
@@ -241,10 +254,31 @@ fn write_section(path: &Path, table: &str) -> Result<()> {
             "{} has only one of the markers `{BEGIN}` and `{END}`; restore or remove both",
             path.display()
         ),
-    };
-    let tmp = path.with_extension("md.partial");
-    fs::write(&tmp, new).with_context(|| format!("cannot write {}", tmp.display()))?;
-    fs::rename(&tmp, path).with_context(|| format!("cannot replace {}", path.display()))?;
+    })
+}
+
+/// Fails now if [`write_section`] would fail later: the file must be readable with its
+/// markers in order, and a temporary file must be creatable beside it (the final write
+/// creates one there and renames it over the file).
+fn check_destination(path: &Path) -> Result<()> {
+    splice(path, &read_destination(path)?, "")?;
+    // Dropped at once: the probe is removed.
+    durable::AtomicFile::create(path).with_context(|| {
+        format!(
+            "cannot write {}; check that its folder exists and is writable, or choose another \
+             --write FILE",
+            path.display()
+        )
+    })?;
+    Ok(())
+}
+
+/// Replaces the marked section of `path` with `table` (or appends one), atomically: a crash
+/// or a full disk leaves the old file, and no temporary file.
+fn write_section(path: &Path, table: &str) -> Result<()> {
+    let new = splice(path, &read_destination(path)?, table)?;
+    durable::write(path, new.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(())
 }
 
@@ -308,6 +342,32 @@ mod tests {
         assert_eq!(text.matches("Table 7.1").count(), 1);
         fs::write(&path, format!("x\n{BEGIN}\nno end\n")).unwrap();
         assert!(write_section(&path, "t\n").is_err());
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file is left");
+    }
+
+    #[test]
+    fn a_destination_that_cannot_be_written_is_found_before_the_benchmarks() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = dir.path().join("BENCHMARKS.md");
+        check_destination(&good).unwrap();
+        assert!(!good.exists(), "the check writes nothing");
+        fs::write(&good, "# Benchmarks\n").unwrap();
+        check_destination(&good).unwrap();
+        assert_eq!(fs::read_to_string(&good).unwrap(), "# Benchmarks\n");
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1, "the probe is removed");
+
+        // Refusals that hold for root too: a missing folder, a folder below a regular file,
+        // a folder instead of a file.
+        let missing = dir.path().join("missing").join("BENCHMARKS.md");
+        let msg = format!("{:#}", check_destination(&missing).unwrap_err());
+        assert!(msg.contains("cannot write") && msg.contains("--write FILE"), "{msg}");
+        for unreadable in [good.join("BENCHMARKS.md"), dir.path().to_path_buf()] {
+            let msg = format!("{:#}", check_destination(&unreadable).unwrap_err());
+            assert!(msg.contains("cannot read"), "{msg}");
+        }
+        fs::write(&good, format!("{END}\n{BEGIN}\n")).unwrap();
+        let msg = format!("{:#}", check_destination(&good).unwrap_err());
+        assert!(msg.contains("only one of the markers"), "{msg}");
     }
 
     #[test]

@@ -9,7 +9,7 @@
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use atari_env::{Preset, RomImage};
 use clap::Args;
 use dqn::{AtariVector, Config, ProgressBar, Trainer};
@@ -23,14 +23,19 @@ pub(super) const BUFFER: u64 = 20_000;
 
 #[derive(Args)]
 pub struct TrainBenchArgs {
-    /// Steps timed after learning starts.
-    #[arg(long, default_value_t = 2_000)]
+    /// Steps timed after learning starts (1 to 10,000,000).
+    #[arg(long, default_value_t = 2_000, value_parser = super::steps, allow_negative_numbers = true)]
     steps: u64,
-    /// Steps before learning starts (not timed).
-    #[arg(long, default_value_t = 5_000)]
+    /// Steps before learning starts (not timed; 32 to 10,000,000).
+    #[arg(
+        long,
+        default_value_t = 5_000,
+        value_parser = super::learning_starts,
+        allow_negative_numbers = true
+    )]
     learning_starts: u64,
-    /// Rounds; each runs ours and the reference back to back.
-    #[arg(long, default_value_t = 1)]
+    /// Rounds (1 to 100); each runs ours and the reference back to back.
+    #[arg(long, default_value_t = 1, value_parser = super::rounds, allow_negative_numbers = true)]
     rounds: usize,
     /// Skip the PyTorch reference even when it is installed.
     #[arg(long)]
@@ -96,16 +101,13 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 pub fn run(args: TrainBenchArgs) -> Result<()> {
-    if args.steps == 0 || args.rounds == 0 || args.learning_starts < 32 {
-        bail!("--steps and --rounds must be at least 1 and --learning-starts at least 32");
-    }
     let rom = atari_roms::RomDir::default_location()
-        .load_or_install("breakout", |m| eprintln!("note: {m}"))?;
+        .load_or_install("breakout", |m| say!("note: {m}"))?;
     let rom = RomImage::from(&rom);
     let modules = "torch, stable_baselines3, gymnasium, ale_py";
     let with_reference = !args.no_reference && reference::has_module(modules);
     if !with_reference && !args.no_reference {
-        eprintln!(
+        say!(
             "note: {} cannot import {modules}; measuring ours only (set ATARI_DQN_PYTHON)",
             reference::python().to_string_lossy()
         );
@@ -113,7 +115,7 @@ pub fn run(args: TrainBenchArgs) -> Result<()> {
     let (mut mine, mut theirs) = (Vec::new(), Vec::new());
     for round in 1..=args.rounds {
         let rate = ours(&rom, args.learning_starts, args.steps)?;
-        eprintln!("round {round}: ours {rate:.1} steps/s");
+        say!("round {round}: ours {rate:.1} steps/s");
         mine.push(rate);
         if with_reference {
             let argv = vec![
@@ -130,7 +132,7 @@ pub fn run(args: TrainBenchArgs) -> Result<()> {
             let rate = reference::json_number(&line, "steps_per_s").with_context(|| {
                 format!("unexpected output from tools/train_bench_cleanrl.py: {line}")
             })?;
-            eprintln!("round {round}: CleanRL loop {rate:.1} steps/s");
+            say!("round {round}: CleanRL loop {rate:.1} steps/s");
             theirs.push(rate);
         }
     }

@@ -28,7 +28,7 @@ impl<E: Env> FireOnLifeLoss<E> {
         let Some(fire) = meanings.iter().position(|m| *m == "FIRE") else {
             return Err(super::incompatible(
                 "FireOnLifeLoss",
-                format!("the game has no FIRE action; the actions are {meanings:?}"),
+                format!("the game has no FIRE action; the actions are {}", meanings.join(", ")),
             ));
         };
         Ok(FireOnLifeLoss { inner, fire, on_reset, lives: 0 })

@@ -21,7 +21,11 @@ impl<E: Env> FireReset<E> {
         if meanings.get(1) != Some(&"FIRE") || meanings.len() < 3 {
             return Err(super::incompatible(
                 "FireResetEnv",
-                format!("action 1 must be FIRE and there must be at least 3 actions; the actions are {meanings:?}"),
+                format!(
+                    "action 1 must be FIRE and there must be at least 3 actions; the actions \
+                     are {}",
+                    meanings.join(", ")
+                ),
             ));
         }
         let len = inner.obs_len();

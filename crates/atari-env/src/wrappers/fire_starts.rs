@@ -7,6 +7,13 @@ use crate::{AtariEnv, Env, EnvError, Episode, Step};
 /// not store. As a wrapper those presses belong to the reset. The count is drawn from the base
 /// env's own generator (`np_random`), so that it follows the env's seeding; the report draws it
 /// from Python's global `random`, which no seed of the environment reaches.
+///
+/// The presses are frames of the game like any other: ALE counts them into the episode, so
+/// the frame limit (`max_num_frames_per_episode`) can end the game during them. Then the
+/// presses stop, the game stays ended (its [`Env::episode`] is recorded, truncated), and the
+/// next [`Env::step`] reports the truncation without playing, so that a caller resets as after
+/// any truncated step; without that, a count beyond the limit would start game after game
+/// inside one reset and never return.
 pub struct FireStarts<E> {
     inner: E,
     max: u32,
@@ -20,7 +27,9 @@ impl<E: Env> FireStarts<E> {
             return Err(super::incompatible(
                 "FireStarts",
                 format!(
-                    "needs FIRE as action 1 and a positive count; actions {meanings:?}, count {max}"
+                    "needs FIRE as action 1 and a positive count; the actions are {}, the count \
+                     {max}",
+                    meanings.join(", ")
                 ),
             ));
         }
@@ -37,8 +46,12 @@ impl<E: Env> Env for FireStarts<E> {
         self.inner.reset(seed)?;
         let presses = self.inner.atari_mut().np_random().integers(1, i64::from(self.max) + 1)?;
         for _ in 0..presses {
+            let step = self.inner.step(1)?;
+            if step.truncated {
+                break;
+            }
             // A game cannot end while being served; should one, start another.
-            if self.inner.step(1)?.done() {
+            if step.terminated {
                 self.inner.reset(None)?;
             }
         }
@@ -46,6 +59,11 @@ impl<E: Env> Env for FireStarts<E> {
     }
 
     fn step(&mut self, action: usize) -> Result<Step, EnvError> {
+        // Only a reset whose presses reached the frame limit leaves a truncated game to step:
+        // after any other truncated step the caller resets first.
+        if self.inner.atari().ale().is_truncated() {
+            return Ok(Step { reward: 0.0, terminated: false, truncated: true });
+        }
         self.inner.step(action)
     }
 

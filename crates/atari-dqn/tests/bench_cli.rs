@@ -1,0 +1,68 @@
+//! `atari-dqn bench ...` refusing what it cannot do before it measures anything: durations
+//! and counts outside their ranges, and a `--write` destination that cannot be written.
+
+use std::fs;
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+fn atari_dqn(args: &[&str]) -> (bool, String, String) {
+    let Output { status, stdout, stderr } =
+        Command::new(env!("CARGO_BIN_EXE_atari-dqn")).args(args).output().expect("it runs");
+    let stderr = String::from_utf8_lossy(&stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "the command panicked:\n{stderr}");
+    (status.success(), String::from_utf8_lossy(&stdout).into_owned(), stderr)
+}
+
+#[test]
+fn every_duration_and_count_is_checked_before_measuring() {
+    let seconds = ["-1", "0", "nan", "inf", "1e30", "86401"];
+    let mut cases: Vec<(Vec<&str>, &str)> = Vec::new();
+    for command in ["emulator", "env", "learner"] {
+        for v in seconds {
+            cases.push((vec!["bench", command, "--no-reference", "--seconds", v], "a day"));
+        }
+    }
+    for (command, flag) in [("env", "--rounds"), ("train", "--rounds")] {
+        cases.push((vec!["bench", command, "--no-reference", flag, "0"], "from 1 to 100"));
+    }
+    cases.push((vec!["bench", "learner", "--threads", "0"], "give a whole number from 1"));
+    for flag in ["--steps", "--learning-starts"] {
+        cases.push((vec!["bench", "train", flag, "-5"], "give a whole number from"));
+    }
+    for flag in ["--env-steps", "--train-steps"] {
+        cases.push((vec!["bench", "report", flag, "18446744073709551615"], "to 10000000"));
+    }
+    cases.push((vec!["bench", "report", "--learning-starts", "31"], "from 32 to 10000000"));
+    for (args, wanted) in cases {
+        let start = Instant::now();
+        let (ok, out, err) = atari_dqn(&args);
+        assert!(!ok, "{args:?} ran: {out}{err}");
+        let value = args.last().unwrap();
+        assert!(err.contains(&format!("invalid value '{value}'")), "{args:?}: {err}");
+        assert!(err.contains(wanted), "{args:?}: {err}");
+        assert!(start.elapsed() < Duration::from_secs(5), "{args:?} measured something");
+    }
+}
+
+#[test]
+fn report_checks_its_write_destination_before_running_the_benchmarks() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("a-file");
+    fs::write(&file, "x").unwrap();
+    let small = ["--no-reference", "--env-steps", "1", "--learning-starts", "32"];
+    for (dest, wanted) in [
+        (file.join("BENCHMARKS.md"), "cannot read"),
+        (tmp.path().join("missing").join("BENCHMARKS.md"), "cannot write"),
+        (tmp.path().to_path_buf(), "cannot read"),
+    ] {
+        let mut args = vec!["bench", "report", "--train-steps", "1"];
+        args.extend(small);
+        args.extend(["--write", dest.to_str().unwrap()]);
+        let (ok, out, err) = atari_dqn(&args);
+        assert!(!ok, "{out}{err}");
+        assert!(err.contains(wanted) && err.contains(dest.to_str().unwrap()), "{err}");
+        assert!(!err.contains("environment only"), "it failed only after measuring: {err}");
+    }
+    let names: Vec<_> = fs::read_dir(tmp.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names, ["a-file"], "nothing is left behind");
+}
