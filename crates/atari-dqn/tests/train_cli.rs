@@ -243,14 +243,8 @@ fn a_run_on_a_rom_file_records_it_and_resumes_only_on_that_rom() {
     assert_eq!(code, Some(0), "{err}");
     assert!(err.contains("resuming") && err.contains("at step 150"), "{err}");
     // eval plays the run's model on that same ROM file.
-    let (code, err) = run(&mut atari_dqn(&[
-        "eval",
-        d,
-        "--episodes",
-        "1",
-        "--max-episode-frames",
-        "300",
-    ]));
+    let (code, err) =
+        run(&mut atari_dqn(&["eval", d, "--episodes", "1", "--max-episode-frames", "300"]));
     assert_eq!(code, Some(0), "{err}");
     assert!(err.contains("episode 1/1"), "{err}");
     // A different ROM under that name is refused, naming both MD5s.
