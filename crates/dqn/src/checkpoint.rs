@@ -336,11 +336,26 @@ pub fn verify_model_file(path: &Path) -> Result<bool, String> {
     if !(name == "best.safetensors" || name == "model.safetensors") || !record.exists() {
         return Ok(false);
     }
+    // A running trainer replaces the model and then its record, each atomically: a reader
+    // between the two sees a pair that disagrees for a few milliseconds. Only a disagreement
+    // that lasts is damage.
+    let mut outcome = check_against_record(path, &record);
+    for _ in 0..4 {
+        if outcome.is_ok() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(150));
+        outcome = check_against_record(path, &record);
+    }
+    outcome
+}
+
+fn check_against_record(path: &Path, record: &Path) -> Result<bool, String> {
     #[derive(Deserialize)]
     struct Record {
         file: Option<FileDigest>,
     }
-    let text = std::fs::read(&record)
+    let text = std::fs::read(record)
         .map_err(|e| format!("its record {} cannot be read ({e})", record.display()))?;
     let r: Record = serde_json::from_slice(&text)
         .map_err(|e| format!("its record {} is damaged ({e})", record.display()))?;
@@ -463,5 +478,28 @@ mod tests {
         assert!(verify_model_file(&best).is_err());
         std::fs::write(d.join("other.safetensors"), b"x").unwrap();
         assert_eq!(verify_model_file(&d.join("other.safetensors")), Ok(false));
+    }
+
+    /// `eval` of a run that is training: the model file is replaced before its record, and a
+    /// check between the two writes must wait for the record, not call the file damaged.
+    #[test]
+    fn a_model_replaced_while_it_is_checked_is_not_called_damaged() {
+        let dir = tempfile::tempdir().unwrap();
+        let best = dir.path().join("best.safetensors");
+        let record = |bytes: &[u8]| {
+            let digest = FileDigest::from(Digest::of(bytes));
+            serde_json::json!({ "file": digest }).to_string()
+        };
+        write_bytes_atomic(&best, b"old weights").unwrap();
+        write_bytes_atomic(&dir.path().join("best.json"), record(b"old weights").as_bytes())
+            .unwrap();
+        write_bytes_atomic(&best, b"new weights!").unwrap();
+        let json = dir.path().join("best.json");
+        let writer = std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_millis(200));
+            write_bytes_atomic(&json, record(b"new weights!").as_bytes()).unwrap();
+        });
+        assert_eq!(verify_model_file(&best), Ok(true));
+        writer.join().unwrap();
     }
 }
