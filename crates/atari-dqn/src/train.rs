@@ -227,11 +227,13 @@ fn check_memory(c: &Config, layout: dqn::ObsLayout) -> Result<(), dqn::DqnError>
 fn train<E: Environment>(mut trainer: Trainer<E>, signals: &StopSignals) -> Result<ExitCode> {
     let c = trainer.config();
     say!(
-        "training {} ({} env) for {} steps in {}",
+        "training {} ({} env) for {} steps in {} ({} matrix products, {} threads)",
         if c.env_preset == EnvPreset::Catch { "catch".to_string() } else { c.game.clone() },
         c.env_preset,
         c.total_steps,
-        trainer.dir().display()
+        trainer.dir().display(),
+        qnet::kernels::active(),
+        c.threads
     );
     let summary = trainer.run(signals.flag(), &mut ProgressBar::new())?;
     let best = summary.best_score.map_or("-".into(), |b| format!("{b}"));

@@ -257,3 +257,28 @@ fn a_run_on_a_rom_file_records_it_and_resumes_only_on_that_rom() {
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains(&md5), "{err}");
 }
+
+/// A matrix-product path the CPU lacks is a one-line error before any work, not undefined
+/// behaviour; a bad name lists the valid ones.
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn a_kernel_path_the_cpu_lacks_is_refused() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("run");
+    let mut args = vec!["train", "--run-dir", dir.to_str().unwrap(), "--set", "total_steps=1000"];
+    args.extend_from_slice(CATCH);
+    let (code, err) = run(atari_dqn(&args).env("ATARI_DQN_KERNELS", "neon"));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("ATARI_DQN_KERNELS=neon: this CPU cannot run the neon path"), "{err}");
+    let (code, err) = run(atari_dqn(&args).env("ATARI_DQN_KERNELS", "fast"));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("avx512, avx2, neon, portable"), "{err}");
+    let (code, err) =
+        run(&mut atari_dqn(&["bench", "learner", "--kernels", "neon", "--no-reference"]));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("cannot run the neon path"), "{err}");
+    // The portable path runs everywhere, and the run says which path it used.
+    let (code, err) = run(atari_dqn(&args).env("ATARI_DQN_KERNELS", "portable"));
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("portable matrix products"), "{err}");
+}

@@ -221,6 +221,9 @@ struct TrainerState {
     env_saved: bool,
     replay_saved: bool,
     threads: usize,
+    /// The matrix-product path that trained (see `qnet::kernels`); empty in older checkpoints.
+    #[serde(default)]
+    kernels: String,
 }
 
 /// Running statistics of the logs.
@@ -643,6 +646,15 @@ impl<E: Environment> Trainer<E> {
                 t.stats.best = None;
             }
         }
+        let kernels = qnet::kernels::active().name();
+        if !state.kernels.is_empty() && state.kernels != kernels {
+            note(&format!(
+                "the matrix products ran on the {} path and now run on {kernels}: they round \
+                 differently, so the continuation differs from the original run at float \
+                 rounding (ATARI_DQN_KERNELS={} resumes it exactly)",
+                state.kernels, state.kernels
+            ));
+        }
         if state.threads != t.config.threads {
             note(&format!(
                 "threads changed from {} to {}: updates sum gradients in another order, so the \
@@ -986,6 +998,7 @@ impl<E: Environment> Trainer<E> {
             env_saved: env_state.is_some(),
             replay_saved: self.config.save_replay,
             threads: self.config.threads,
+            kernels: qnet::kernels::active().name().to_string(),
         };
         let json = serde_json::to_vec_pretty(&state).expect("plain data");
         manifest.add("state.json", write_bytes_atomic(&tmp.join("state.json"), &json)?);

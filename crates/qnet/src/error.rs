@@ -40,4 +40,7 @@ pub enum QnetError {
 
     #[error("{}: {message}", path.display())]
     OptimizerState { path: PathBuf, message: String },
+
+    #[error("{0}")]
+    Kernels(String),
 }

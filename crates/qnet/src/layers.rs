@@ -105,21 +105,34 @@ impl Conv {
         }
     }
 
-    /// Unfolds patches `p0..p0+rows` (over the whole batch) into `col`, compiled for AVX-512
-    /// where the CPU has it: the u8-to-f32 conversion of the first layer is then done 16 lanes
-    /// at a time instead of the 4 of baseline x86-64 (measured: a third of a batch-1 action's
-    /// non-matrix time).
+    /// Unfolds patches `p0..p0+rows` (over the whole batch) into `col`, compiled for the
+    /// kernel path's instructions: the u8-to-f32 conversion of the first layer is then done 16
+    /// (AVX-512) or 8 (AVX2) lanes at a time instead of the 4 of baseline x86-64 (measured: a
+    /// third of a batch-1 action's non-matrix time).
     fn im2col(&self, input: Input<'_>, p0: usize, rows: usize, col: &mut [f32]) {
         #[cfg(target_arch = "x86_64")]
         {
+            use crate::kernels::Kernels;
             #[target_feature(enable = "avx512f,avx512bw")]
             fn wide(conv: &Conv, input: Input<'_>, p0: usize, rows: usize, col: &mut [f32]) {
                 conv.im2col_portable(input, p0, rows, col);
             }
-            if crate::gemm::avx512_available() {
-                // SAFETY: `wide` only needs AVX-512F/BW, which the CPU has (checked above).
-                unsafe { wide(self, input, p0, rows, col) };
-                return;
+            #[target_feature(enable = "avx2,fma")]
+            fn avx2(conv: &Conv, input: Input<'_>, p0: usize, rows: usize, col: &mut [f32]) {
+                conv.im2col_portable(input, p0, rows, col);
+            }
+            match crate::kernels::active() {
+                Kernels::Avx512 if Kernels::Avx512.available() => {
+                    // SAFETY: `wide` only needs AVX-512F/BW, which the CPU has (checked above).
+                    unsafe { wide(self, input, p0, rows, col) };
+                    return;
+                }
+                Kernels::Avx2 if Kernels::Avx2.available() => {
+                    // SAFETY: `avx2` only needs AVX2 and FMA, which the CPU has (checked above).
+                    unsafe { avx2(self, input, p0, rows, col) };
+                    return;
+                }
+                _ => {}
             }
         }
         self.im2col_portable(input, p0, rows, col);

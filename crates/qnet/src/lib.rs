@@ -32,6 +32,7 @@
 pub mod bench;
 mod error;
 mod gemm;
+pub mod kernels;
 mod layers;
 mod learner;
 mod net;
@@ -42,6 +43,7 @@ mod safetensors;
 mod spec;
 
 pub use error::QnetError;
+pub use kernels::Kernels;
 pub use learner::{Batch, Learner, LearnerConfig, Loss, TargetRule, UpdateStats, MAX_THREADS};
 pub use net::{argmax, QNet};
 pub use optim::{Optimizer, OptimizerConfig};

@@ -563,6 +563,8 @@ impl QNet {
     /// biases uniform in ±1/√fan_in, which is what `kaiming_uniform_(a=√5)` amounts to) and
     /// `nn.LayerNorm` (weight 1, bias 0), drawn from a generator seeded with `seed`.
     pub fn new(spec: &NetSpec, n_actions: usize, seed: u64) -> Result<QNet, QnetError> {
+        // A bad ATARI_DQN_KERNELS is an error here, before any work.
+        crate::kernels::select()?;
         let resolved = spec.resolve(n_actions)?;
         let [c, h, w] = spec.input;
         let plan = Plan::compile(

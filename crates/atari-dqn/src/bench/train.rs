@@ -90,17 +90,9 @@ pub(super) fn training_rate(
     Ok(result?)
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
-    }
-}
-
 pub fn run(args: TrainBenchArgs) -> Result<()> {
+    // A bad ATARI_DQN_KERNELS is refused before anything is measured.
+    qnet::kernels::select()?;
     let rom = atari_roms::RomDir::default_location()
         .load_or_install("breakout", |m| say!("note: {m}"))?;
     let rom = RomImage::from(&rom);
@@ -136,13 +128,14 @@ pub fn run(args: TrainBenchArgs) -> Result<()> {
             theirs.push(rate);
         }
     }
-    let ours_rate = median(mine.clone());
-    let reference_rate = (!theirs.is_empty()).then(|| median(theirs.clone()));
+    let ours_rate = super::median(mine.clone());
+    let reference_rate = (!theirs.is_empty()).then(|| super::median(theirs.clone()));
     let ratio = reference_rate.map(|r| ours_rate / r);
     let text = if args.json {
         let list = |v: &[f64]| v.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(", ");
         let mut line = format!(
-            "{{\"game\": \"breakout\", \"learning_starts\": {}, \"steps\": {}, \"rounds\": {}, \"steps_per_s\": {ours_rate:.2}, \"steps_per_s_rounds\": [{}]",
+            "{{\"game\": \"breakout\", \"kernels\": \"{}\", \"learning_starts\": {}, \"steps\": {}, \"rounds\": {}, \"steps_per_s\": {ours_rate:.2}, \"steps_per_s_rounds\": [{}]",
+            qnet::kernels::active(),
             args.learning_starts,
             args.steps,
             args.rounds,
@@ -157,8 +150,8 @@ pub fn run(args: TrainBenchArgs) -> Result<()> {
         line + "}\n"
     } else {
         let mut t = format!(
-            "DQN training on Breakout, 1 env, after {} steps of filling, {} steps timed, median of {} round(s)\n",
-            args.learning_starts, args.steps, args.rounds
+            "DQN training on Breakout, 1 env, after {} steps of filling, {} steps timed, median of {} round(s), {} matrix products\n",
+            args.learning_starts, args.steps, args.rounds, qnet::kernels::active()
         );
         t += &format!("  ours:          {ours_rate:8.1} steps/s\n");
         if let (Some(r), Some(x)) = (reference_rate, ratio) {
