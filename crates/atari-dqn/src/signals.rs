@@ -15,6 +15,23 @@ use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
 pub struct StopSignals {
     stop: Arc<AtomicBool>,
     which: Arc<AtomicUsize>,
+    notice: Arc<Notice>,
+}
+
+/// The message a stop prints, once, by whichever comes first: the signal thread, or the
+/// command about to act on the stop.
+struct Notice {
+    doing: &'static str,
+    said: AtomicBool,
+}
+
+impl Notice {
+    fn say(&self, signal: i32) {
+        if !self.said.swap(true, Ordering::SeqCst) {
+            let again = if signal == SIGINT { "Ctrl-C again" } else { "send it again" };
+            say!("\n{}: {} ({again} to abort)", describe(signal), self.doing);
+        }
+    }
 }
 
 fn describe(signal: i32) -> &'static str {
@@ -44,19 +61,24 @@ impl StopSignals {
         }
         // The handlers only set flags (all a handler may safely do); this thread says what
         // happens next, at once rather than when the step ends.
-        let (flag, sig) = (Arc::clone(&stop), Arc::clone(&which));
+        let notice = Arc::new(Notice { doing, said: AtomicBool::new(false) });
+        let (flag, sig, n) = (Arc::clone(&stop), Arc::clone(&which), Arc::clone(&notice));
         std::thread::Builder::new()
             .name("signals".into())
             .spawn(move || {
                 while !flag.load(Ordering::SeqCst) {
                     std::thread::sleep(Duration::from_millis(25));
                 }
-                let s = sig.load(Ordering::SeqCst) as i32;
-                let again = if s == SIGINT { "Ctrl-C again" } else { "send it again" };
-                say!("\n{}: {doing} ({again} to abort)", describe(s));
+                n.say(sig.load(Ordering::SeqCst) as i32);
             })
             .context("cannot start the signal thread")?;
-        Ok(StopSignals { stop, which })
+        Ok(StopSignals { stop, which, notice })
+    }
+
+    /// Prints what the stop does, unless the signal thread already has: called by a command
+    /// right before it acts on the stop.
+    pub fn announce(&self) {
+        self.notice.say(self.which.load(Ordering::SeqCst) as i32);
     }
 
     /// Set once a stop signal has arrived.

@@ -235,7 +235,8 @@ fn train<E: Environment>(mut trainer: Trainer<E>, signals: &StopSignals) -> Resu
         qnet::kernels::active(),
         c.threads
     );
-    let summary = trainer.run(signals.flag(), &mut ProgressBar::new())?;
+    let summary = trainer
+        .run_noting_stop(signals.flag(), &mut ProgressBar::new(), &mut || signals.announce())?;
     let best = summary.best_score.map_or("-".into(), |b| format!("{b}"));
     let how = match summary.finish {
         Finish::Completed => "finished",

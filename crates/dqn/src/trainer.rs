@@ -755,8 +755,22 @@ impl<E: Environment> Trainer<E> {
         stop: &AtomicBool,
         progress: &mut ProgressBar,
     ) -> Result<Summary, DqnError> {
+        self.run_noting_stop(stop, progress, &mut || {})
+    }
+
+    /// [`Trainer::run`], calling `on_stop` when `stop` ended the loop, before the checkpoint
+    /// (so that "writing a checkpoint" is said before it is written).
+    pub fn run_noting_stop(
+        &mut self,
+        stop: &AtomicBool,
+        progress: &mut ProgressBar,
+        on_stop: &mut dyn FnMut(),
+    ) -> Result<Summary, DqnError> {
         let finish = self.train_until(self.config.total_steps, stop, progress)?;
         progress.finish();
+        if finish == Finish::Interrupted {
+            on_stop();
+        }
         let checkpoint = match &self.last_checkpoint {
             Some((step, dir)) if *step == self.step => dir.clone(),
             _ => self.checkpoint()?,
