@@ -257,7 +257,20 @@ pub fn choose(root: &Path) -> Result<Option<Choice>, Vec<(Entry, Damage)>> {
 pub fn prune(root: &Path, keep: usize) -> Result<(), DqnError> {
     let mut whole = 0;
     for entry in list(root)? {
-        let Ok(mut m) = Manifest::read(&entry.path) else { continue };
+        let Ok(mut m) = Manifest::read(&entry.path) else {
+            // A checkpoint of an atari-dqn from before manifests (it could be resumed once,
+            // unverified): once a newer one is whole it keeps only its network and state, as
+            // those builds kept their older checkpoints.
+            if whole > 0 && !entry.path.join(MANIFEST).exists() {
+                for f in ["target.safetensors", "optimizer.safetensors", "env.bin", "replay.bin"] {
+                    let path = entry.path.join(f);
+                    std::fs::remove_file(&path)
+                        .or_else(ignore_missing)
+                        .map_err(DqnError::io(&path))?;
+                }
+            }
+            continue;
+        };
         if !m.resumable {
             continue;
         }

@@ -322,6 +322,21 @@ pub fn network_spec(config: &Config, layout: ObsLayout) -> Result<NetSpec, DqnEr
     }
 }
 
+/// The checkpoint `latest` names when it has no manifest at all and is the only reason no
+/// checkpoint verifies: a run of an atari-dqn from before checkpoint manifests, whose `latest`
+/// was always its one complete checkpoint (newer ones are published only with a manifest).
+fn legacy_latest<'a>(
+    damaged: &'a [(checkpoint::Entry, checkpoint::Damage)],
+    latest: &Result<String, String>,
+) -> Option<&'a checkpoint::Entry> {
+    let name = latest.as_ref().ok()?;
+    let (entry, damage) = damaged.first()?;
+    let without_manifest = damage.file == checkpoint::MANIFEST
+        && !entry.path.join(checkpoint::MANIFEST).exists()
+        && entry.path.join("state.json").is_file();
+    (entry.name == *name && without_manifest).then_some(entry)
+}
+
 /// What `checkpoints/latest` names, or why it names nothing usable.
 fn read_latest(root: &Path) -> Result<String, String> {
     let path = root.join("latest");
@@ -523,8 +538,8 @@ impl<E: Environment> Trainer<E> {
         }
         let root = dir.join("checkpoints");
         let latest = read_latest(&root);
-        let choice = match checkpoint::choose(&root) {
-            Ok(Some(choice)) => choice,
+        let (chosen, skipped) = match checkpoint::choose(&root) {
+            Ok(Some(choice)) => (choice.entry, choice.skipped),
             Ok(None) => {
                 note(&format!(
                     "{} has no checkpoint (the run was stopped before its first one, at \
@@ -536,6 +551,15 @@ impl<E: Environment> Trainer<E> {
                 let env = make_env(&config)?;
                 clear_run_files(dir)?;
                 return Trainer::start(config, env, dir, lock);
+            }
+            Err(damaged) if legacy_latest(&damaged, &latest).is_some() => {
+                let entry = legacy_latest(&damaged, &latest).expect("just matched").clone();
+                note(&format!(
+                    "checkpoint {} was written by an atari-dqn without checksums: resuming from \
+                     it unverified (the checkpoints from now on have manifests)",
+                    entry.name
+                ));
+                (entry, Vec::new())
             }
             Err(damaged) => {
                 let list: Vec<String> =
@@ -551,27 +575,25 @@ impl<E: Environment> Trainer<E> {
                 ));
             }
         };
-        for (entry, damage) in &choice.skipped {
+        for (entry, damage) in &skipped {
             note(&format!(
                 "checkpoint {} cannot be used ({damage}); resuming from the older {} instead",
-                entry.name, choice.entry.name
+                entry.name, chosen.name
             ));
         }
         match &latest {
-            Err(why) => note(&format!(
-                "{}: {why}; using {}",
-                root.join("latest").display(),
-                choice.entry.name
-            )),
-            Ok(name) if *name != choice.entry.name && choice.skipped.is_empty() => note(&format!(
+            Err(why) => {
+                note(&format!("{}: {why}; using {}", root.join("latest").display(), chosen.name))
+            }
+            Ok(name) if *name != chosen.name && skipped.is_empty() => note(&format!(
                 "{} names {name}, but {} is newer and complete (the run stopped before naming \
                  it); resuming from it",
                 root.join("latest").display(),
-                choice.entry.name
+                chosen.name
             )),
             Ok(_) => {}
         }
-        let ckpt = choice.entry.path.clone();
+        let ckpt = chosen.path.clone();
         let state_path = ckpt.join("state.json");
         let bytes = std::fs::read(&state_path).map_err(DqnError::io(&state_path))?;
         let state: TrainerState = serde_json::from_slice(&bytes)

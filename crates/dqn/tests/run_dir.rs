@@ -333,3 +333,35 @@ fn eval_refuses_a_damaged_model_file_naming_it() {
     let e = dqn::eval::locate_model(dir.path()).err().unwrap().to_string();
     assert!(e.contains("best.safetensors"), "{e}");
 }
+
+/// A run of an atari-dqn from before checkpoint manifests: its latest checkpoint resumes,
+/// unverified and said so, and is stripped once a checkpoint with a manifest is written.
+#[test]
+fn a_checkpoint_from_before_manifests_resumes_once_unverified() {
+    let dir = tempfile::tempdir().unwrap();
+    finished_run(dir.path(), &["save_replay=true"]);
+    // What such a build left: no manifests, older checkpoints stripped, `latest` the newest.
+    for step in [1000, 2000, 3000] {
+        std::fs::remove_file(ckpt(dir.path(), step).join(MANIFEST)).unwrap();
+    }
+    std::fs::remove_file(ckpt(dir.path(), 2000).join("replay.bin")).unwrap();
+    let (t, notes) = resume(dir.path(), &["total_steps=4000"]);
+    let mut t = t.unwrap();
+    assert_eq!(t.step(), 3000);
+    assert!(
+        notes.iter().any(|n| n.contains("without checksums") && n.contains("unverified")),
+        "{notes:?}"
+    );
+    t.run(&never(), &mut ProgressBar::with(false)).unwrap();
+    assert!(ckpt(dir.path(), 4000).join(MANIFEST).exists());
+    assert!(!ckpt(dir.path(), 3000).join("replay.bin").exists(), "the old one is stripped");
+    assert!(ckpt(dir.path(), 3000).join("online.safetensors").exists());
+    drop(t);
+    // Without `latest` naming it, an unverifiable checkpoint is not trusted.
+    let other = tempfile::tempdir().unwrap();
+    finished_run(other.path(), &[]);
+    std::fs::remove_file(ckpt(other.path(), 3000).join(MANIFEST)).unwrap();
+    std::fs::write(other.path().join("checkpoints/latest"), b"step-0000002000").unwrap();
+    let (t, notes) = resume(other.path(), &["total_steps=4000"]);
+    assert_eq!(t.unwrap().step(), 2000, "{notes:?}");
+}
