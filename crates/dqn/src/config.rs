@@ -54,8 +54,15 @@ pub struct Config {
     /// ε after the decay (`epsilon_end`).
     pub epsilon_end: f64,
     /// Steps over which ε decays linearly from `epsilon_start` to `epsilon_end`
-    /// (`exploration_steps`; CleanRL's `exploration_fraction * total_timesteps`).
-    pub exploration_steps: u64,
+    /// (`exploration_steps`, the report's). Either this or `exploration_fraction` is set;
+    /// setting one (`--set`, `--config`) removes the other.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exploration_steps: Option<u64>,
+    /// The decay as a fraction of `total_steps` (CleanRL's and SB3's `exploration_fraction`:
+    /// ε reaches `epsilon_end` after `exploration_fraction * total_timesteps` steps), so that
+    /// a shorter run anneals proportionally sooner.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exploration_fraction: Option<f64>,
     /// C: the target network is set to the online network every this many steps, once learning
     /// has started (the report's `C`, CleanRL's `target_network_frequency`).
     pub target_update: u64,
@@ -231,6 +238,7 @@ const KEY_NAMES: &[&str] = &[
     "epsilon_start",
     "epsilon_end",
     "exploration_steps",
+    "exploration_fraction",
     "target_update",
     "learning_rate",
     "optimizer",
@@ -255,8 +263,39 @@ const KEY_NAMES: &[&str] = &[
 ];
 
 /// Keys that may be left out (meaning the default the field's doc names); `none` removes them.
-const OPTIONAL_KEYS: &[&str] =
-    &["rom", "rom_md5", "optimizer_eps", "optimizer_decay", "max_grad_norm", "life_loss_penalty"];
+const OPTIONAL_KEYS: &[&str] = &[
+    "rom",
+    "rom_md5",
+    "exploration_steps",
+    "exploration_fraction",
+    "optimizer_eps",
+    "optimizer_decay",
+    "max_grad_norm",
+    "life_loss_penalty",
+];
+
+/// The optional keys that hold a float (an integer given for one is read as a float).
+const OPTIONAL_FLOAT_KEYS: &[&str] = &[
+    "exploration_fraction",
+    "optimizer_eps",
+    "optimizer_decay",
+    "max_grad_norm",
+    "life_loss_penalty",
+];
+
+/// Keys of which a configuration holds exactly one: giving one replaces the other.
+const ALTERNATIVES: &[(&str, &str)] = &[("exploration_steps", "exploration_fraction")];
+
+/// Removes from `table` the alternative of `key` (see [`ALTERNATIVES`]).
+fn drop_alternative(table: &mut toml::Table, key: &str) {
+    for (a, b) in ALTERNATIVES {
+        if key == *a {
+            table.remove(*b);
+        } else if key == *b {
+            table.remove(*a);
+        }
+    }
+}
 
 /// Keys that configurations written before them lack, read as their default.
 const DEFAULTED_KEYS: &[&str] = &["keep_checkpoints"];
@@ -354,6 +393,7 @@ impl Config {
             toml::from_str(text).map_err(|e| config_err(format!("not valid TOML: {e}")))?;
         let mut table = self.table();
         for (k, v) in overlay {
+            drop_alternative(&mut table, &k);
             table.insert(k, v);
         }
         *self = Config::from_table(table)?;
@@ -377,13 +417,14 @@ impl Config {
                 table.remove(key);
                 continue;
             }
+            drop_alternative(&mut table, key);
             let parsed = parse_value(value);
             let parsed = match (&table.get(key), parsed) {
                 // `seed=1` into a float key and the like: TOML integers are also floats here.
                 (Some(toml::Value::Float(_)), toml::Value::Integer(i)) => {
                     toml::Value::Float(i as f64)
                 }
-                (None, toml::Value::Integer(i)) if OPTIONAL_KEYS.contains(&key) => {
+                (None, toml::Value::Integer(i)) if OPTIONAL_FLOAT_KEYS.contains(&key) => {
                     toml::Value::Float(i as f64)
                 }
                 (_, v) => v,
@@ -439,6 +480,24 @@ impl Config {
             if !(0.0..=1.0).contains(&v) {
                 return Err(config_err(format!("`{k}` must be in [0, 1], got {v}")));
             }
+        }
+        match (self.exploration_steps, self.exploration_fraction) {
+            (Some(_), Some(_)) => {
+                return Err(config_err(
+                    "`exploration_steps` and `exploration_fraction` are both set; keep one",
+                ))
+            }
+            (None, None) => {
+                return Err(config_err(
+                    "set `exploration_steps` (steps) or `exploration_fraction` (of total_steps)",
+                ))
+            }
+            (None, Some(f)) if !(f.is_finite() && f >= 0.0) => {
+                return Err(config_err(format!(
+                    "`exploration_fraction` must be 0 or more, got {f}"
+                )))
+            }
+            _ => {}
         }
         if self.epsilon_end > self.epsilon_start {
             return Err(config_err("`epsilon_end` must not exceed `epsilon_start`"));
@@ -541,11 +600,11 @@ impl Config {
     /// Settings that are valid but probably not what was meant, each with its consequence.
     pub fn warnings(&self) -> Vec<String> {
         let mut out = Vec::new();
-        if self.exploration_steps > self.total_steps {
+        if self.exploration_span() > self.total_steps as f64 {
             out.push(format!(
-                "exploration_steps ({}) is beyond total_steps ({}): epsilon ends the run at {:.3}, \
-                 not at epsilon_end = {}",
-                self.exploration_steps,
+                "the exploration ({} steps) is longer than total_steps ({}): epsilon ends the run \
+                 at {:.3}, not at epsilon_end = {}",
+                self.exploration_span(),
                 self.total_steps,
                 self.epsilon(self.total_steps),
                 self.epsilon_end
@@ -579,12 +638,23 @@ impl Config {
         }
     }
 
+    /// The steps ε decays over: `exploration_steps`, or `exploration_fraction * total_steps`
+    /// (a float, as CleanRL passes it to `linear_schedule`).
+    pub fn exploration_span(&self) -> f64 {
+        match (self.exploration_steps, self.exploration_fraction) {
+            (_, Some(f)) => f * self.total_steps as f64,
+            (Some(s), None) => s as f64,
+            (None, None) => 0.0,
+        }
+    }
+
     /// ε at step `t`: CleanRL's `linear_schedule`, the report's formula.
     pub fn epsilon(&self, t: u64) -> f64 {
-        if self.exploration_steps == 0 {
+        let span = self.exploration_span();
+        if span <= 0.0 {
             return self.epsilon_end;
         }
-        let slope = (self.epsilon_end - self.epsilon_start) / self.exploration_steps as f64;
+        let slope = (self.epsilon_end - self.epsilon_start) / span;
         (slope * t as f64 + self.epsilon_start).max(self.epsilon_end)
     }
 }
@@ -699,6 +769,43 @@ mod tests {
         let w = c.warnings();
         assert_eq!(w.len(), 1);
         assert!(w[0].contains("epsilon ends the run at 0.550"), "{w:?}");
+        assert!(w[0].contains("(100000 steps)"), "{w:?}");
+    }
+
+    /// CleanRL's and SB3's schedules are fractions of the run: a shorter run anneals sooner,
+    /// exactly as `linear_schedule(start, end, exploration_fraction * total_timesteps, t)`.
+    #[test]
+    fn an_exploration_fraction_scales_with_the_run() {
+        let mut c = Config::preset("cleanrl").unwrap();
+        assert_eq!((c.exploration_fraction, c.exploration_steps), (Some(0.1), None));
+        // (At the end of the decay the line lands within rounding of epsilon_end, as CleanRL's.)
+        assert!((c.epsilon(1_000_000) - c.epsilon_end).abs() < 1e-12);
+        c.apply_overrides(&["total_steps=200000"]).unwrap();
+        assert!((c.epsilon(20_000) - c.epsilon_end).abs() < 1e-12);
+        assert_eq!(c.epsilon(20_001), c.epsilon_end);
+        let cleanrl = |t: f64| {
+            let duration = 0.1 * 200_000.0;
+            let slope = (0.01 - 1.0) / duration;
+            (slope * t + 1.0).max(0.01)
+        };
+        for t in [0u64, 1, 777, 10_000, 19_999] {
+            assert_eq!(c.epsilon(t), cleanrl(t as f64), "t = {t}");
+        }
+        assert!(c.warnings().is_empty());
+        // Giving one form replaces the other, in either direction; both at once is refused.
+        c.apply_overrides(&["exploration_steps=5000"]).unwrap();
+        assert_eq!((c.exploration_steps, c.exploration_fraction), (Some(5000), None));
+        c.merge_toml("exploration_fraction = 0.5").unwrap();
+        assert_eq!((c.exploration_steps, c.exploration_fraction), (None, Some(0.5)));
+        let mut both = c.clone();
+        both.exploration_steps = Some(10);
+        assert!(both.validate().unwrap_err().to_string().contains("both set"));
+        let e = c.apply_overrides(&["exploration_fraction=-1"]).unwrap_err().to_string();
+        assert!(e.contains("0 or more"), "{e}");
+        let e = c.apply_overrides(&["exploration_fraction=none"]).unwrap_err().to_string();
+        assert!(e.contains("set `exploration_steps`"), "{e}");
+        c.apply_overrides(&["exploration_fraction=2"]).unwrap();
+        assert!(c.warnings()[0].contains("longer than total_steps"), "{:?}", c.warnings());
     }
 
     #[test]

@@ -4,7 +4,8 @@
 //! One iteration of [`Trainer::run`], with `t` the number of environment steps so far:
 //!
 //! 1. **Act**: each environment `i` explores with probability ε(t + i) (linear decay from
-//!    `epsilon_start` to `epsilon_end` over `exploration_steps`) with a uniform random action,
+//!    `epsilon_start` to `epsilon_end` over `exploration_steps`, or `exploration_fraction` of
+//!    `total_steps`) with a uniform random action,
 //!    else takes the online network's greedy action.
 //! 2. **Step** every environment (same-step autoreset: a finished episode's last observation
 //!    comes with the step, the next episode's first replaces it).
@@ -535,6 +536,22 @@ impl<E: Environment> Trainer<E> {
                  a run: {}",
                 FIXED_ON_RESUME.join(", ")
             )));
+        }
+        // A schedule given as a fraction of the run keeps the span it had: extending a run
+        // must not send ε back up.
+        if let Some(f) = saved.exploration_fraction.filter(|_| {
+            config.total_steps != saved.total_steps
+                && config.exploration_fraction == saved.exploration_fraction
+        }) {
+            let steps = (f * saved.total_steps as f64).round() as u64;
+            config.exploration_fraction = None;
+            config.exploration_steps = Some(steps);
+            config.validate()?;
+            note(&format!(
+                "total_steps changed from {}: epsilon keeps its schedule, exploration_fraction \
+                 {f} of those steps, now written as exploration_steps = {steps}",
+                saved.total_steps
+            ));
         }
         let root = dir.join("checkpoints");
         let latest = read_latest(&root);

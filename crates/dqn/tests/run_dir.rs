@@ -365,3 +365,18 @@ fn a_checkpoint_from_before_manifests_resumes_once_unverified() {
     let (t, notes) = resume(other.path(), &["total_steps=4000"]);
     assert_eq!(t.unwrap().step(), 2000, "{notes:?}");
 }
+
+/// Extending a run whose ε schedule is a fraction of it keeps the schedule it had.
+#[test]
+fn extending_a_run_keeps_an_exploration_fraction_schedule() {
+    let dir = tempfile::tempdir().unwrap();
+    finished_run(dir.path(), &["exploration_fraction=0.5"]);
+    let (t, notes) = resume(dir.path(), &["total_steps=6000"]);
+    let t = t.unwrap();
+    assert_eq!(t.config().exploration_steps, Some(1500));
+    assert_eq!(t.config().exploration_fraction, None);
+    assert_eq!(t.config().epsilon(1500), t.config().epsilon_end);
+    assert!(notes.iter().any(|n| n.contains("keeps its schedule")), "{notes:?}");
+    let saved = std::fs::read_to_string(dir.path().join("config.toml")).unwrap();
+    assert!(saved.contains("exploration_steps = 1500"), "{saved}");
+}
