@@ -84,25 +84,43 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
         };
     }
     let mut config = Config::preset(&args.preset)?;
+    // Where each value comes from, for --print-config.
+    let mut sources = Config::preset_sources(&args.preset)?;
     if let Some(file) = &args.config {
         let text = std::fs::read_to_string(file)
             .with_context(|| format!("cannot read {}", file.display()))?;
         config.merge_toml(&text).with_context(|| format!("in {}", file.display()))?;
+        for k in dqn::config::keys_of(&text) {
+            sources.insert(k, format!("--config {}", file.display()));
+        }
     }
     if let Some(id) = &args.game.game {
         config.apply_overrides(&[format!("game={id}")])?;
+        sources.insert("game".into(), "--game".into());
     }
     config.apply_overrides(&overrides)?;
+    for o in &overrides {
+        if let Some((k, _)) = o.split_once('=') {
+            let how =
+                if o == "save_replay=true" && args.save_replay { "--save-replay" } else { "--set" };
+            sources.insert(k.trim().to_string(), how.into());
+        }
+    }
     let rom = match config.env_preset {
         EnvPreset::Catch => None,
         _ => {
             let rom = args.game.load_or_configured(&config.game)?;
             record_rom(&mut config, &rom, args.game.rom.as_deref())?;
+            if args.game.rom.is_some() {
+                for k in ["game", "rom", "rom_md5"] {
+                    sources.insert(k.into(), "--rom".into());
+                }
+            }
             Some(rom)
         }
     };
     if args.print_config {
-        print!("{}", config.to_toml());
+        print!("{}", with_sources(&config.to_toml(), &sources));
         return Ok(ExitCode::SUCCESS);
     }
     for w in config.warnings() {
@@ -130,6 +148,21 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
             train(begin(config, env, &dir, args.restart)?, &signals)
         }
     }
+}
+
+/// The configuration's TOML with each line's source as a comment (`# preset report-punish`,
+/// `# base report-run1`, `# --config FILE`, `# --set`).
+fn with_sources(toml: &str, sources: &std::collections::BTreeMap<String, String>) -> String {
+    let width = toml.lines().map(str::len).max().unwrap_or(0);
+    let mut out = String::new();
+    for line in toml.lines() {
+        let key = line.split_once(" = ").map(|(k, _)| k.trim());
+        match key.and_then(|k| sources.get(k)) {
+            Some(source) => out.push_str(&format!("{line:<width$}  # {source}\n")),
+            None => out.push_str(&format!("{line}\n")),
+        }
+    }
+    out
 }
 
 fn begin<E: Environment>(

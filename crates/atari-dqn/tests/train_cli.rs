@@ -282,3 +282,44 @@ fn a_kernel_path_the_cpu_lacks_is_refused() {
     assert_eq!(code, Some(0), "{err}");
     assert!(err.contains("portable matrix products"), "{err}");
 }
+
+/// `--print-config` says where every value comes from, and what it prints reads back as a
+/// `--config` file to the same configuration.
+#[test]
+fn print_config_names_each_source_and_reads_back() {
+    let root = tempfile::tempdir().unwrap();
+    let file = root.path().join("mine.toml");
+    std::fs::write(&file, "gamma = 0.95\nbatch_size = 64\n").unwrap();
+    let f = file.to_str().unwrap();
+    let out = atari_dqn(&[
+        "train",
+        "--preset",
+        "report-punish",
+        "--config",
+        f,
+        "--set",
+        "seed=3",
+        "--print-config",
+    ])
+    .output()
+    .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let source = |key: &str| {
+        let line = text.lines().find(|l| l.starts_with(&format!("{key} = "))).unwrap();
+        line.split_once("# ").map(|(_, s)| s.to_string()).unwrap_or_default()
+    };
+    assert_eq!(source("life_loss_penalty"), "preset report-punish");
+    assert_eq!(source("target_update"), "base report-run1");
+    assert_eq!(source("gamma"), format!("--config {f}"));
+    assert_eq!(source("seed"), "--set");
+    let printed = root.path().join("printed.toml");
+    std::fs::write(&printed, &text).unwrap();
+    let again = atari_dqn(&["train", "--config", printed.to_str().unwrap(), "--print-config"])
+        .output()
+        .unwrap();
+    let strip = |t: &str| {
+        t.lines().map(|l| l.split(" #").next().unwrap().trim_end().to_string()).collect::<Vec<_>>()
+    };
+    assert_eq!(strip(&String::from_utf8(again.stdout).unwrap()), strip(&text));
+}

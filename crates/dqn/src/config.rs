@@ -335,11 +335,14 @@ fn config_err(msg: impl Into<String>) -> DqnError {
 impl Config {
     /// A shipped preset by name.
     pub fn preset(name: &str) -> Result<Config, DqnError> {
-        let text = PRESETS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).ok_or_else(|| {
-            let known: Vec<&str> = PRESETS.iter().map(|(n, _)| *n).collect();
-            config_err(format!("unknown preset `{name}`; the presets are: {}", known.join(", ")))
-        })?;
-        Config::from_toml(text).map_err(|e| config_err(format!("preset `{name}`: {e}")))
+        let (table, _) = preset_table(name, &mut Vec::new())?;
+        Config::from_table(table).map_err(|e| config_err(format!("preset `{name}`: {e}")))
+    }
+
+    /// Where each key of a preset comes from: `preset NAME`, or `base NAME` for a key the
+    /// preset inherits from its `base` (or that one's).
+    pub fn preset_sources(name: &str) -> Result<BTreeMap<String, String>, DqnError> {
+        preset_table(name, &mut Vec::new()).map(|(_, sources)| sources)
     }
 
     /// Parses a complete configuration (every key but the optional ones).
@@ -659,6 +662,50 @@ impl Config {
     }
 }
 
+/// A preset's keys with their sources: its own, over those of its `base` preset (a preset may
+/// name one and list only the keys it changes).
+fn preset_table(
+    name: &str,
+    seen: &mut Vec<String>,
+) -> Result<(toml::Table, BTreeMap<String, String>), DqnError> {
+    let text = PRESETS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).ok_or_else(|| {
+        let known: Vec<&str> = PRESETS.iter().map(|(n, _)| *n).collect();
+        config_err(format!("unknown preset `{name}`; the presets are: {}", known.join(", ")))
+    })?;
+    if seen.iter().any(|s| s == name) {
+        return Err(config_err(format!(
+            "presets {} and {name} name each other as `base`",
+            seen.join(", ")
+        )));
+    }
+    seen.push(name.to_string());
+    let mut own: toml::Table = toml::from_str(text)
+        .map_err(|e| config_err(format!("preset `{name}` is not valid TOML: {e}")))?;
+    let (mut table, mut sources) = match own.remove("base") {
+        None => (toml::Table::new(), BTreeMap::new()),
+        Some(toml::Value::String(base)) => {
+            let (t, s) = preset_table(&base, seen)?;
+            let s = s.into_iter().map(|(k, v)| (k, v.replace("preset ", "base "))).collect();
+            (t, s)
+        }
+        Some(other) => {
+            return Err(config_err(format!("preset `{name}`: `base` names a preset, got {other}")))
+        }
+    };
+    for (k, v) in own {
+        drop_alternative(&mut table, &k);
+        sources.insert(k.clone(), format!("preset {name}"));
+        table.insert(k, v);
+    }
+    sources.retain(|k, _| table.contains_key(k));
+    Ok((table, sources))
+}
+
+/// The top-level keys a TOML document sets (for `--print-config`'s sources).
+pub fn keys_of(text: &str) -> Vec<String> {
+    toml::from_str::<toml::Table>(text).map(|t| t.keys().cloned().collect()).unwrap_or_default()
+}
+
 fn unknown_key(key: &str) -> DqnError {
     config_err(format!("unknown key `{key}`; valid keys: {}", KEY_NAMES.join(", ")))
 }
@@ -680,6 +727,32 @@ mod tests {
         for (name, _) in PRESETS {
             let c = Config::preset(name).unwrap();
             assert_eq!(Config::from_toml(&c.to_toml()).unwrap(), c, "{name}");
+        }
+    }
+
+    /// The report's variants name `report-run1` as their base and list only what they change;
+    /// each key's source is known.
+    #[test]
+    fn presets_inherit_from_their_base() {
+        let run1 = Config::preset("report-run1").unwrap();
+        let punish = Config::preset("report-punish").unwrap();
+        assert_eq!(punish.life_loss_penalty, 1.0);
+        let mut expected = run1.clone();
+        expected.life_loss_penalty = 1.0;
+        assert_eq!(punish, expected);
+        let sources = Config::preset_sources("report-punish").unwrap();
+        assert_eq!(sources["life_loss_penalty"], "preset report-punish");
+        assert_eq!(sources["gamma"], "base report-run1");
+        assert_eq!(sources.len(), punish.table().len());
+        let run2 = Config::preset("report-run2").unwrap();
+        let diff: Vec<String> = run2.differences(&run1).into_keys().collect();
+        assert_eq!(diff, ["exploration_steps", "learning_starts", "target_update"]);
+        // Every preset file that has a base is short: the changed keys and their comments.
+        for (name, text) in PRESETS {
+            if text.contains("\nbase = ") {
+                let keys = keys_of(text).len();
+                assert!(keys <= 6, "{name} repeats keys of its base: {keys} keys");
+            }
         }
     }
 
