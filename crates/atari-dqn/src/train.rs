@@ -126,27 +126,47 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
     for w in config.warnings() {
         say!("warning: {w}");
     }
-    let dir = match &args.run_dir {
-        Some(dir) => dir.clone(),
+    let (dir, claimed) = match &args.run_dir {
+        Some(dir) => (dir.clone(), false),
         None => {
             let now = std::time::SystemTime::now()
                 .duration_since(std::time::UNIX_EPOCH)
                 .map_or(0, |d| d.as_secs());
             let name = if config.env_preset == EnvPreset::Catch { "catch" } else { &config.game };
-            dqn::claim_run_dir(Path::new("runs"), &format!("{name}-{}-{now}", args.preset))?
+            let base = format!("{name}-{}-{now}", args.preset);
+            (dqn::claim_run_dir(Path::new("runs"), &base)?, true)
         }
     };
-    match rom {
+    let result = match rom {
         None => {
             let env = Catch::new(config.num_envs);
-            check_memory(&config, env.layout())?;
-            train(begin(config, env, &dir, args.restart)?, &signals)
+            check_memory(&config, env.layout())
+                .and_then(|()| begin(config, env, &dir, args.restart))
+                .map_err(anyhow::Error::from)
+                .and_then(|t| train(t, &signals))
         }
-        Some(rom) => {
-            let env = atari(&rom, &config)?;
-            check_memory(&config, env.layout())?;
-            train(begin(config, env, &dir, args.restart)?, &signals)
-        }
+        Some(rom) => atari(&rom, &config)
+            .and_then(|env| {
+                check_memory(&config, env.layout())?;
+                begin(config, env, &dir, args.restart)
+            })
+            .map_err(anyhow::Error::from)
+            .and_then(|t| train(t, &signals)),
+    };
+    if result.is_err() && claimed {
+        remove_if_unused(&dir);
+    }
+    result
+}
+
+/// A default run directory that the run could not start in holds at most its lock: it goes,
+/// so that failed starts leave no empty runs behind.
+fn remove_if_unused(dir: &Path) {
+    let unused = std::fs::read_dir(dir)
+        .map(|entries| entries.flatten().all(|e| e.file_name() == "lock"))
+        .unwrap_or(false);
+    if unused {
+        let _ = std::fs::remove_dir_all(dir);
     }
 }
 

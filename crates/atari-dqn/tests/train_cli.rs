@@ -323,3 +323,18 @@ fn print_config_names_each_source_and_reads_back() {
     };
     assert_eq!(strip(&String::from_utf8(again.stdout).unwrap()), strip(&text));
 }
+
+/// A run under a default name that cannot start (here: a replay memory larger than the
+/// machine) leaves no empty run directory behind.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_default_run_that_cannot_start_leaves_no_directory() {
+    let cwd = tempfile::tempdir().unwrap();
+    let (code, err) =
+        run(atari_dqn(&["train", "--game", "breakout", "--set", "buffer_size=100000000"])
+            .current_dir(cwd.path()));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("more than this machine's") && err.contains("lower buffer_size"), "{err}");
+    let left: Vec<_> = std::fs::read_dir(cwd.path().join("runs")).unwrap().collect();
+    assert!(left.is_empty(), "{left:?}");
+}
