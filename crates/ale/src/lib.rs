@@ -19,7 +19,7 @@ pub use action::{Action, ALL_ACTIONS};
 pub use atari2600::Palette;
 pub use games::Game;
 
-use games::Ram;
+use games::{ModeControl, Ram};
 
 /// ALE's paddle resistance range and step per frame (`ale_state.hpp`).
 pub const PADDLE_MIN: i32 = 27_450;
@@ -30,8 +30,7 @@ pub const PADDLE_DELTA: i32 = 23_000;
 const SOFT_RESET_FRAMES: usize = 4;
 /// No-op frames ALE runs after the console reset.
 const RESET_NOOP_FRAMES: usize = 60;
-/// SELECT presses tried before giving up on reaching a mode (ALE would loop forever).
-const MAX_MODE_PRESSES: usize = 256;
+use games::MAX_MODE_PRESSES;
 
 /// The ALE settings a user can choose (`ALEInterface::setInt`/`setFloat`).
 #[derive(Debug, Clone, PartialEq)]
@@ -66,9 +65,9 @@ impl Default for AleSettings {
 pub enum AleError {
     #[error(transparent)]
     Cartridge(#[from] CartError),
-    #[error("{game} has no mode {mode}; available modes: {available:?}")]
+    #[error("{game} has no mode {mode}; its modes are {}", .available.iter().map(u32::to_string).collect::<Vec<_>>().join(", "))]
     UnknownMode { game: &'static str, mode: u32, available: Vec<u32> },
-    #[error("{game} has no difficulty {difficulty}; available difficulties: {available:?}")]
+    #[error("{game} has no difficulty {difficulty}; its difficulties are {}", .available.iter().map(u32::to_string).collect::<Vec<_>>().join(", "))]
     UnknownDifficulty { game: &'static str, difficulty: u32, available: Vec<u32> },
     #[error("{game} never reached mode {mode} after {MAX_MODE_PRESSES} SELECT presses")]
     ModeUnreachable { game: &'static str, mode: u32 },
@@ -135,6 +134,8 @@ pub struct Ale {
     settings: AleSettings,
     mode: u32,
     uses_paddles: bool,
+    /// The paddles' upper resistance: ALE's `PADDLE_MAX`, unless the game widens it.
+    paddle_max: i32,
     d: Dynamic,
     palette: Palette,
 }
@@ -164,7 +165,9 @@ impl Ale {
             return Err(AleError::UnknownMode { game: game.id(), mode, available: modes });
         }
         let difficulties = game.difficulties();
-        if !difficulties.contains(&settings.difficulty) {
+        // ALE starts every game at difficulty 0 (both switches B) without checking it against
+        // the game's list (Backgammon lists only 3); only a difficulty set later is checked.
+        if settings.difficulty != 0 && !difficulties.contains(&settings.difficulty) {
             return Err(AleError::UnknownDifficulty {
                 game: game.id(),
                 difficulty: settings.difficulty,
@@ -174,7 +177,8 @@ impl Ale {
         let console = Console::new(rom, md5)?;
         let uses_paddles = console.properties().uses_paddles();
         let palette = if console.is_pal() { Palette::pal() } else { Palette::ntsc() };
-        let default_paddle = (PADDLE_MIN + PADDLE_MAX) / 2;
+        let paddle_max = game.paddle_max().unwrap_or(PADDLE_MAX);
+        let default_paddle = (PADDLE_MIN + paddle_max) / 2;
         // ALE's loadROM resets in the default mode with both difficulty switches on B; ale-py
         // then sets the mode and difficulty, which apply from the next reset_game.
         let requested_difficulty = settings.difficulty;
@@ -184,6 +188,7 @@ impl Ale {
             rng: Mt19937::new(settings.random_seed),
             mode: default_mode,
             uses_paddles,
+            paddle_max,
             d: Dynamic {
                 player_a: Action::Noop,
                 player_b: Action::Noop,
@@ -239,8 +244,12 @@ impl Ale {
         self.game.reset();
         self.select_mode()?;
         self.soft_reset();
-        for &a in self.game.starting_actions() {
-            self.emulate(Command::Play(a, 1.0), Command::Play(Action::Noop, 1.0), 1);
+        for input in self.game.starting_actions() {
+            let a = match input {
+                action::Input::Play(a) => Command::Play(a, 1.0),
+                action::Input::Reset => Command::Reset,
+            };
+            self.emulate(a, Command::Play(Action::Noop, 1.0), 1);
         }
         Ok(())
     }
@@ -260,7 +269,9 @@ impl Ale {
         if self.is_terminal() {
             return 0;
         }
-        let (a, b) = (self.d.player_a, self.d.player_b);
+        // ALE's noopIllegalActions: a forbidden action is played as NOOP.
+        let legal = |a: Action| if self.game.is_legal(a) { a } else { Action::Noop };
+        let (a, b) = (legal(self.d.player_a), legal(self.d.player_b));
         let (sa, sb) = (self.d.paddle_a_strength, self.d.paddle_b_strength);
         self.emulate(Command::Play(a, sa), Command::Play(b, sb), 1);
         self.d.frame_number += 1;
@@ -341,12 +352,14 @@ impl Ale {
 
     /// The minimal action set, in ALE's id order.
     pub fn minimal_action_set(&self) -> Vec<Action> {
-        ALL_ACTIONS.iter().copied().filter(|&a| self.game.is_minimal(a)).collect()
+        let game = &self.game;
+        ALL_ACTIONS.iter().copied().filter(|&a| game.is_minimal(a) && game.is_legal(a)).collect()
     }
 
-    /// The full action set (all 18 actions are legal in the games supported here).
+    /// The legal action set, in ALE's id order (all 18 actions, except in the games that
+    /// forbid some, as Skiing forbids FIRE).
     pub fn legal_action_set(&self) -> Vec<Action> {
-        ALL_ACTIONS.to_vec()
+        ALL_ACTIONS.iter().copied().filter(|&a| self.game.is_legal(a)).collect()
     }
 
     pub fn mode(&self) -> u32 {
@@ -403,7 +416,7 @@ impl Ale {
     // ------------------------------------------------------------ ALE internals
 
     fn reset_paddles(&mut self) {
-        let default = (PADDLE_MIN + PADDLE_MAX) / 2;
+        let default = (PADDLE_MIN + self.paddle_max) / 2;
         self.set_paddles(default, default);
     }
 
@@ -445,7 +458,8 @@ impl Ale {
             }
             _ => 0,
         };
-        let clamp = |v: i32| v.clamp(PADDLE_MIN, PADDLE_MAX);
+        let max = self.paddle_max;
+        let clamp = |v: i32| v.clamp(PADDLE_MIN, max);
         let left = clamp(self.d.left_paddle + delta(a));
         let right = clamp(self.d.right_paddle + delta(b));
         self.set_paddles(left, right);
@@ -483,17 +497,30 @@ impl Ale {
     /// `emulate`: `frames` frames with these inputs, the game's settings stepped after each,
     /// then ALE's screen and RAM copies (which leave RAM[$FF] on the data bus).
     fn emulate(&mut self, a: Command, b: Command, frames: usize) {
-        if self.uses_paddles {
-            for _ in 0..frames {
-                self.apply_paddles(a, b);
-                self.console.run_frame();
-                self.game.step(&mut Ram(&mut self.console.bus));
-            }
-        } else {
+        self.emulate_stepping(a, b, frames, None);
+    }
+
+    /// [`Ale::emulate`], stepping `game` instead of `self.game` when given (while a game's
+    /// `set_mode` runs, it is out of `self`).
+    fn emulate_stepping(
+        &mut self,
+        a: Command,
+        b: Command,
+        frames: usize,
+        mut game: Option<&mut dyn Game>,
+    ) {
+        if !self.uses_paddles {
             self.apply_joysticks(a, b);
-            for _ in 0..frames {
-                self.console.run_frame();
-                self.game.step(&mut Ram(&mut self.console.bus));
+        }
+        for _ in 0..frames {
+            if self.uses_paddles {
+                self.apply_paddles(a, b);
+            }
+            self.console.run_frame();
+            let ram = &mut Ram(&mut self.console.bus);
+            match game.as_deref_mut() {
+                Some(g) => g.step(ram),
+                None => self.game.step(ram),
             }
         }
         self.process_ram();
@@ -506,40 +533,80 @@ impl Ale {
 
     /// `softReset`: RESET held for four frames.
     fn soft_reset(&mut self) {
-        self.emulate(Command::Reset, Command::Play(Action::Noop, 1.0), SOFT_RESET_FRAMES);
+        self.soft_reset_stepping(None);
+    }
+
+    fn soft_reset_stepping(&mut self, game: Option<&mut dyn Game>) {
+        self.emulate_stepping(
+            Command::Reset,
+            Command::Play(Action::Noop, 1.0),
+            SOFT_RESET_FRAMES,
+            game,
+        );
         self.d.player_a = Action::Noop;
         self.d.player_b = Action::Noop;
     }
 
-    /// `pressSelect(frames)`: SELECT held for `frames` frames (without stepping the game's
-    /// settings), then one no-op frame.
-    fn press_select(&mut self, frames: usize) {
+    /// The game's `setMode`, run with the game taken out of `self` so that it can drive the
+    /// console while the frames it causes step it.
+    fn select_mode(&mut self) -> Result<(), AleError> {
+        let mut game = std::mem::replace(&mut self.game, Box::new(games::Unknown));
+        let result = game.set_mode(self.mode, self);
+        self.game = game;
+        result.map_err(|_| AleError::ModeUnreachable { game: self.game.id(), mode: self.mode })
+    }
+}
+
+impl ModeControl for Ale {
+    fn read_ram(&mut self, offset: u8) -> i32 {
+        Ram(&mut self.console.bus).read(offset)
+    }
+
+    fn read_mapped(&mut self, addr: u16) -> i32 {
+        Ram(&mut self.console.bus).read_mapped(addr)
+    }
+
+    fn press_select(&mut self, frames: usize, game: &mut dyn Game) {
         self.reset_keys();
         self.console.input_mut().select = true;
         for _ in 0..frames {
             self.console.run_frame();
         }
         self.process_ram();
-        self.emulate(Command::Play(Action::Noop, 1.0), Command::Play(Action::Noop, 1.0), 1);
+        let noop = Command::Play(Action::Noop, 1.0);
+        self.emulate_stepping(noop, noop, 1, Some(game));
         self.d.frame_number += 1;
         self.d.episode_frame_number += 1;
     }
 
-    /// The game's `setMode`: press SELECT until the mode byte shows the mode, then soft reset.
-    fn select_mode(&mut self) -> Result<(), AleError> {
-        let Some(sel) = self.game.mode_select() else {
-            return Ok(());
-        };
-        let target = self.mode as i32;
-        let mut presses = 0;
-        while Ram(&mut self.console.bus).read(sel.ram) != target {
-            if presses == MAX_MODE_PRESSES {
-                return Err(AleError::ModeUnreachable { game: self.game.id(), mode: self.mode });
-            }
-            self.press_select(sel.frames_per_press);
-            presses += 1;
+    fn soft_reset(&mut self, game: &mut dyn Game) {
+        self.soft_reset_stepping(Some(game));
+    }
+
+    fn act(&mut self, action: Action, game: &mut dyn Game) -> i32 {
+        let p = self.settings.repeat_action_probability as f64;
+        if self.rng.next_f64() >= p {
+            self.d.player_a = action;
+            self.d.paddle_a_strength = 1.0;
         }
-        self.soft_reset();
-        Ok(())
+        if self.rng.next_f64() >= p {
+            self.d.player_b = Action::Noop;
+            self.d.paddle_b_strength = 1.0;
+        }
+        let truncated = self.is_truncated();
+        if game.is_terminal() || truncated {
+            return 0;
+        }
+        let legal = |a: Action| if game.is_legal(a) { a } else { Action::Noop };
+        let (a, b) = (legal(self.d.player_a), legal(self.d.player_b));
+        let (sa, sb) = (self.d.paddle_a_strength, self.d.paddle_b_strength);
+        self.emulate_stepping(Command::Play(a, sa), Command::Play(b, sb), 1, Some(game));
+        self.d.frame_number += 1;
+        self.d.episode_frame_number += 1;
+        game.reward()
+    }
+
+    fn rng_next(&mut self) -> u32 {
+        self.rng.next_u32()
     }
 }

@@ -7,6 +7,7 @@
 //! with another MD5 is another revision of the game (or a damaged copy) and ALE's RAM-based
 //! reward and terminal detection would silently be wrong for it, so it is refused.
 
+pub mod sets;
 mod table;
 mod wheel;
 

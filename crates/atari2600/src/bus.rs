@@ -35,6 +35,7 @@ impl SystemBus {
     pub fn reset_cycles(&mut self) {
         self.riot.system_cycles_reset(self.cycles);
         self.tia.system_cycles_reset(self.cycles);
+        self.cart.system_cycles_reset(self.cycles);
         self.cycles = 0;
     }
 
@@ -49,10 +50,12 @@ impl SystemBus {
 
 impl cpu::Bus for SystemBus {
     #[inline(always)]
-    fn peek(&mut self, addr: u16) -> u8 {
-        let addr = addr & 0x1fff;
+    fn peek(&mut self, full_addr: u16) -> u8 {
+        let addr = full_addr & 0x1fff;
+        // The cartridge gets the address unmasked, as Stella's page table passes it on: FE
+        // decodes A13.
         let v = if addr & 0x1000 != 0 {
-            self.cart.peek(addr)
+            self.cart.peek(full_addr, self.cycles)
         } else if addr & 0x0080 == 0 {
             self.tia.peek(addr, self.cycles, self.data_bus, &self.input)
         } else if addr & 0x0200 == 0 {

@@ -135,7 +135,7 @@ impl Console {
         let SystemBus { riot, tia, cart, rng, cycles, .. } = &mut self.bus;
         riot.reset(rng);
         tia.reset(*cycles, self.pal);
-        cart.reset(rng);
+        cart.reset(rng, *cycles);
         self.cpu.reset(&mut self.bus);
     }
 

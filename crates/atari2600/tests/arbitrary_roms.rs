@@ -65,6 +65,64 @@ fn random_roms_of_every_cartridge_size_never_panic() {
     assert!(ran >= 150, "only {ran} random ROMs ran");
 }
 
+/// Random images forced into each segmented or coprocessor scheme (E0 and FE by their
+/// signatures, DPC by its size), with random code, resets, and save states taken and restored
+/// mid-run: no panic, and a restored state runs on exactly as the original.
+#[test]
+fn random_roms_of_the_e0_fe_and_dpc_schemes_never_panic() {
+    use atari2600::CartKind;
+    let mut rng = SplitMix(4242);
+    let e0_sig: &[u8] = &[0x8d, 0xe0, 0x1f];
+    let fe_sig: &[u8] = &[0x20, 0x00, 0xd0, 0xc6, 0xc5];
+    let cases: [(&str, usize, Option<&[u8]>, CartKind); 5] = [
+        ("E0", 8192, Some(e0_sig), CartKind::E0),
+        ("FE", 8192, Some(fe_sig), CartKind::FE),
+        ("DPC 10240", 10240, None, CartKind::DPC),
+        ("DPC 10495", 10495, None, CartKind::DPC),
+        ("DPC 10496", 10496, None, CartKind::DPC),
+    ];
+    for (name, size, sig, kind) in cases {
+        let mut ran = 0;
+        for case in 0..30 {
+            let mut rom = rng.bytes(size);
+            rom[1] = rom[0] ^ 1; // not a SuperChip pattern
+            if let Some(sig) = sig {
+                let at = 0x100 + (rng.next() as usize % 0x1000);
+                rom[at..at + sig.len()].copy_from_slice(sig);
+            }
+            // The reset vector into the cartridge, so that the random code runs.
+            let vectors = if kind == CartKind::DPC { 8192 } else { size };
+            rom[vectors - 4] = rng.next() as u8;
+            rom[vectors - 3] = 0xf0 | (rng.next() as u8 & 0x0f);
+            let mut console = match Console::new(&rom, "") {
+                Ok(c) => c,
+                // Random bytes can hold another scheme's signature too (3F's STA $3F twice).
+                Err(CartError::UnsupportedScheme { .. }) => continue,
+                Err(e) => panic!("{name}, case {case}: {e}"),
+            };
+            ran += 1;
+            assert_eq!(console.cart_kind(), kind, "{name}, case {case}");
+            for frame in 0..10 {
+                console.input_mut().sticks[0].fire = rng.next() & 1 != 0;
+                console.run_frame();
+                if frame == 4 {
+                    console.system_reset();
+                }
+            }
+            let saved = console.save_state();
+            let mut other = Console::new(&rom, "").unwrap();
+            other.load_state(&saved).unwrap_or_else(|e| panic!("{name}, case {case}: {e}"));
+            for _ in 0..3 {
+                console.run_frame();
+                other.run_frame();
+            }
+            assert_eq!(console.ram(), other.ram(), "{name}, case {case}: a restored state");
+            assert_eq!(console.screen(), other.screen(), "{name}, case {case}: a restored state");
+        }
+        assert!(ran >= 25, "{name}: only {ran} of 30 random ROMs ran");
+    }
+}
+
 #[test]
 fn structured_code_that_hammers_the_tia_and_riot() {
     // Loops that write random values to random zero-page and I/O addresses, read them back,
@@ -108,7 +166,7 @@ fn structured_code_that_hammers_the_tia_and_riot() {
 #[test]
 fn unsupported_images_are_errors() {
     let mut rng = SplitMix(1);
-    for size in [0usize, 1, 100, 1000, 3000, 6000, 10495, 12288, 65536, 100_000] {
+    for size in [0usize, 1, 100, 1000, 3000, 6000, 10240, 10495, 10496, 12288, 65536, 100_000] {
         let rom = rng.bytes(size);
         if let Ok(mut c) = Console::new(&rom, "") {
             c.run_frame();

@@ -3,7 +3,7 @@
 //! after each reset.
 
 use super::{Game, Ram};
-use crate::action::Action;
+use crate::action::{Action, Input};
 
 #[derive(Debug, Clone)]
 pub struct BeamRider {
@@ -67,8 +67,8 @@ impl Game for BeamRider {
                 | Action::LeftFire
         )
     }
-    fn starting_actions(&self) -> &'static [Action] {
-        &[Action::Right]
+    fn starting_actions(&self) -> Vec<Input> {
+        vec![Input::Play(Action::Right)]
     }
     fn difficulties(&self) -> Vec<u32> {
         vec![0, 1]

@@ -1,6 +1,6 @@
 //! Breakout: BCD score at $CD (ones, tens) and $CC (hundreds); lives at $B9. A paddle game.
 
-use super::{Game, ModeSelect, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
@@ -61,8 +61,10 @@ impl Game for Breakout {
     fn difficulties(&self) -> Vec<u32> {
         vec![0, 1]
     }
-    fn mode_select(&self) -> Option<ModeSelect> {
-        Some(ModeSelect { ram: 0xb2, frames_per_press: 1 })
+    fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
+        press_select_until(ctl, self, 0xb2, mode as i32, 1)?;
+        ctl.soft_reset(self);
+        Ok(())
     }
     fn clone_box(&self) -> Box<dyn Game> {
         Box::new(self.clone())

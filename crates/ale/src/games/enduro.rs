@@ -2,7 +2,7 @@
 //! the game ends when $AF reads $FF. No lives. ALE presses FIRE after each reset.
 
 use super::{Game, Ram};
-use crate::action::Action;
+use crate::action::{Action, Input};
 
 #[derive(Debug, Clone)]
 pub struct Enduro {
@@ -63,8 +63,8 @@ impl Game for Enduro {
                 | Action::LeftFire
         )
     }
-    fn starting_actions(&self) -> &'static [Action] {
-        &[Action::Fire]
+    fn starting_actions(&self) -> Vec<Input> {
+        vec![Input::Play(Action::Fire)]
     }
     fn clone_box(&self) -> Box<dyn Game> {
         Box::new(self.clone())

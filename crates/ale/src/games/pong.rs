@@ -1,6 +1,6 @@
 //! Pong (Video Olympics): CPU score at $8D, player score at $8E; the game ends at 21.
 
-use super::{Game, ModeSelect, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
@@ -57,8 +57,10 @@ impl Game for Pong {
     fn difficulties(&self) -> Vec<u32> {
         vec![0, 1, 2, 3]
     }
-    fn mode_select(&self) -> Option<ModeSelect> {
-        Some(ModeSelect { ram: 0x96, frames_per_press: 2 })
+    fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
+        press_select_until(ctl, self, 0x96, mode as i32, 2)?;
+        ctl.soft_reset(self);
+        Ok(())
     }
     fn clone_box(&self) -> Box<dyn Game> {
         Box::new(self.clone())

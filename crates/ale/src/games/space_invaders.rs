@@ -1,7 +1,7 @@
 //! Space Invaders: decimal score at $E8/$E6 (wrapping at 10000), lives at $C9, game over when
 //! bit 7 of $98 is set or no lives are left.
 
-use super::{Game, ModeSelect, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
@@ -67,8 +67,10 @@ impl Game for SpaceInvaders {
     fn difficulties(&self) -> Vec<u32> {
         vec![0, 1]
     }
-    fn mode_select(&self) -> Option<ModeSelect> {
-        Some(ModeSelect { ram: 0xdc, frames_per_press: 2 })
+    fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
+        press_select_until(ctl, self, 0xdc, mode as i32, 2)?;
+        ctl.soft_reset(self);
+        Ok(())
     }
     fn clone_box(&self) -> Box<dyn Game> {
         Box::new(self.clone())

@@ -4,16 +4,16 @@
 //! sees only the 4 KiB cartridge window of the bus (addresses with A12 set); bank switching
 //! happens on reads *and* writes of the hotspots, exactly as Stella's `peek`/`poke` do it.
 
+mod dpc;
+mod e0;
 mod f4;
 mod f6;
 mod f8;
+mod fe;
 mod plain;
 mod superchip;
 
 use crate::random::Mt19937;
-
-/// The most 4 KiB banks a supported scheme has (F4).
-const MAX_BANKS: usize = 8;
 
 /// The bank-switching schemes this emulator knows, named as Stella names them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -26,6 +26,9 @@ pub enum CartKind {
     F6SC,
     F4,
     F4SC,
+    E0,
+    FE,
+    DPC,
 }
 
 impl CartKind {
@@ -39,6 +42,9 @@ impl CartKind {
             CartKind::F6SC => "F6SC",
             CartKind::F4 => "F4",
             CartKind::F4SC => "F4SC",
+            CartKind::E0 => "E0",
+            CartKind::FE => "FE",
+            CartKind::DPC => "DPC",
         }
     }
 }
@@ -159,7 +165,7 @@ pub fn detect(image: &[u8]) -> Result<CartKind, CartError> {
             } else if image[..4096] == image[4096..] {
                 Ok(CartKind::K4)
             } else if is_probably_e0(image) {
-                unsupported("E0")
+                Ok(CartKind::E0)
             } else if is_probably_3e(image) {
                 unsupported("3E")
             } else if is_probably_3f(image) {
@@ -167,12 +173,12 @@ pub fn detect(image: &[u8]) -> Result<CartKind, CartError> {
             } else if is_probably_ua(image) {
                 unsupported("UA")
             } else if is_probably_fe(image) {
-                unsupported("FE")
+                Ok(CartKind::FE)
             } else {
                 Ok(CartKind::F8)
             }
         }
-        10495 | 10496 | 10240 => unsupported("DPC"),
+        10495 | 10496 | 10240 => Ok(CartKind::DPC),
         12288 => unsupported("FASC"),
         16384 => {
             if is_probably_sc(image) {
@@ -212,25 +218,32 @@ pub fn detect(image: &[u8]) -> Result<CartKind, CartError> {
 
 /// A cartridge plugged into the console.
 ///
-/// Reads below the hotspots go straight to `window` (the path every opcode fetch takes); the
-/// rest is decided by the scheme's own module.
+/// The CPU sees a 4 KiB window made of four 1 KiB slices of the ROM image: a 4 KiB bank is
+/// four consecutive slices, and segmented schemes (E0) choose each slice on its own. Reads
+/// inside `fast` have no side effect and go straight to `window` (the path every opcode fetch
+/// takes); everything else is decided by the scheme's own module, as Stella's page table sends
+/// it to the cartridge's `peek`/`poke`.
 #[derive(Debug, Clone)]
 pub struct Cartridge {
-    /// The ROM as up to eight 4 KiB banks (a 2K image is stored mirrored, as the window shows
-    /// it), indexed with `bank & 7`.
-    banks: [[u8; 4096]; MAX_BANKS],
-    /// What a read of each offset below the hotspots returns: the current bank, with the
-    /// SuperChip RAM over its read port. Kept up to date at every bank switch and RAM write,
-    /// so that such a read is one load at a fixed place and one comparison.
+    /// The program ROM (a 2K image is stored mirrored to 4K, as the window shows it).
+    image: Vec<u8>,
+    /// What a read of each window offset returns when it has no side effect: the current
+    /// slices, with the SuperChip RAM over its read port. Kept up to date at every switch and
+    /// RAM write, so that such a read is one load at a fixed place.
     window: [u8; 4096],
+    /// The image offset of each 1 KiB slice of the window.
+    slices: [usize; 4],
     kind: CartKind,
+    /// The current 4 KiB bank (the bank of slice 0 for segmented schemes).
     bank: usize,
+    /// Window offsets whose reads have no side effect.
+    fast: std::ops::Range<u16>,
     /// The end of the SuperChip RAM ports (0 without a SuperChip).
     ports_end: u16,
-    /// The first hotspot offset: reads below it have no side effect.
-    hotspots: u16,
     reset_bank: usize,
     ram: [u8; 128],
+    /// DPC's coprocessor (idle for every other scheme).
+    dpc: dpc::Dpc,
 }
 
 impl Cartridge {
@@ -240,34 +253,44 @@ impl Cartridge {
         let kind = detect(image)?;
         let swapped =
             md5 == "bc24440b59092559a1ec26055fd1270e" || md5 == "75ee371ccfc4f43e7d9b8f24e1266b55";
-        let (first_hotspot, reset_bank) = match kind {
-            CartKind::K2 | CartKind::K4 => (0x1000, 0),
-            CartKind::F8 => (f8::FIRST_HOTSPOT, f8::reset_bank(swapped)),
-            CartKind::F8SC => (f8::FIRST_HOTSPOT, 1),
-            CartKind::F6 | CartKind::F6SC => (f6::FIRST_HOTSPOT, 0),
-            CartKind::F4 | CartKind::F4SC => (f4::FIRST_HOTSPOT, 0),
+        let (fast, reset_bank) = match kind {
+            CartKind::K2 | CartKind::K4 => (0..0x1000, 0),
+            CartKind::F8 => (0..f8::FIRST_HOTSPOT, f8::reset_bank(swapped)),
+            CartKind::F8SC => (0..f8::FIRST_HOTSPOT, 1),
+            CartKind::F6 | CartKind::F6SC => (0..f6::FIRST_HOTSPOT, 0),
+            CartKind::F4 | CartKind::F4SC => (0..f4::FIRST_HOTSPOT, 0),
+            CartKind::E0 => (0..e0::FIRST_HOTSPOT, 0),
+            CartKind::FE => (0..0, 0),
+            CartKind::DPC => (dpc::FAST, dpc::RESET_BANK),
         };
         let superchip = matches!(kind, CartKind::F8SC | CartKind::F6SC | CartKind::F4SC);
-        // Stella's install() maps bank 1 for F8 (of either kind) before the first reset.
-        let initial = if matches!(kind, CartKind::F8 | CartKind::F8SC) { 1 } else { 0 };
-        let mut banks = [[0u8; 4096]; MAX_BANKS];
-        if kind == CartKind::K2 {
-            banks[0] = plain::mirrored(image);
-        } else {
-            for (bank, b) in banks.iter_mut().zip(image.chunks_exact(4096)) {
-                bank.copy_from_slice(b);
-            }
-        }
+        // Stella's install() maps bank 1 for F8 (of either kind) and DPC before the first
+        // reset.
+        let initial = match kind {
+            CartKind::F8 | CartKind::F8SC | CartKind::DPC => 1,
+            _ => 0,
+        };
+        let program = match kind {
+            CartKind::K2 => plain::mirrored(image).to_vec(),
+            CartKind::DPC => image[..dpc::PROGRAM_SIZE].to_vec(),
+            _ => image.to_vec(),
+        };
         let mut cart = Cartridge {
             window: [0; 4096],
-            banks,
+            image: program,
+            slices: [0; 4],
             kind,
             bank: initial,
+            fast,
             ports_end: if superchip { superchip::PORTS_END } else { 0 },
-            hotspots: first_hotspot,
             reset_bank,
             ram: [0; 128],
+            dpc: if kind == CartKind::DPC { dpc::Dpc::new(image) } else { dpc::Dpc::default() },
         };
+        cart.map_bank(initial);
+        if kind == CartKind::E0 {
+            cart.slices = e0::POWER_ON_SLICES.map(|s| s * 1024);
+        }
         cart.refresh_window();
         Ok(cart)
     }
@@ -280,71 +303,128 @@ impl Cartridge {
         self.ports_end != 0
     }
 
+    /// Points the four slices at 4 KiB bank `bank`.
+    fn map_bank(&mut self, bank: usize) {
+        self.bank = bank;
+        let base = (bank * 4096) % self.image.len();
+        self.slices = [base, base + 1024, base + 2048, base + 3072];
+    }
+
     fn select(&mut self, bank: usize) {
         if bank != self.bank {
-            self.bank = bank;
+            self.map_bank(bank);
             self.refresh_window();
         }
     }
 
-    /// Rebuilds `window` from the current bank and the RAM.
+    /// Points slice `segment` (0-3) at 1 KiB slice `slice` of the image.
+    fn select_slice(&mut self, segment: usize, slice: usize) {
+        let offset = slice * 1024;
+        if self.slices[segment] != offset {
+            self.slices[segment] = offset;
+            self.window[segment * 1024..][..1024]
+                .copy_from_slice(&self.image[offset..offset + 1024]);
+        }
+    }
+
+    /// Rebuilds `window` from the current slices and the RAM.
     fn refresh_window(&mut self) {
-        self.window = self.banks[self.bank & (MAX_BANKS - 1)];
+        for (segment, &offset) in self.slices.iter().enumerate() {
+            self.window[segment * 1024..][..1024]
+                .copy_from_slice(&self.image[offset..offset + 1024]);
+        }
         if self.superchip() {
             self.window[superchip::READ_PORT..][..128].copy_from_slice(&self.ram);
         }
     }
 
-    /// Console reset: select the power-on bank; SuperChip RAM is refilled from the system RNG.
-    pub fn reset(&mut self, rng: &mut Mt19937) {
+    /// Console reset at system cycle `cycles`: select the power-on bank; SuperChip RAM is
+    /// refilled from the system RNG.
+    pub fn reset(&mut self, rng: &mut Mt19937, cycles: u32) {
         if self.superchip() {
             for b in self.ram.iter_mut() {
                 *b = rng.next_u32() as u8;
             }
         }
-        self.bank = self.reset_bank;
+        match self.kind {
+            CartKind::E0 => self.slices = e0::RESET_SLICES.map(|s| s * 1024),
+            CartKind::FE => {}
+            CartKind::DPC => {
+                self.dpc.reset(cycles);
+                self.map_bank(self.reset_bank);
+            }
+            _ => self.map_bank(self.reset_bank),
+        }
         self.refresh_window();
     }
 
+    /// The system clock was rewound by `cycles` (DPC's music clock keeps its distance).
+    pub fn system_cycles_reset(&mut self, cycles: u32) {
+        if self.kind == CartKind::DPC {
+            self.dpc.system_cycles_reset(cycles);
+        }
+    }
+
+    /// An access to a hotspot of a bank-switching scheme (reads and writes alike).
     fn hotspot(&mut self, offset: u16) {
         let bank = match self.kind {
-            CartKind::K2 | CartKind::K4 => None,
+            CartKind::K2 | CartKind::K4 | CartKind::FE | CartKind::DPC => None,
             CartKind::F8 | CartKind::F8SC => f8::hotspot(offset),
             CartKind::F6 | CartKind::F6SC => f6::hotspot(offset),
             CartKind::F4 | CartKind::F4SC => f4::hotspot(offset),
+            CartKind::E0 => {
+                if let Some((segment, slice)) = e0::hotspot(offset) {
+                    self.select_slice(segment, slice);
+                }
+                None
+            }
         };
         if let Some(b) = bank {
             self.select(b);
         }
     }
 
-    /// A read of the cartridge window (`addr & 0x1000` set).
+    /// A read of the cartridge window (`addr & 0x1000` set), with the full address the CPU
+    /// drove (FE decodes A13) at system cycle `cycles` (DPC's music clock reads it).
     #[inline(always)]
-    pub fn peek(&mut self, addr: u16) -> u8 {
+    pub fn peek(&mut self, addr: u16, cycles: u32) -> u8 {
         let offset = addr & 0x0fff;
-        if offset < self.hotspots {
+        if self.fast.contains(&offset) {
             return self.window[offset as usize];
         }
-        self.peek_slow(offset)
+        self.peek_slow(addr, cycles)
     }
 
     /// The byte a read of `addr` returns, if that read is a plain ROM read (no hotspot, no RAM
     /// port): for looking at code without touching the machine.
     pub fn rom_byte(&self, addr: u16) -> Option<u8> {
         let offset = addr & 0x0fff;
-        (addr & 0x1000 != 0 && (self.ports_end..self.hotspots).contains(&offset))
+        (addr & 0x1000 != 0 && offset >= self.ports_end && self.fast.contains(&offset))
             .then(|| self.window[offset as usize])
     }
 
-    /// A read of a hotspot: the bank switches first.
+    /// A read with a side effect, or one the window cannot answer.
     #[cold]
-    fn peek_slow(&mut self, offset: u16) -> u8 {
-        self.hotspot(offset);
-        self.window[offset as usize]
+    fn peek_slow(&mut self, addr: u16, cycles: u32) -> u8 {
+        let offset = addr & 0x0fff;
+        match self.kind {
+            CartKind::FE => self.image[fe::image_offset(addr)],
+            CartKind::DPC => {
+                let (value, bank) = self.dpc.peek(offset, cycles);
+                if let Some(b) = bank {
+                    self.select(b);
+                }
+                value.unwrap_or(self.window[offset as usize])
+            }
+            _ => {
+                self.hotspot(offset);
+                self.window[offset as usize]
+            }
+        }
     }
 
-    /// A write to the cartridge window: ROM ignores it, hotspots switch banks, and the
-    /// SuperChip write port stores.
+    /// A write to the cartridge window: ROM ignores it, hotspots switch banks, the SuperChip
+    /// write port stores, and DPC's registers take it.
     pub fn poke(&mut self, addr: u16, value: u8) {
         let offset = addr & 0x0fff;
         if offset < self.ports_end {
@@ -355,12 +435,24 @@ impl Cartridge {
             }
             return;
         }
-        self.hotspot(offset);
+        match self.kind {
+            CartKind::FE => {}
+            CartKind::DPC => {
+                if let Some(b) = self.dpc.poke(offset, value) {
+                    self.select(b);
+                }
+            }
+            _ => self.hotspot(offset),
+        }
     }
 
-    /// The current bank (0 for unbanked cartridges).
+    /// The current bank (0 for unbanked cartridges; for E0, the 4 KiB bank of the first
+    /// slice).
     pub fn bank(&self) -> usize {
-        self.bank
+        match self.kind {
+            CartKind::E0 => self.slices[0] / 4096,
+            _ => self.bank,
+        }
     }
 
     /// The SuperChip RAM (all zero for cartridges without one).
@@ -369,15 +461,43 @@ impl Cartridge {
     }
 }
 
-// The ROM is not saved: only what changes (the bank, the SuperChip RAM).
+// The ROM is not saved: only what changes (the bank, the SuperChip RAM, and for the schemes
+// that have them the slices and DPC's registers). The layout of the older schemes is
+// unchanged, so their saved states still load.
 impl crate::state::Persist for Cartridge {
     fn save(&self, out: &mut Vec<u8>) {
         self.bank.save(out);
         self.ram.save(out);
+        match self.kind {
+            CartKind::E0 => self.slices.save(out),
+            CartKind::DPC => self.dpc.save(out),
+            _ => {}
+        }
     }
     fn load(&mut self, input: &mut &[u8]) -> Result<(), crate::state::StateError> {
-        self.bank.load(input)?;
+        let mut bank = 0usize;
+        bank.load(input)?;
         self.ram.load(input)?;
+        match self.kind {
+            CartKind::E0 => {
+                let mut slices = [0usize; 4];
+                slices.load(input)?;
+                if slices.iter().any(|&s| s % 1024 != 0 || s + 1024 > self.image.len()) {
+                    return Err(crate::state::StateError::Invalid("an E0 slice outside the ROM"));
+                }
+                self.slices = slices;
+            }
+            CartKind::FE => {}
+            CartKind::DPC => {
+                self.dpc.load(input)?;
+                self.map_bank(bank);
+            }
+            _ => self.map_bank(bank),
+        }
+        if bank * 4096 >= self.image.len().max(4096) {
+            return Err(crate::state::StateError::Invalid("a bank the ROM does not have"));
+        }
+        self.bank = bank;
         self.refresh_window();
         Ok(())
     }
@@ -411,7 +531,8 @@ mod tests {
         f4[0] = 1;
         assert_eq!(detect(&f4), Ok(CartKind::F4));
         assert!(matches!(detect(&[0; 3000]), Err(CartError::UnsupportedSize { .. })));
-        assert!(matches!(detect(&[0; 10495]), Err(CartError::UnsupportedScheme { .. })));
+        assert!(matches!(detect(&[0; 12288]), Err(CartError::UnsupportedScheme { .. })));
+        assert_eq!(detect(&[0; 10495]), Ok(CartKind::DPC));
         assert_eq!(detect(&[]), Err(CartError::Empty));
     }
 
@@ -444,12 +565,12 @@ mod bank_tests {
     fn f8_switches_on_reads_and_writes() {
         let mut c = Cartridge::new(&numbered_banks(2), "").unwrap();
         assert_eq!(c.kind(), CartKind::F8);
-        c.reset(&mut Mt19937::new(1));
-        assert_eq!(c.peek(0x1100), 2);
-        c.peek(0x1ff8);
-        assert_eq!(c.peek(0x1100), 1);
+        c.reset(&mut Mt19937::new(1), 0);
+        assert_eq!(c.peek(0x1100, 0), 2);
+        c.peek(0x1ff8, 0);
+        assert_eq!(c.peek(0x1100, 0), 1);
         c.poke(0x1ff9, 0);
-        assert_eq!(c.peek(0x1100), 2);
+        assert_eq!(c.peek(0x1100, 0), 2);
     }
 
     #[test]
@@ -457,15 +578,15 @@ mod bank_tests {
         let mut c = Cartridge::new(&numbered_banks(4), "").unwrap();
         assert_eq!(c.kind(), CartKind::F6);
         for b in 0..4 {
-            c.peek(0x1ff6 + b as u16);
+            c.peek(0x1ff6 + b as u16, 0);
             assert_eq!(c.bank(), b);
-            assert_eq!(c.peek(0x1200), b as u8 + 1);
+            assert_eq!(c.peek(0x1200, 0), b as u8 + 1);
         }
         let mut c = Cartridge::new(&numbered_banks(8), "").unwrap();
         assert_eq!(c.kind(), CartKind::F4);
         for b in 0..8 {
             c.poke(0x1ff4 + b as u16, 0);
-            assert_eq!(c.peek(0x1800), b as u8 + 1);
+            assert_eq!(c.peek(0x1800, 0), b as u8 + 1);
         }
     }
 
@@ -476,13 +597,13 @@ mod bank_tests {
         img[5000] = 2;
         let mut c = Cartridge::new(&img, "").unwrap();
         assert_eq!(c.kind(), CartKind::F8SC);
-        c.reset(&mut Mt19937::new(1));
+        c.reset(&mut Mt19937::new(1), 0);
         c.poke(0x1005, 0x42);
-        assert_eq!(c.peek(0x1085), 0x42);
+        assert_eq!(c.peek(0x1085, 0), 0x42);
         // Reading the write port gives the ROM underneath; writing the read port does nothing.
-        assert_eq!(c.peek(0x1005), 0xff);
+        assert_eq!(c.peek(0x1005, 0), 0xff);
         c.poke(0x1085, 0x99);
-        assert_eq!(c.peek(0x1085), 0x42);
+        assert_eq!(c.peek(0x1085, 0), 0x42);
     }
 
     #[test]
@@ -492,20 +613,20 @@ mod bank_tests {
         img[300] = 1;
         img[5000] = 2;
         let mut c = Cartridge::new(&img, "").unwrap();
-        c.reset(&mut Mt19937::new(1));
+        c.reset(&mut Mt19937::new(1), 0);
         c.poke(0x1005, 0x42);
         for hotspot in [0x1ff8, 0x1ff9, 0x1ff8] {
-            c.peek(hotspot);
-            assert_eq!(c.peek(0x1085), 0x42, "after {hotspot:04x}");
-            assert_eq!(c.peek(0x1100), c.banks[c.bank()][0x100]);
+            c.peek(hotspot, 0);
+            assert_eq!(c.peek(0x1085, 0), 0x42, "after {hotspot:04x}");
+            assert_eq!(c.peek(0x1100, 0), c.image[c.bank() * 4096 + 0x100]);
         }
         let mut saved = Vec::new();
         c.save(&mut saved);
         // A reset refills the RAM, in the bank it was in as well.
-        c.reset(&mut Mt19937::new(2));
-        assert_eq!(c.peek(0x1085), c.ram()[5]);
+        c.reset(&mut Mt19937::new(2), 0);
+        assert_eq!(c.peek(0x1085, 0), c.ram()[5]);
         c.load(&mut saved.as_slice()).unwrap();
-        assert_eq!(c.peek(0x1085), 0x42);
+        assert_eq!(c.peek(0x1085, 0), 0x42);
         assert_eq!(c.rom_byte(0x1085), None, "the RAM is not ROM");
     }
 
@@ -514,7 +635,138 @@ mod bank_tests {
         let mut img = vec![0u8; 2048];
         img[0x10] = 7;
         let mut c = Cartridge::new(&img, "").unwrap();
-        assert_eq!(c.peek(0x1010), 7);
-        assert_eq!(c.peek(0x1810), 7);
+        assert_eq!(c.peek(0x1010, 0), 7);
+        assert_eq!(c.peek(0x1810, 0), 7);
+    }
+}
+
+#[cfg(test)]
+mod segmented_tests {
+    use super::*;
+
+    /// An 8K image whose every byte names its 1K slice, with an E0 signature in slice 7.
+    fn numbered_slices() -> Vec<u8> {
+        let mut img: Vec<u8> = (0..8192).map(|i| (i / 1024) as u8 + 1).collect();
+        img[7 * 1024 + 0x200..][..3].copy_from_slice(&[0x8d, 0xe0, 0x1f]); // STA $1FE0
+        img[5] = 0xee; // no SuperChip pattern
+        img
+    }
+
+    #[test]
+    fn e0_segments_switch_one_by_one_and_the_last_is_fixed() {
+        let mut c = Cartridge::new(&numbered_slices(), "").unwrap();
+        assert_eq!(c.kind(), CartKind::E0);
+        c.reset(&mut Mt19937::new(1), 0);
+        let show = |c: &mut Cartridge| [0x1000, 0x1400, 0x1800, 0x1d00].map(|a| c.peek(a, 0));
+        assert_eq!(show(&mut c), [5, 6, 7, 8], "slices 4, 5, 6 and 7 after a reset");
+        c.peek(0x1fe1, 0);
+        c.poke(0x1fea, 0);
+        c.peek(0x1ff3, 0);
+        assert_eq!(show(&mut c), [2, 3, 4, 8]);
+        c.peek(0x1fe7, 0);
+        assert_eq!(show(&mut c), [8, 3, 4, 8]);
+        // A hotspot read returns the fixed slice's byte; the vectors stay in slice 7.
+        assert_eq!(c.peek(0x1ffc, 0), 8);
+        use crate::state::Persist;
+        let mut saved = Vec::new();
+        c.save(&mut saved);
+        c.reset(&mut Mt19937::new(1), 0);
+        c.load(&mut saved.as_slice()).unwrap();
+        assert_eq!(show(&mut c), [8, 3, 4, 8], "slices survive a save and load");
+        assert_eq!(c.rom_byte(0x1ffc), None, "hotspot page reads are not plain ROM");
+        assert_eq!(c.rom_byte(0x1400), Some(3));
+    }
+
+    #[test]
+    fn fe_banks_follow_address_line_13() {
+        let mut img = vec![0u8; 8192];
+        img[..4096].fill(1);
+        img[4096..].fill(2);
+        img[100..105].copy_from_slice(&[0x20, 0x00, 0xd0, 0xc6, 0xc5]);
+        let mut c = Cartridge::new(&img, "").unwrap();
+        assert_eq!(c.kind(), CartKind::FE);
+        assert_eq!(c.peek(0xf200, 0), 1, "$Fxxx: the first bank");
+        assert_eq!(c.peek(0xd200, 0), 2, "$Dxxx: the second bank");
+        assert_eq!(c.peek(0x1200, 0), 2, "A13 clear");
+        assert_eq!(c.peek(0x3200, 0), 1, "A13 set");
+        c.poke(0xf1fe, 9);
+        assert_eq!(c.peek(0xf200, 0), 1, "writes change nothing");
+    }
+
+    fn dpc_image() -> Vec<u8> {
+        let mut img = vec![0u8; 10495];
+        img[..4096].fill(0x10);
+        img[4096..8192].fill(0x20);
+        for (i, b) in img[8192..10240].iter_mut().enumerate() {
+            *b = (i % 251) as u8;
+        }
+        img
+    }
+
+    #[test]
+    fn dpc_fetchers_count_down_through_the_display_data() {
+        let mut c = Cartridge::new(&dpc_image(), "").unwrap();
+        assert_eq!(c.kind(), CartKind::DPC);
+        c.reset(&mut Mt19937::new(1), 0);
+        assert_eq!(c.peek(0x1200, 0), 0x20, "bank 1 after a reset");
+        // Fetcher 2: counter 0x0105 (low byte at $1052, high bits at $105A), top 0x04,
+        // bottom 0x01.
+        c.poke(0x1052, 0x05);
+        c.poke(0x105a, 0x01);
+        c.poke(0x1042, 0x04);
+        c.poke(0x104a, 0x01);
+        for k in 0..3u16 {
+            let counter = 0x105 - k;
+            let expected = ((2047 - counter) % 251) as u8;
+            assert_eq!(c.peek(0x100a, 0), expected, "data fetch {k}");
+        }
+        // The flag was raised when the counter passed the top (0x04): the masked fetch at
+        // 0x02 shows the data; at the bottom (0x01) the flag drops, and stays down below it.
+        assert_eq!(c.peek(0x1012, 0), ((2047 - 0x102) % 251) as u8, "masked fetch, flag up");
+        assert_eq!(c.peek(0x103a, 0), 0x00, "flag register at the bottom");
+        assert_eq!(c.peek(0x1012, 0), 0, "masked fetch, flag down");
+        c.peek(0x1ff8, 0);
+        assert_eq!(c.peek(0x1200, 0), 0x10, "hotspot $1FF8 selects bank 0");
+        c.poke(0x1ff9, 0);
+        assert_eq!(c.peek(0x1200, 0), 0x20);
+    }
+
+    #[test]
+    fn dpc_random_numbers_are_clocked_by_every_cartridge_access() {
+        let mut c = Cartridge::new(&dpc_image(), "").unwrap();
+        c.reset(&mut Mt19937::new(1), 0);
+        c.poke(0x1070, 0); // reset the generator to 1
+                           // Each access clocks first; the read itself is the second clock after the reset.
+        let mut lfsr = 1u8;
+        let clock = |lfsr: &mut u8| {
+            const F: [u8; 16] = [1, 0, 0, 1, 0, 1, 1, 0, 0, 1, 1, 0, 1, 0, 0, 1];
+            let i = ((*lfsr >> 3) & 7) | if *lfsr & 0x80 != 0 { 8 } else { 0 };
+            *lfsr = (*lfsr << 1) | F[i as usize];
+        };
+        clock(&mut lfsr);
+        assert_eq!(c.peek(0x1000, 0), lfsr);
+        // Plain ROM pages do not clock it; the hotspot page does.
+        c.peek(0x1200, 0);
+        c.peek(0x1fc0, 0);
+        clock(&mut lfsr);
+        clock(&mut lfsr);
+        assert_eq!(c.peek(0x1001, 0), lfsr);
+        assert_ne!(lfsr, 0, "the generator never sticks at zero here");
+    }
+
+    #[test]
+    fn dpc_music_fetchers_follow_the_cpu_clock() {
+        let mut c = Cartridge::new(&dpc_image(), "").unwrap();
+        c.reset(&mut Mt19937::new(1), 0);
+        // Fetcher 5 in music mode: top 9, bottom 4, counter low 9.
+        c.poke(0x1045, 9);
+        c.poke(0x104d, 4);
+        c.poke(0x105d, 0x10); // music mode on
+        c.poke(0x1055, 0);
+        // 1193191.67 / 15750 = 75.76 CPU cycles per music clock: at cycle 76 one clock has
+        // passed, the counter is 8, above the bottom: the amplitude is voice 0's.
+        assert_eq!(c.peek(0x1005, 76), 0x04);
+        // Five more clocks (379 cycles): 8 - 5 = 3, at or below the bottom: silent.
+        assert_eq!(c.peek(0x1005, 76 + 379), 0x00);
     }
 }

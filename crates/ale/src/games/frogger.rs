@@ -1,0 +1,68 @@
+//! Frogger: a four-digit BCD score at $CE/$CC, lives at $D0, which reads $FF once the last frog
+//! is lost. Modes are the one-player variations, stored at $DD as the odd numbers.
+
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use crate::action::Action;
+
+#[derive(Debug, Clone)]
+pub struct Frogger {
+    reward: i32,
+    score: i32,
+    terminal: bool,
+    lives: i32,
+}
+
+impl Frogger {
+    pub fn new() -> Self {
+        Frogger { reward: 0, score: 0, terminal: false, lives: 4 }
+    }
+}
+
+impl Game for Frogger {
+    fn id(&self) -> &'static str {
+        "frogger"
+    }
+    fn step(&mut self, ram: &mut Ram) {
+        let score = ram.bcd2(0xce, 0xcc);
+        self.reward = score - self.score;
+        self.score = score;
+        self.lives = ram.read(0xd0);
+        self.terminal = ram.read(0xd0) == 0xff;
+    }
+    fn reward(&self) -> i32 {
+        self.reward
+    }
+    fn is_terminal(&self) -> bool {
+        self.terminal
+    }
+    fn lives(&self) -> i32 {
+        if self.terminal {
+            0
+        } else {
+            self.lives
+        }
+    }
+    fn reset(&mut self) {
+        *self = Frogger::new();
+    }
+    fn is_minimal(&self, a: Action) -> bool {
+        matches!(a, Action::Noop | Action::Up | Action::Right | Action::Left | Action::Down)
+    }
+    fn modes(&self) -> Vec<u32> {
+        vec![0, 1, 2]
+    }
+    fn difficulties(&self) -> Vec<u32> {
+        vec![0, 1]
+    }
+    fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
+        // The even variations are for two players.
+        press_select_until(ctl, self, 0xdd, 1 + 2 * mode as i32, 2)?;
+        ctl.soft_reset(self);
+        Ok(())
+    }
+    fn clone_box(&self) -> Box<dyn Game> {
+        Box::new(self.clone())
+    }
+}
+
+atari2600::persist_fields!(Frogger { reward, score, terminal, lives });

@@ -1,0 +1,81 @@
+//! River Raid: each score digit is a sprite offset (digit * 8) at RAM 77..87, odd bytes; the
+//! lives byte at $C0 reads $58 before the first life and $59 on the last, so both end it.
+
+use super::{Game, Ram};
+use crate::action::{Action, ALL_ACTIONS};
+
+#[derive(Debug, Clone)]
+pub struct RiverRaid {
+    reward: i32,
+    score: i32,
+    terminal: bool,
+    lives_byte: i32,
+}
+
+impl RiverRaid {
+    pub fn new() -> Self {
+        RiverRaid { reward: 0, score: 0, terminal: false, lives_byte: 0x58 }
+    }
+
+    fn numeric_lives(&self) -> i32 {
+        match self.lives_byte {
+            0x58 => 4,
+            0x59 => 1,
+            b => b / 8 + 1,
+        }
+    }
+}
+
+/// A score digit from its sprite offset; anything else reads as 0, as ALE's table does.
+fn digit(v: i32) -> i32 {
+    if v % 8 == 0 && v <= 72 {
+        v / 8
+    } else {
+        0
+    }
+}
+
+impl Game for RiverRaid {
+    fn id(&self) -> &'static str {
+        "riverraid"
+    }
+    fn step(&mut self, ram: &mut Ram) {
+        let mut score = 0;
+        for (addr, weight) in [(87, 1), (85, 10), (83, 100), (81, 1000), (79, 10000), (77, 100000)]
+        {
+            score += weight * digit(ram.read(addr));
+        }
+        self.reward = score - self.score;
+        self.score = score;
+        let byte = ram.read(0xc0);
+        self.terminal = byte == 0x58 && self.lives_byte == 0x59;
+        self.lives_byte = byte;
+    }
+    fn reward(&self) -> i32 {
+        self.reward
+    }
+    fn is_terminal(&self) -> bool {
+        self.terminal
+    }
+    fn lives(&self) -> i32 {
+        if self.terminal {
+            0
+        } else {
+            self.numeric_lives()
+        }
+    }
+    fn reset(&mut self) {
+        *self = RiverRaid::new();
+    }
+    fn is_minimal(&self, a: Action) -> bool {
+        ALL_ACTIONS.contains(&a)
+    }
+    fn difficulties(&self) -> Vec<u32> {
+        vec![0, 1]
+    }
+    fn clone_box(&self) -> Box<dyn Game> {
+        Box::new(self.clone())
+    }
+}
+
+atari2600::persist_fields!(RiverRaid { reward, score, terminal, lives_byte });
