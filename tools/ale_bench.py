@@ -14,6 +14,7 @@ import sys
 import time
 
 import ale_py
+import ale_py.roms
 
 PINNED = "0.12.1"
 

@@ -19,6 +19,7 @@ import json
 import sys
 
 import ale_py
+import ale_py.roms
 import numpy as np
 
 PINNED = "0.12.1"

@@ -12,6 +12,7 @@ import json
 import pathlib
 
 import ale_py
+import ale_py.roms
 
 assert ale_py.__version__ == "0.12.1", f"need ale-py 0.12.1, found {ale_py.__version__}"
 roms = pathlib.Path(ale_py.__file__).parent / "roms"

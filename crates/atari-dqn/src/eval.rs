@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{bail, Result};
-use atari_env::{Preset, RomImage};
+use atari_env::{AtariConfig, Preset, RomImage};
 use clap::Args;
 use dqn::eval::{
     evaluate_agent, load_network, locate_model, EpisodeResult, EvalConfig, Recording, VideoFormat,
@@ -13,7 +13,7 @@ use dqn::eval::{
 };
 use dqn::Config;
 
-use crate::game::GameArgs;
+use crate::game::{require_rules, GameArgs, ModeArgs};
 use crate::output::emit;
 use crate::signals::StopSignals;
 
@@ -25,6 +25,8 @@ pub struct EvalArgs {
     model: PathBuf,
     #[command(flatten)]
     game: GameArgs,
+    #[command(flatten)]
+    mode: ModeArgs,
     // Every number accepts a leading minus, so that a negative one is refused by its own
     // check with the valid range instead of being taken for an unknown flag.
     /// Games to play (each a whole game: all lives, up to 108,000 frames), at most 1,000,000.
@@ -115,13 +117,15 @@ pub fn run(args: EvalArgs) -> Result<ExitCode> {
             c
         }
     };
+    let game_id = args.game.game_id()?;
     let rom = match &source.run_config {
         Some(run) => {
-            if let Some(id) = args.game.game.as_deref().filter(|id| *id != run.game) {
+            if let Some(id) = game_id.filter(|id| id.rom.id != run.game) {
                 bail!(
-                    "{} trained on `{}`, not `{id}`; leave out --game to evaluate it on {}",
+                    "{} trained on `{}`, not `{}`; leave out --game to evaluate it on {}",
                     args.model.display(),
                     run.game,
+                    id.rom.id,
                     run.game
                 );
             }
@@ -129,6 +133,7 @@ pub fn run(args: EvalArgs) -> Result<ExitCode> {
         }
         None => args.game.load()?,
     };
+    require_rules(&rom, "eval")?;
     let game = match rom.info {
         Some(info) => info.id.to_string(),
         None => rom.path.file_stem().map_or("game".into(), |s| s.to_string_lossy().into_owned()),
@@ -148,10 +153,43 @@ pub fn run(args: EvalArgs) -> Result<ExitCode> {
     if let Some(n) = args.fire_starts {
         eval.fire_starts = n;
     }
+    // A Gymnasium id plays on its settings (those the run trained on, unless the id says
+    // otherwise: a v5-trained agent evaluated on `-v4`, without sticky actions).
+    if let Some(registered) = game_id.as_ref().and_then(AtariConfig::registered) {
+        let id = game_id.as_ref().map(|i| i.canonical()).unwrap_or_default();
+        let trained = eval.base_env();
+        if source.run_config.is_some()
+            && (trained.frameskip != registered.frameskip
+                || trained.repeat_action_probability != registered.repeat_action_probability)
+        {
+            say!(
+                "note: the run trained with frameskip {} and sticky actions {}; playing on {id}'s \
+                 frameskip {} and sticky actions {}",
+                trained.frameskip,
+                trained.repeat_action_probability,
+                registered.frameskip,
+                registered.repeat_action_probability
+            );
+        }
+        eval.frameskip = Some(registered.frameskip);
+        eval.repeat_action_probability = Some(registered.repeat_action_probability);
+        if let Some(line) = game_id.as_ref().and_then(AtariConfig::describe_id) {
+            say!("{line}");
+        }
+    }
+    if args.mode.mode.is_some() {
+        eval.mode = args.mode.mode;
+    }
+    if args.mode.difficulty.is_some() {
+        eval.difficulty = args.mode.difficulty;
+    }
     eval.episodes = args.episodes;
     eval.epsilon = args.epsilon;
     eval.seed = args.seed;
-    eval.max_episode_frames = args.max_episode_frames;
+    if args.max_episode_frames != MAX_EPISODE_FRAMES {
+        eval.max_episode_frames = args.max_episode_frames;
+    }
+    eval.base_env().check_game(&rom.md5)?;
 
     let image = RomImage::from(&rom);
     let env = eval.pipeline(&image)?;

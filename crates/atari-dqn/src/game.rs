@@ -3,14 +3,16 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
-use atari_roms::Rom;
+use atari_roms::{GameId, Rom};
 use clap::Args;
 
 use crate::roms::rom_dir;
 
 #[derive(Args, Debug, Clone)]
 pub struct GameArgs {
-    /// Game by ALE's ROM id (`breakout`, `pong`, ...); installed on demand.
+    /// Game by ALE's ROM id (`breakout`, `ms_pacman`, any case) or by a Gymnasium id as ale-py
+    /// 0.12.1 registers it (`ALE/MsPacman-v5`, `MsPacman-v4`, `MsPacmanNoFrameskip-v4`, ...;
+    /// `train` and `eval` then use that id's frameskip and sticky actions); installed on demand.
     #[arg(long, value_name = "ID", conflicts_with = "rom")]
     pub game: Option<String>,
     /// Game from a ROM file instead.
@@ -21,7 +23,60 @@ pub struct GameArgs {
     pub allow_unknown_rom: bool,
 }
 
+/// `--mode N --difficulty N`: one of the game's modes and difficulties (Machado et al.
+/// 2018's flavours, ALE's `setMode`/`setDifficulty`).
+#[derive(Args, Debug, Clone, Default)]
+pub struct ModeArgs {
+    /// Game mode (one of the game's; a wrong one is refused with the list) [default: the
+    /// game's default mode].
+    #[arg(long, value_name = "N")]
+    pub mode: Option<u32>,
+    /// Difficulty switches (one of the game's) [default: 0].
+    #[arg(long, value_name = "N")]
+    pub difficulty: Option<u32>,
+}
+
+/// Whether ALE's game layer has the game's rules (reward, lives, game over) for this ROM.
+pub fn has_rules(rom: &Rom) -> bool {
+    ale::games::for_md5(&rom.md5).is_some()
+}
+
+/// How a message names a ROM: its ALE id, else its file.
+pub fn rom_name(rom: &Rom) -> String {
+    rom.info.map_or_else(|| rom.path.display().to_string(), |i| i.id.to_string())
+}
+
+/// The note `emulate` and `observe` print once for a ROM without rules, which they play all
+/// the same.
+pub fn note_if_without_rules(rom: &Rom) {
+    if !has_rules(rom) {
+        say!(
+            "note: {} has no game rules here: reward is always 0 and the game never ends",
+            rom_name(rom)
+        );
+    }
+}
+
+/// Refuses, for `command` (train, eval), a ROM without rules: its reward would always be 0
+/// and its games would never end.
+pub fn require_rules(rom: &Rom, command: &str) -> Result<()> {
+    if !has_rules(rom) {
+        bail!(
+            "{} has no game rules here (no reward, lives or game over), so {command} cannot use \
+             it: its reward would always be 0 and its games would never end; pick a game marked \
+             trainable in `atari-dqn roms list` (emulate and observe play any ROM)",
+            rom_name(rom)
+        );
+    }
+    Ok(())
+}
+
 impl GameArgs {
+    /// The `--game` id read as [`atari_roms::parse_game_id`] reads it (`None` without --game).
+    pub fn game_id(&self) -> Result<Option<GameId>> {
+        Ok(self.game.as_deref().map(atari_roms::parse_game_id).transpose()?)
+    }
+
     /// Loads the chosen ROM, installing ALE's ROMs first when the game is missing.
     pub fn load(&self) -> Result<Rom> {
         match (&self.game, &self.rom) {

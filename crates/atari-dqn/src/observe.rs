@@ -8,13 +8,15 @@ use anyhow::{anyhow, Context, Result};
 use atari_env::{observe, RomImage};
 use clap::Args;
 
-use crate::game::GameArgs;
+use crate::game::{note_if_without_rules, GameArgs, ModeArgs};
 use crate::output::write_atomically;
 
 #[derive(Args)]
 pub struct ObserveArgs {
     #[command(flatten)]
     game: GameArgs,
+    #[command(flatten)]
+    mode: ModeArgs,
     /// One action per line: an index into the game's minimal action set.
     #[arg(long, value_name = "FILE")]
     actions: PathBuf,
@@ -26,9 +28,11 @@ pub struct ObserveArgs {
 
 pub fn run(args: ObserveArgs) -> Result<()> {
     let rom = args.game.load()?;
+    note_if_without_rules(&rom);
     let text = fs::read_to_string(&args.actions)
         .with_context(|| format!("cannot read the actions file {}", args.actions.display()))?;
-    let mut env = observe::pipeline(&RomImage::from(&rom))
+    let image = RomImage::from(&rom);
+    let mut env = observe::pipeline_in_mode(&image, args.mode.mode, args.mode.difficulty)
         .with_context(|| format!("cannot start {}", rom.path.display()))?;
     let actions = observe::parse_actions(&text, env.num_actions())
         .map_err(|e| anyhow!("{}: {e}", args.actions.display()))?;

@@ -26,7 +26,8 @@ enum RomsCommand {
         #[arg(long, value_name = "DIR")]
         from: Option<PathBuf>,
     },
-    /// Show every game ALE supports, whether it is installed, and its MD5.
+    /// Show every game ALE supports, whether it is installed, whether it is trainable (has
+    /// game rules), and its MD5.
     List,
     /// Check one ROM (installing it first when --game names a missing one) and describe it.
     Check {
@@ -58,15 +59,26 @@ pub fn run(args: RomsArgs) -> Result<()> {
         }
         RomsCommand::List => {
             let mut out = format!("ROM directory: {}\n", store.dir.display());
-            out += &format!("{:<24} {:<10} {:<32} {:>7}\n", "id", "installed", "md5", "bytes");
-            let mut count = 0;
+            let row = |id: &str, here: &str, rules: &str, md5: &str, size: &str| {
+                format!("{id:<24} {here:<10} {rules:<10} {md5:<32} {size:>7}\n")
+            };
+            out += &row("id", "installed", "trainable", "md5", "bytes");
+            let (mut count, mut trainable) = (0, 0);
             for info in SUPPORTED {
                 let here = store.is_installed(info);
                 count += here as usize;
-                let mark = if here { "yes" } else { "no" };
-                out += &format!("{:<24} {:<10} {:<32} {:>7}\n", info.id, mark, info.md5, info.size);
+                // Trainable: ALE's game layer has its rules (reward, lives, game over).
+                let rules = ale::games::for_md5(info.md5).is_some();
+                trainable += rules as usize;
+                let yes = |b: bool| if b { "yes" } else { "no" };
+                out += &row(info.id, yes(here), yes(rules), info.md5, &info.size.to_string());
             }
             out += &format!("{count} of {} installed\n", SUPPORTED.len());
+            out += &format!(
+                "{trainable} of {} trainable (with game rules: reward, lives, game over); train \
+                 and eval need one, emulate and observe play any\n",
+                SUPPORTED.len()
+            );
             emit(&out)
         }
         RomsCommand::Check { game } => {

@@ -4,11 +4,12 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
-use atari_env::RomImage;
+use atari_env::{AtariConfig, RomImage};
+use atari_roms::GameId;
 use clap::Args;
 use dqn::{AtariVector, Catch, Config, EnvPreset, Environment, Finish, ProgressBar, Trainer};
 
-use crate::game::GameArgs;
+use crate::game::{require_rules, GameArgs};
 use crate::signals::StopSignals;
 
 #[derive(Args)]
@@ -66,12 +67,32 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
                 dir.display()
             )
         })?;
-        if let Some(id) = args.game.game.as_deref().filter(|id| *id != saved.game) {
-            bail!(
-                "{} trains `{}`, not `{id}`; leave out --game to resume it",
-                dir.display(),
-                saved.game
-            );
+        if let Some(id) = args.game.game_id()? {
+            if id.rom.id != saved.game {
+                bail!(
+                    "{} trains `{}`, not `{}`; leave out --game to resume it",
+                    dir.display(),
+                    saved.game,
+                    id.rom.id
+                );
+            }
+            let mut with_id = saved.clone();
+            apply_game_id(&mut with_id, &id, &mut Default::default())?;
+            if with_id != saved {
+                bail!(
+                    "{} was not trained on {}'s settings ({}); leave out --game to resume it",
+                    dir.display(),
+                    id.canonical(),
+                    with_id
+                        .differences(&saved)
+                        .into_iter()
+                        .map(|(k, (id_value, run_value))| format!(
+                            "{k} {id_value}, the run's {run_value}"
+                        ))
+                        .collect::<Vec<_>>()
+                        .join("; ")
+                );
+            }
         }
         return match saved.env_preset {
             EnvPreset::Catch => {
@@ -79,6 +100,7 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
             }
             _ => {
                 let rom = args.game.load_for_run(&saved)?;
+                require_rules(&rom, "train")?;
                 train(resume(dir, &overrides, |c| atari(&rom, c))?, &signals)
             }
         };
@@ -94,9 +116,9 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
             sources.insert(k, format!("--config {}", file.display()));
         }
     }
-    if let Some(id) = &args.game.game {
-        config.apply_overrides(&[format!("game={id}")])?;
-        sources.insert("game".into(), "--game".into());
+    let game_id = args.game.game_id()?;
+    if let Some(id) = &game_id {
+        apply_game_id(&mut config, id, &mut sources)?;
     }
     config.apply_overrides(&overrides)?;
     for o in &overrides {
@@ -110,6 +132,10 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
         EnvPreset::Catch => None,
         _ => {
             let rom = args.game.load_or_configured(&config.game)?;
+            require_rules(&rom, "train")?;
+            if let Some(base) = config.base_env() {
+                base.check_game(&rom.md5)?;
+            }
             record_rom(&mut config, &rom, args.game.rom.as_deref())?;
             if args.game.rom.is_some() {
                 for k in ["game", "rom", "rom_md5"] {
@@ -122,6 +148,9 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
     if args.print_config {
         print!("{}", with_sources(&config.to_toml(), &sources));
         return Ok(ExitCode::SUCCESS);
+    }
+    if let Some(line) = game_id.as_ref().and_then(AtariConfig::describe_id) {
+        say!("{line}");
     }
     for w in config.warnings() {
         say!("warning: {w}");
@@ -157,6 +186,35 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
         remove_if_unused(&dir);
     }
     result
+}
+
+/// Sets the game of `--game ID` and, for a Gymnasium id, the base-env keys it implies
+/// (`frameskip`, `repeat_action_probability`, `max_num_frames_per_episode`: what ale-py
+/// registers the id with), each with the source `--game ID` for `--print-config`. An ALE id
+/// sets only the game: the preset's base env stays as it is.
+fn apply_game_id(
+    config: &mut Config,
+    id: &GameId,
+    sources: &mut std::collections::BTreeMap<String, String>,
+) -> Result<()> {
+    let mut overrides = vec![format!("game={}", id.rom.id)];
+    if let Some(base) = AtariConfig::registered(id) {
+        overrides.push(format!("frameskip={}", base.frameskip));
+        overrides.push(format!("repeat_action_probability={}", base.repeat_action_probability));
+        if let Some(n) = base.max_num_frames_per_episode {
+            overrides.push(format!("max_num_frames_per_episode={n}"));
+        }
+    }
+    config.apply_overrides(&overrides).with_context(|| format!("--game {}", id.canonical()))?;
+    let source = match id.flavour {
+        None => "--game".to_string(),
+        Some(_) => format!("--game {}", id.canonical()),
+    };
+    for o in &overrides {
+        let key = o.split_once('=').map_or(o.as_str(), |(k, _)| k);
+        sources.insert(key.to_string(), source.clone());
+    }
+    Ok(())
 }
 
 /// A default run directory that the run could not start in holds at most its lock: it goes,
@@ -221,7 +279,15 @@ fn atari(rom: &atari_roms::Rom, c: &Config) -> Result<AtariVector, dqn::DqnError
     let Some(preset) = c.env_preset.atari() else {
         return Err(dqn::DqnError::Config(format!("{} is not an Atari preset", c.env_preset)));
     };
-    AtariVector::new(&RomImage::from(rom), preset, c.num_envs, c.threads, c.fire_starts)
+    let base = c.base_env().unwrap_or_else(|| preset.base_config());
+    AtariVector::with_base(
+        &RomImage::from(rom),
+        preset,
+        &base,
+        c.num_envs,
+        c.threads,
+        c.fire_starts,
+    )
 }
 
 fn resume<E: Environment>(

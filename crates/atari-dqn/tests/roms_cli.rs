@@ -249,3 +249,30 @@ fn list_into_a_closed_pipe_exits_quietly() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// `roms list` says which games are trainable: those whose rules (reward, lives, game over)
+/// ALE's game layer has here, as `ale::games` reports them, with a count.
+#[test]
+fn list_marks_the_trainable_games_and_counts_them() {
+    let (ok, out, err) = run(&mut atari_dqn(&["roms", "list"]));
+    assert!(ok, "{err}");
+    let header = out.lines().nth(1).unwrap();
+    assert_eq!(
+        header.split_whitespace().collect::<Vec<_>>(),
+        ["id", "installed", "trainable", "md5", "bytes"]
+    );
+    let mut trainable = 0;
+    for info in atari_roms::SUPPORTED {
+        let line = out.lines().find(|l| l.starts_with(&format!("{} ", info.id))).unwrap();
+        let columns: Vec<&str> = line.split_whitespace().collect();
+        let rules = ale::games::for_md5(info.md5).is_some();
+        trainable += rules as usize;
+        assert_eq!(columns[2], if rules { "yes" } else { "no" }, "{line}");
+        assert_eq!(columns[3], info.md5, "{line}");
+    }
+    assert!(trainable > 0);
+    let count = format!("{trainable} of 108 trainable");
+    assert!(out.lines().any(|l| l.starts_with(&count)), "{out}");
+    let line = out.lines().find(|l| l.starts_with("breakout ")).unwrap();
+    assert_eq!(line.split_whitespace().nth(2), Some("yes"), "{line}");
+}

@@ -208,11 +208,11 @@ fn a_run_on_a_rom_file_records_it_and_resumes_only_on_that_rom() {
     let breakout = store
         .load_or_install("breakout", |m| eprintln!("note: {m}"))
         .unwrap_or_else(|e| panic!("the tests need ALE's Breakout ROM: {e}"));
-    // A ROM ALE does not know: Breakout with one byte of its last bank changed.
+    // A copy of Breakout's ROM under another name. (A ROM ALE does not know has no game
+    // rules, and train refuses it: see games_cli.rs.)
     let mut bytes = breakout.bytes.clone();
     let last = bytes.len() - 100;
-    bytes[last] ^= 0xff;
-    let rom = root.path().join("hacked-breakout.bin");
+    let rom = root.path().join("my-breakout.bin");
     std::fs::write(&rom, &bytes).unwrap();
     let dir = root.path().join("run");
     let d = dir.to_str().unwrap();
@@ -229,12 +229,11 @@ fn a_run_on_a_rom_file_records_it_and_resumes_only_on_that_rom() {
         "checkpoint_every=100",
     ];
     let r = rom.to_str().unwrap();
-    let (code, err) =
-        run(atari_dqn(&["train", "--rom", r, "--allow-unknown-rom", "--run-dir", d]).args(budget));
+    let (code, err) = run(atari_dqn(&["train", "--rom", r, "--run-dir", d]).args(budget));
     assert_eq!(code, Some(0), "{err}");
     let config = std::fs::read_to_string(dir.join("config.toml")).unwrap();
     let md5 = format!("{:x}", md5::compute(&bytes));
-    assert!(config.contains("game = \"hacked-breakout\""), "{config}");
+    assert!(config.contains("game = \"breakout\""), "{config}");
     assert!(config.contains(&format!("rom_md5 = \"{md5}\"")), "{config}");
     let canonical = std::fs::canonicalize(&rom).unwrap();
     assert!(config.contains(&format!("rom = \"{}\"", canonical.display())), "{config}");
@@ -248,7 +247,7 @@ fn a_run_on_a_rom_file_records_it_and_resumes_only_on_that_rom() {
     assert_eq!(code, Some(0), "{err}");
     assert!(err.contains("episode 1/1"), "{err}");
     // A different ROM under that name is refused, naming both MD5s.
-    bytes[last] ^= 0x0f;
+    bytes[last] ^= 0xff;
     std::fs::write(&rom, &bytes).unwrap();
     let (code, err) = run(&mut atari_dqn(&["train", "--resume", d, "--set", "total_steps=250"]));
     assert_eq!(code, Some(1), "{err}");

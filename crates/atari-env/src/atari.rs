@@ -4,7 +4,8 @@ use std::fmt;
 use std::str::FromStr;
 use std::sync::Arc;
 
-use ale::{Action, Ale, AleSettings, Palette};
+use ale::{Action, Ale, AleError, AleSettings, Palette};
+use atari_roms::{Flavour, GameId};
 
 use atari2600::state::{Persist, StateError};
 
@@ -76,13 +77,121 @@ impl fmt::Display for ObsType {
     }
 }
 
-/// The constructor arguments of ale-py's `AtariEnv` that this crate supports (an integer
-/// frameskip; no continuous actions, sound or rendering).
+/// ale-py's `frameskip`: a fixed number of frames per step, or a tuple `(low, high)` from which
+/// each step draws its count with `self.np_random.integers(low, high)` (`high` excluded), as
+/// the `-v0`/`-v4` ids' `(2, 5)` does.
+///
+/// As text (`--set`, config files) a fixed count is an integer (`4`) and a range is
+/// `"low..high"` with `high` excluded, as in Rust and numpy: `"2..5"` draws 2, 3 or 4.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Frameskip {
+    Fixed(u32),
+    /// `low..high`: uniform over `low` to `high - 1`.
+    Uniform {
+        low: u32,
+        high: u32,
+    },
+}
+
+impl Frameskip {
+    /// The count of a fixed frameskip; `None` for a drawn one.
+    pub fn fixed(self) -> Option<u32> {
+        match self {
+            Frameskip::Fixed(n) => Some(n),
+            Frameskip::Uniform { .. } => None,
+        }
+    }
+
+    /// The largest number of frames one step can play.
+    pub fn max(self) -> u32 {
+        match self {
+            Frameskip::Fixed(n) => n,
+            Frameskip::Uniform { high, .. } => high.saturating_sub(1),
+        }
+    }
+
+    /// The mean number of frames per step.
+    pub fn mean(self) -> f64 {
+        match self {
+            Frameskip::Fixed(n) => f64::from(n),
+            Frameskip::Uniform { low, high } => (f64::from(low) + f64::from(high) - 1.0) / 2.0,
+        }
+    }
+
+    /// What ale-py checks in its constructor: a positive count, or `0 < low < high`.
+    pub fn check(self) -> Result<(), &'static str> {
+        match self {
+            Frameskip::Fixed(0) => Err("frameskip must be positive"),
+            Frameskip::Uniform { low: 0, .. } => {
+                Err("the lower bound of a stochastic frameskip must be positive")
+            }
+            Frameskip::Uniform { low, high } if low >= high => Err(
+                "the lower bound of a stochastic frameskip must be strictly less than the upper \
+                 bound (low..high, high excluded)",
+            ),
+            _ => Ok(()),
+        }
+    }
+}
+
+impl From<u32> for Frameskip {
+    fn from(n: u32) -> Frameskip {
+        Frameskip::Fixed(n)
+    }
+}
+
+/// `4` or `2..5`: the text form, which is also what `{:?}` shows (so that the settings saved
+/// in an environment state read as before for a fixed frameskip).
+impl fmt::Display for Frameskip {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Frameskip::Fixed(n) => write!(f, "{n}"),
+            Frameskip::Uniform { low, high } => write!(f, "{low}..{high}"),
+        }
+    }
+}
+
+impl fmt::Debug for Frameskip {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Display::fmt(self, f)
+    }
+}
+
+impl FromStr for Frameskip {
+    type Err = EnvError;
+    fn from_str(s: &str) -> Result<Frameskip, EnvError> {
+        let invalid = |reason: &str| EnvError::InvalidSetting {
+            setting: "frameskip".into(),
+            value: s.into(),
+            reason: reason.into(),
+        };
+        let t = s.trim();
+        let skip = match t.split_once("..") {
+            None => Frameskip::Fixed(
+                t.parse()
+                    .map_err(|_| invalid("expected a positive integer or a range low..high"))?,
+            ),
+            Some((low, high)) => {
+                let bound = |b: &str| {
+                    b.trim().parse::<u32>().map_err(|_| {
+                        invalid("expected a range low..high of positive integers, high excluded")
+                    })
+                };
+                Frameskip::Uniform { low: bound(low)?, high: bound(high)? }
+            }
+        };
+        skip.check().map_err(invalid)?;
+        Ok(skip)
+    }
+}
+
+/// The constructor arguments of ale-py's `AtariEnv` that this crate supports (no continuous
+/// actions, sound or rendering).
 #[derive(Debug, Clone, PartialEq)]
 pub struct AtariConfig {
-    /// Frames per step; the rewards of the frames are summed, and all frames are played even
-    /// when the game ends part-way (ALE then ignores the rest).
-    pub frameskip: u32,
+    /// Frames per step, fixed or drawn at each step; the rewards of the frames are summed, and
+    /// all frames are played even when the game ends part-way (ALE then ignores the rest).
+    pub frameskip: Frameskip,
     pub repeat_action_probability: f32,
     pub full_action_space: bool,
     /// `None` leaves ALE's default (no limit).
@@ -110,7 +219,7 @@ impl Default for AtariConfig {
     /// ale-py's `AtariEnv` defaults (Machado et al. 2018), without an episode limit.
     fn default() -> Self {
         AtariConfig {
-            frameskip: 4,
+            frameskip: Frameskip::Fixed(4),
             repeat_action_probability: 0.25,
             full_action_space: false,
             max_num_frames_per_episode: None,
@@ -132,11 +241,97 @@ impl AtariConfig {
     /// and the same 108,000-frame limit.
     pub fn no_frameskip_v4() -> AtariConfig {
         AtariConfig {
-            frameskip: 1,
+            frameskip: Frameskip::Fixed(1),
             repeat_action_probability: 0.0,
             max_num_frames_per_episode: Some(108_000),
             ..AtariConfig::default()
         }
+    }
+
+    /// The environment a Gymnasium id names, as ale-py 0.12.1 registers it (gym's for the
+    /// `Deterministic` ids, which ale-py no longer registers): every form has the minimal
+    /// action set and 108,000 frames per episode;
+    ///
+    /// | id | frameskip | repeat_action_probability |
+    /// |---|---|---|
+    /// | `ALE/<Name>-v5` | 4 | 0.25 |
+    /// | `<Name>-v0` | drawn from 2..5 at each step | 0.25 |
+    /// | `<Name>-v4` | drawn from 2..5 at each step | 0 |
+    /// | `<Name>NoFrameskip-v0` | 1 | 0.25 |
+    /// | `<Name>NoFrameskip-v4` | 1 | 0 |
+    /// | `<Name>Deterministic-v0` | 4 (3 for SpaceInvaders) | 0.25 |
+    /// | `<Name>Deterministic-v4` | 4 (3 for SpaceInvaders) | 0 |
+    pub fn registered(id: &GameId) -> Option<AtariConfig> {
+        let flavour = id.flavour?;
+        let deterministic = if id.rom.id == "space_invaders" { 3 } else { 4 };
+        let (frameskip, repeat_action_probability) = match flavour {
+            Flavour::V5 => (Frameskip::Fixed(4), 0.25),
+            Flavour::V0 => (Frameskip::Uniform { low: 2, high: 5 }, 0.25),
+            Flavour::V4 => (Frameskip::Uniform { low: 2, high: 5 }, 0.0),
+            Flavour::NoFrameskipV0 => (Frameskip::Fixed(1), 0.25),
+            Flavour::NoFrameskipV4 => (Frameskip::Fixed(1), 0.0),
+            Flavour::DeterministicV0 => (Frameskip::Fixed(deterministic), 0.25),
+            Flavour::DeterministicV4 => (Frameskip::Fixed(deterministic), 0.0),
+        };
+        Some(AtariConfig {
+            frameskip,
+            repeat_action_probability,
+            full_action_space: false,
+            max_num_frames_per_episode: Some(108_000),
+            ..AtariConfig::default()
+        })
+    }
+
+    /// One line saying what a Gymnasium id means, e.g. "ALE/MsPacman-v5: ms_pacman, frameskip
+    /// 4, sticky actions 0.25, minimal action set, 108,000 frames per episode, as ale-py 0.12.1
+    /// registers it"; `None` for an ALE id.
+    pub fn describe_id(id: &GameId) -> Option<String> {
+        let c = AtariConfig::registered(id)?;
+        let frameskip = match c.frameskip {
+            Frameskip::Fixed(n) => format!("frameskip {n}"),
+            Frameskip::Uniform { low, high } => {
+                format!("frameskip drawn from {low} to {} at each step", high - 1)
+            }
+        };
+        let sticky = match c.repeat_action_probability {
+            0.0 => "no sticky actions".to_string(),
+            p => format!("sticky actions {p}"),
+        };
+        let actions = if c.full_action_space { "full" } else { "minimal" };
+        let limit = c.max_num_frames_per_episode.map_or("no frame limit".into(), |n| {
+            format!("{} frames per episode", thousands(u64::from(n)))
+        });
+        let by = if id.flavour.is_some_and(|f| f.registered_by_ale_py()) {
+            format!("as ale-py {} registers it", atari_roms::ALE_PY_VERSION)
+        } else {
+            "as gym registered it (ale-py no longer does)".to_string()
+        };
+        Some(format!(
+            "{}: {}, {frameskip}, {sticky}, {actions} action set, {limit}, {by}",
+            id.canonical(),
+            id.rom.id
+        ))
+    }
+
+    /// Checks `mode` and `difficulty` against the game's lists (the game of the ROM with this
+    /// MD5), as ALE's `setMode`/`setDifficulty` would once the game is built, so that a
+    /// command can refuse them before it writes anything. A ROM without game rules has only
+    /// mode 0 and difficulty 0.
+    pub fn check_game(&self, md5: &str) -> Result<(), EnvError> {
+        let game = ale::games::for_md5(md5).unwrap_or_else(|| Box::new(ale::games::Unknown));
+        let modes = game.modes();
+        if let Some(mode) = self.mode.filter(|m| !modes.contains(m)) {
+            return Err(AleError::UnknownMode { game: game.id(), mode, available: modes }.into());
+        }
+        let difficulties = game.difficulties();
+        // ALE accepts difficulty 0 for every game (see `Ale::with_game`).
+        if let Some(difficulty) = self.difficulty.filter(|d| *d != 0 && !difficulties.contains(d)) {
+            let available = difficulties;
+            return Err(
+                AleError::UnknownDifficulty { game: game.id(), difficulty, available }.into()
+            );
+        }
+        Ok(())
     }
 
     /// A registered configuration by its suffix: `v5` or `NoFrameskip-v4`.
@@ -164,13 +359,7 @@ impl AtariConfig {
             }
         };
         match key {
-            "frameskip" => {
-                let n: u32 = value.parse().map_err(|_| invalid("expected a positive integer"))?;
-                if n == 0 {
-                    return Err(invalid("frameskip must be positive"));
-                }
-                self.frameskip = n;
-            }
+            "frameskip" => self.frameskip = value.parse()?,
             "repeat_action_probability" => {
                 let p: f32 = value.parse().map_err(|_| invalid("expected a number"))?;
                 if !(0.0..=1.0).contains(&p) {
@@ -198,11 +387,11 @@ impl AtariConfig {
 
     /// Checks what ale-py checks in its constructor.
     fn validate(&self) -> Result<(), EnvError> {
-        if self.frameskip == 0 {
+        if let Err(reason) = self.frameskip.check() {
             return Err(EnvError::InvalidSetting {
                 setting: "frameskip".into(),
-                value: "0".into(),
-                reason: "frameskip must be positive".into(),
+                value: self.frameskip.to_string(),
+                reason: reason.into(),
             });
         }
         let p = self.repeat_action_probability;
@@ -431,12 +620,20 @@ impl Env for AtariEnv {
         }
         let count = self.action_set.len();
         let &a = self.action_set.get(action).ok_or(EnvError::ActionOutOfRange { action, count })?;
+        // ale-py's step: `frameskip = self.np_random.integers(*self._frameskip)` for a tuple,
+        // drawn from the env's own generator (the one no-op resets draw from) at every step.
+        let frameskip = match self.config.frameskip {
+            Frameskip::Fixed(n) => n,
+            Frameskip::Uniform { low, high } => {
+                self.np_random.integers(i64::from(low), i64::from(high))? as u32
+            }
+        };
         // Only the last frame of a step can be observed: the others are not drawn (unless
         // they are recorded).
         let draw_last = !std::mem::take(&mut self.skip_drawing);
         let mut reward = 0.0;
-        for k in 1..=self.config.frameskip {
-            self.ale.set_drawing(self.recording || (draw_last && k == self.config.frameskip));
+        for k in 1..=frameskip {
+            self.ale.set_drawing(self.recording || (draw_last && k == frameskip));
             let before = self.ale.frame_number();
             reward += self.ale.act(a, 1.0) as f64;
             // Once the game is over, ALE ignores the step's remaining frames.
@@ -528,4 +725,17 @@ impl Env for AtariEnv {
     fn skip_drawing_next_step(&mut self) {
         self.skip_drawing = true;
     }
+}
+
+/// `1234567` as `1,234,567`.
+fn thousands(n: u64) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
 }

@@ -15,14 +15,18 @@ use std::time::{Duration, Instant};
 use crate::wrappers::{
     AtariPreprocessing, AtariPreprocessingConfig, ClipReward, FrameStackObservation,
 };
-use crate::{AtariConfig, AtariEnv, EnvError, Pipeline, RomImage, VectorEnv};
+use crate::{AtariConfig, AtariEnv, EnvError, Frameskip, Pipeline, RomImage, VectorEnv};
 
 /// The (environments, threads) pairs the benchmark runs.
 pub const CONFIGS: [(usize, usize); 3] = [(1, 1), (2, 2), (8, 2)];
 
 /// The measured pipeline: `AtariPreprocessing` + `ClipReward` + `FrameStackObservation(4)`.
 pub fn bench_pipeline(rom: &RomImage) -> Result<Pipeline, EnvError> {
-    let base = AtariConfig { frameskip: 1, repeat_action_probability: 0.0, ..AtariConfig::v5() };
+    let base = AtariConfig {
+        frameskip: Frameskip::Fixed(1),
+        repeat_action_probability: 0.0,
+        ..AtariConfig::v5()
+    };
     let env = AtariEnv::new(rom, base)?;
     let env = ClipReward::new(AtariPreprocessing::new(env, AtariPreprocessingConfig::default())?);
     Ok(Pipeline::new(Box::new(FrameStackObservation::new(env, 4)?)))

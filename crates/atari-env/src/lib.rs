@@ -31,7 +31,7 @@ pub mod wrappers;
 
 /// The colours of the screens [`AtariEnv`] hands out (its screen and recorded frames).
 pub use ale::Palette;
-pub use atari::{AtariConfig, AtariEnv, Info, ObsType, RomImage};
+pub use atari::{AtariConfig, AtariEnv, Frameskip, Info, ObsType, RomImage};
 pub use error::EnvError;
 pub use pipeline::{Pipeline, Preset};
 pub use vector::{BatchView, VectorEnv};

@@ -13,7 +13,7 @@
 use std::io::{self, Write};
 
 use crate::wrappers::{AtariPreprocessing, AtariPreprocessingConfig};
-use crate::{AtariConfig, AtariEnv, EnvError, Pipeline, RomImage};
+use crate::{AtariConfig, AtariEnv, EnvError, Frameskip, Pipeline, RomImage};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ObserveError {
@@ -29,7 +29,24 @@ pub enum ObserveError {
 
 /// The environment `observe` plays.
 pub fn pipeline(rom: &RomImage) -> Result<Pipeline, EnvError> {
-    let base = AtariConfig { frameskip: 1, repeat_action_probability: 0.0, ..AtariConfig::v5() };
+    pipeline_in_mode(rom, None, None)
+}
+
+/// [`pipeline`] in another game mode or difficulty (`gym.make(..., mode=m, difficulty=d)`);
+/// `None` keeps the game's default.
+pub fn pipeline_in_mode(
+    rom: &RomImage,
+    mode: Option<u32>,
+    difficulty: Option<u32>,
+) -> Result<Pipeline, EnvError> {
+    let base = AtariConfig {
+        frameskip: Frameskip::Fixed(1),
+        repeat_action_probability: 0.0,
+        mode,
+        difficulty,
+        ..AtariConfig::v5()
+    };
+    base.check_game(rom.md5())?;
     let config = AtariPreprocessingConfig { noop_max: 0, ..AtariPreprocessingConfig::default() };
     Ok(Pipeline::new(Box::new(AtariPreprocessing::new(AtariEnv::new(rom, base)?, config)?)))
 }

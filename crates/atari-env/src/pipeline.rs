@@ -10,7 +10,9 @@ use crate::wrappers::{
     FireReset, FrameStackObservation, GrayscaleObservation, MaxAndSkip, NoopReset,
     RecordEpisodeStatistics, ResizeObservation, WarpFrame,
 };
-use crate::{state, AtariConfig, AtariEnv, Env, EnvError, Episode, Info, RomImage, Step};
+use crate::{
+    state, AtariConfig, AtariEnv, Env, EnvError, Episode, Frameskip, Info, RomImage, Step,
+};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Phase {
@@ -185,7 +187,9 @@ impl Preset {
     pub fn base_config(self) -> AtariConfig {
         match self {
             Preset::Sb3 | Preset::CleanRl => AtariConfig::no_frameskip_v4(),
-            Preset::Gymnasium => AtariConfig { frameskip: 1, ..AtariConfig::v5() },
+            Preset::Gymnasium => {
+                AtariConfig { frameskip: Frameskip::Fixed(1), ..AtariConfig::v5() }
+            }
             Preset::Report | Preset::ReportNoFrameSelection => AtariConfig::v5(),
         }
     }
@@ -201,11 +205,19 @@ impl Preset {
     /// report's variant without frame selection). It says how many steps a frame limit holds,
     /// e.g. how many of the report's FIRE presses fit into a game.
     pub fn frames_per_step(self) -> u32 {
+        self.most_frames_per_step(&self.base_config())
+    }
+
+    /// [`Preset::frames_per_step`] on another base env (e.g. one of a Gymnasium id's). A
+    /// stochastic frameskip (`-v0`/`-v4`: 2 to 4 frames, drawn at each step) has no fixed
+    /// count; this is then the most frames a step can play, the bound that a check of what
+    /// fits into a frame limit needs (the evaluation's FIRE starts).
+    pub fn most_frames_per_step(self, base: &AtariConfig) -> u32 {
         let repeats = match self {
             Preset::Sb3 | Preset::CleanRl | Preset::Gymnasium | Preset::Report => 4,
             Preset::ReportNoFrameSelection => 1,
         };
-        self.base_config().frameskip * repeats
+        base.frameskip.max() * repeats
     }
 
     /// Whether an observation is the maximum of two whole frame stacks (the report's

@@ -6,7 +6,7 @@
 mod common;
 
 use atari_env::wrappers::FireOnLifeLoss;
-use atari_env::{AtariConfig, AtariEnv, Env, Pipeline, Preset, Step};
+use atari_env::{AtariConfig, AtariEnv, Env, Frameskip, Pipeline, Preset, Step};
 
 /// Plays `policy` until the episode ends or `max_steps`; returns the steps and life losses.
 fn play(env: &mut Pipeline, max_steps: usize, policy: impl Fn(usize) -> usize) -> (Vec<Step>, u32) {
@@ -122,7 +122,9 @@ fn recording_keeps_every_frame_exactly_and_changes_nothing() {
     // Four frames per step, recorded even when the step is hinted not to be drawn; the twin
     // plays the same frames one step each (the same ALE random draws) and shows each screen.
     let mut env = AtariEnv::new(&rom, AtariConfig::v5()).unwrap();
-    let mut twin = AtariEnv::new(&rom, AtariConfig { frameskip: 1, ..AtariConfig::v5() }).unwrap();
+    let mut twin =
+        AtariEnv::new(&rom, AtariConfig { frameskip: Frameskip::Fixed(1), ..AtariConfig::v5() })
+            .unwrap();
     env.record_frames(true);
     assert!(env.is_recording());
     env.reset(Some(4)).unwrap();

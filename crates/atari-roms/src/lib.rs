@@ -7,6 +7,7 @@
 //! with another MD5 is another revision of the game (or a damaged copy) and ALE's RAM-based
 //! reward and terminal detection would silently be wrong for it, so it is refused.
 
+mod ids;
 pub mod sets;
 mod table;
 mod wheel;
@@ -17,6 +18,10 @@ use std::io;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+pub use ids::{
+    edit_distance, id_forms, parse_game_id, rom_id_to_name, suggestions, Flavour, GameId,
+    LEGACY_GAMES, NO_V5,
+};
 pub use table::SUPPORTED;
 
 /// The ale-py release whose wheel provides the ROMs (and whose emulator we match).
@@ -56,7 +61,7 @@ pub fn md5_hex(bytes: &[u8]) -> String {
 /// what to do next.
 #[derive(Debug, thiserror::Error)]
 pub enum RomError {
-    #[error("unknown game '{id}'. Run `atari-dqn roms list` to see the ids ALE supports{}", suggestion(.id))]
+    #[error("unknown game '{id}'{}; `atari-dqn roms list` shows every game, and --game takes its ALE id (breakout) or a Gymnasium id (ALE/Breakout-v5, BreakoutNoFrameskip-v4)", suggestion(.id))]
     UnknownGame { id: String },
 
     #[error("{path}: the file is empty; it is not an Atari 2600 ROM")]
@@ -109,13 +114,7 @@ pub enum RomError {
 }
 
 fn suggestion(id: &str) -> String {
-    let wanted = id.to_ascii_lowercase().replace(['-', ' '], "_");
-    let close: Vec<&str> = SUPPORTED
-        .iter()
-        .map(|r| r.id)
-        .filter(|c| c.contains(&wanted) || (wanted.len() >= 4 && wanted.contains(c)))
-        .take(5)
-        .collect();
+    let close = suggestions(id);
     if close.is_empty() {
         String::new()
     } else {
@@ -250,10 +249,11 @@ impl RomDir {
         fs::read(self.path_of(info.id)).is_ok_and(|b| md5_hex(&b) == info.md5)
     }
 
-    /// Loads an installed game by id, checking it against ALE's MD5.
+    /// Loads an installed game by id (any form [`parse_game_id`] reads), checking it against
+    /// ALE's MD5.
     pub fn load(&self, id: &str) -> Result<Rom, RomError> {
-        let info = find_by_id(id).ok_or_else(|| RomError::UnknownGame { id: id.into() })?;
-        let path = self.path_of(id);
+        let info = parse_game_id(id)?.rom;
+        let path = self.path_of(info.id);
         let bytes =
             fs::read(&path).map_err(|source| RomError::Read { path: path.clone(), source })?;
         let md5 = check(&path, &bytes, Some(info))?;
@@ -263,8 +263,8 @@ impl RomDir {
     /// Loads a game, installing ALE's ROMs first if it is missing. `notice` is called once
     /// with a one-line message before a download starts.
     pub fn load_or_install(&self, id: &str, notice: impl FnOnce(&str)) -> Result<Rom, RomError> {
-        let info = find_by_id(id).ok_or_else(|| RomError::UnknownGame { id: id.into() })?;
-        if !self.path_of(id).exists() {
+        let info = parse_game_id(id)?.rom;
+        if !self.path_of(info.id).exists() {
             notice(&format!(
                 "ROM '{}' is not installed; installing ALE's ROMs from ale-py {ALE_PY_VERSION} on PyPI into {}",
                 info.id,
@@ -272,7 +272,7 @@ impl RomDir {
             ));
             self.install_from_pypi()?;
         }
-        self.load(id)
+        self.load(info.id)
     }
 
     fn ensure_writable(&self) -> Result<(), RomError> {

@@ -7,6 +7,7 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
+use atari_env::{AtariConfig, Frameskip};
 use serde::{Deserialize, Serialize};
 
 use crate::DqnError;
@@ -30,6 +31,26 @@ pub struct Config {
     /// fixes the wrappers (no-op and FIRE resets, frame skip, life-loss episodes, resizing), or
     /// `catch`, the small built-in pixel game used by the learning test.
     pub env_preset: EnvPreset,
+    /// The base env's frames per step instead of the preset's: an integer, or `"low..high"`
+    /// for ale-py's stochastic `(low, high)` (a count drawn from `low` to `high - 1` at each
+    /// step; the `-v0`/`-v4` ids' `"2..5"`). Omitted: the preset's. A Gymnasium `--game` id
+    /// sets it, with the next two keys.
+    #[serde(default, skip_serializing_if = "Option::is_none", with = "frameskip_toml")]
+    pub frameskip: Option<Frameskip>,
+    /// The base env's sticky-action probability instead of the preset's (omitted: the
+    /// preset's, 0.25 on v5, 0 on NoFrameskip-v4).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub repeat_action_probability: Option<f64>,
+    /// The base env's frame limit per episode instead of the preset's (omitted: the preset's,
+    /// 108,000 in every one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_num_frames_per_episode: Option<u32>,
+    /// The game mode (ALE's `mode`, one of the game's modes); omitted: the game's default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mode: Option<u32>,
+    /// The difficulty switches (ALE's `difficulty`, one of the game's); omitted: 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub difficulty: Option<u32>,
     /// After each new game, press FIRE a uniform random 1..=N times before the agent acts,
     /// without storing those steps (the report's loop: `for _ in range(random.randint(1, 30)):
     /// env.step(1)`). 0 turns it off. Only with `env_preset = "report"`.
@@ -209,6 +230,11 @@ pub const DEFAULT_PRESET: &str = "report-run1";
 pub const FIXED_ON_RESUME: &[&str] = &[
     "game",
     "env_preset",
+    "frameskip",
+    "repeat_action_probability",
+    "max_num_frames_per_episode",
+    "mode",
+    "difficulty",
     "fire_starts",
     "num_envs",
     "buffer_size",
@@ -228,6 +254,11 @@ const KEY_NAMES: &[&str] = &[
     "rom",
     "rom_md5",
     "env_preset",
+    "frameskip",
+    "repeat_action_probability",
+    "max_num_frames_per_episode",
+    "mode",
+    "difficulty",
     "fire_starts",
     "total_steps",
     "buffer_size",
@@ -266,6 +297,11 @@ const KEY_NAMES: &[&str] = &[
 const OPTIONAL_KEYS: &[&str] = &[
     "rom",
     "rom_md5",
+    "frameskip",
+    "repeat_action_probability",
+    "max_num_frames_per_episode",
+    "mode",
+    "difficulty",
     "exploration_steps",
     "exploration_fraction",
     "optimizer_eps",
@@ -276,6 +312,7 @@ const OPTIONAL_KEYS: &[&str] = &[
 
 /// The optional keys that hold a float (an integer given for one is read as a float).
 const OPTIONAL_FLOAT_KEYS: &[&str] = &[
+    "repeat_action_probability",
     "exploration_fraction",
     "optimizer_eps",
     "optimizer_decay",
@@ -591,6 +628,41 @@ impl Config {
                 self.env_preset
             )));
         }
+        if let Some(Err(reason)) = self.frameskip.map(Frameskip::check) {
+            return Err(config_err(format!("`frameskip`: {reason}")));
+        }
+        if let Some(p) = self.repeat_action_probability.filter(|p| !(0.0..=1.0).contains(p)) {
+            return Err(config_err(format!(
+                "`repeat_action_probability` is a probability, in [0, 1]; got {p}"
+            )));
+        }
+        if self.max_num_frames_per_episode == Some(0) {
+            return Err(config_err(
+                "`max_num_frames_per_episode` must be at least 1 (ale-py's ids use 108000)",
+            ));
+        }
+        let frameskip = self.frameskip.filter(|f| *f != Frameskip::Fixed(1));
+        if let (EnvPreset::Gymnasium, Some(f)) = (self.env_preset, frameskip) {
+            return Err(config_err(format!(
+                "env_preset = \"gymnasium\" skips frames in AtariPreprocessing (4 per step) and \
+                 needs a base env with frameskip 1, as Gymnasium does (a NoFrameskip id); got \
+                 frameskip = {f}"
+            )));
+        }
+        let base_keys = [
+            ("frameskip", self.frameskip.is_some()),
+            ("repeat_action_probability", self.repeat_action_probability.is_some()),
+            ("max_num_frames_per_episode", self.max_num_frames_per_episode.is_some()),
+            ("mode", self.mode.is_some()),
+            ("difficulty", self.difficulty.is_some()),
+        ];
+        if let (EnvPreset::Catch, Some((k, _))) =
+            (self.env_preset, base_keys.iter().find(|(_, set)| *set))
+        {
+            return Err(config_err(format!(
+                "`{k}` is a setting of the Atari base env; the catch environment has none"
+            )));
+        }
         if self.env_preset == EnvPreset::Catch && self.network == NetworkKind::Nature {
             return Err(config_err(
                 "the catch environment's 2x20x10 images are too small for the nature network; \
@@ -614,6 +686,25 @@ impl Config {
             ));
         }
         out
+    }
+
+    /// The base env of the run: its preset's ([`atari_env::Preset::base_config`]) with
+    /// `frameskip`, `repeat_action_probability`, `max_num_frames_per_episode`, `mode` and
+    /// `difficulty` where they are set; `None` for the catch environment.
+    pub fn base_env(&self) -> Option<AtariConfig> {
+        let mut base = self.env_preset.atari()?.base_config();
+        if let Some(f) = self.frameskip {
+            base.frameskip = f;
+        }
+        if let Some(p) = self.repeat_action_probability {
+            base.repeat_action_probability = p as f32;
+        }
+        if let Some(n) = self.max_num_frames_per_episode {
+            base.max_num_frames_per_episode = Some(n);
+        }
+        base.mode = self.mode;
+        base.difficulty = self.difficulty;
+        Some(base)
     }
 
     /// The optimizer with its hyperparameters.
@@ -659,6 +750,42 @@ impl Config {
         }
         let slope = (self.epsilon_end - self.epsilon_start) / span;
         (slope * t as f64 + self.epsilon_start).max(self.epsilon_end)
+    }
+}
+
+/// `frameskip` in TOML: an integer for a fixed count, `"low..high"` for a drawn one.
+mod frameskip_toml {
+    use atari_env::Frameskip;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(value: &Option<Frameskip>, s: S) -> Result<S::Ok, S::Error> {
+        match value {
+            None => s.serialize_none(),
+            Some(Frameskip::Fixed(n)) => s.serialize_some(n),
+            Some(range) => s.serialize_some(&range.to_string()),
+        }
+    }
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Raw {
+        Count(i64),
+        Text(String),
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Frameskip>, D::Error> {
+        let expected = "a positive integer (4) or a range \"low..high\" (\"2..5\": 2, 3 or 4 \
+                        frames, drawn at each step)";
+        let bad = |what: String| serde::de::Error::custom(format!("frameskip {what}: {expected}"));
+        match Option::<Raw>::deserialize(d).map_err(|_| bad("has the wrong type".into()))? {
+            None => Ok(None),
+            Some(Raw::Count(n)) => u32::try_from(n)
+                .ok()
+                .filter(|n| *n > 0)
+                .map(|n| Some(Frameskip::Fixed(n)))
+                .ok_or_else(|| bad(format!("= {n}"))),
+            Some(Raw::Text(t)) => t.parse().map(Some).map_err(|_| bad(format!("= \"{t}\""))),
+        }
     }
 }
 
@@ -892,6 +1019,58 @@ mod tests {
         let c = Config::from_toml(&text).unwrap();
         assert_eq!(c.keep_checkpoints, 2);
         assert_eq!(c.rom, None);
+    }
+
+    /// The base-env keys are omitted until set (so that older config.toml files read and
+    /// write unchanged), override the preset's base env when set, and read back.
+    #[test]
+    fn base_env_keys_override_the_preset_and_are_omitted_when_unset() {
+        let run1 = Config::preset("report-run1").unwrap();
+        let text = run1.to_toml();
+        for key in ["frameskip", "repeat_action_probability", "max_num_frames_per_episode"] {
+            assert!(!text.contains(key), "{key} in\n{text}");
+        }
+        assert!(!text.contains("mode") && !text.contains("difficulty"), "{text}");
+        assert_eq!(run1.base_env().unwrap(), atari_env::Preset::Report.base_config());
+        let mut c = run1.clone();
+        c.apply_overrides(&[
+            "frameskip=2..5",
+            "repeat_action_probability=0",
+            "max_num_frames_per_episode=5000",
+            "mode=4",
+            "difficulty=1",
+        ])
+        .unwrap();
+        let base = c.base_env().unwrap();
+        assert_eq!(base.frameskip, Frameskip::Uniform { low: 2, high: 5 });
+        assert_eq!(base.repeat_action_probability, 0.0);
+        assert_eq!(base.max_num_frames_per_episode, Some(5000));
+        assert_eq!((base.mode, base.difficulty), (Some(4), Some(1)));
+        let text = c.to_toml();
+        assert!(text.contains("frameskip = \"2..5\"\n"), "{text}");
+        assert_eq!(Config::from_toml(&text).unwrap(), c);
+        c.apply_overrides(&["frameskip=3"]).unwrap();
+        assert!(c.to_toml().contains("frameskip = 3\n"));
+        assert_eq!(Config::from_toml(&c.to_toml()).unwrap(), c);
+        c.apply_overrides(&["frameskip=none", "mode=none"]).unwrap();
+        assert_eq!((c.frameskip, c.mode), (None, None));
+        for (bad, says) in [
+            ("frameskip=0", "frameskip = 0"),
+            ("frameskip=5..2", "frameskip = \"5..2\""),
+            ("frameskip=fast", "frameskip = \"fast\""),
+            ("repeat_action_probability=2", "in [0, 1]"),
+            ("max_num_frames_per_episode=0", "at least 1"),
+            ("mode=-1", "mode"),
+        ] {
+            let e = c.clone().apply_overrides(&[bad]).unwrap_err().to_string();
+            assert!(e.contains(says), "{bad}: {e}");
+        }
+        let e = Config::preset("report-run1")
+            .unwrap()
+            .apply_overrides(&["env_preset=gymnasium", "fire_starts=0", "frameskip=4"])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("needs a base env with frameskip 1"), "{e}");
     }
 
     #[test]

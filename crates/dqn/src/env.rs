@@ -4,7 +4,7 @@
 //! that trains on Atari, with the small [`crate::Catch`] game instead of an emulator.
 
 use atari_env::wrappers::FireStarts;
-use atari_env::{BatchView, EnvError, Pipeline, Preset, RomImage, VectorEnv};
+use atari_env::{AtariConfig, BatchView, EnvError, Pipeline, Preset, RomImage, VectorEnv};
 
 use crate::replay::ObsLayout;
 use crate::DqnError;
@@ -100,10 +100,23 @@ impl AtariVector {
         threads: usize,
         fire_starts: u32,
     ) -> Result<AtariVector, DqnError> {
+        AtariVector::with_base(rom, preset, &preset.base_config(), num_envs, threads, fire_starts)
+    }
+
+    /// [`AtariVector::new`] with the composition on another base env (a Gymnasium id's
+    /// settings, a game mode): [`crate::Config::base_env`].
+    pub fn with_base(
+        rom: &RomImage,
+        preset: Preset,
+        base: &AtariConfig,
+        num_envs: usize,
+        threads: usize,
+        fire_starts: u32,
+    ) -> Result<AtariVector, DqnError> {
         let pipelines = (0..num_envs)
             .map(|_| match (preset, fire_starts) {
-                (_, 0) => preset.pipeline(rom),
-                (p, n) if p.is_report() => with_fire_starts(rom, p, n),
+                (_, 0) => preset.build(rom, base),
+                (p, n) if p.is_report() => with_fire_starts(rom, p, base, n),
                 (p, _) => Err(EnvError::Incompatible {
                     wrapper: "fire_starts",
                     reason: format!(
@@ -164,7 +177,12 @@ impl Environment for AtariVector {
 }
 
 /// One of the report's compositions with [`FireStarts`] on top.
-fn with_fire_starts(rom: &RomImage, preset: Preset, max: u32) -> Result<Pipeline, EnvError> {
-    let env = preset.env(rom, &preset.base_config())?;
+fn with_fire_starts(
+    rom: &RomImage,
+    preset: Preset,
+    base: &AtariConfig,
+    max: u32,
+) -> Result<Pipeline, EnvError> {
+    let env = preset.env(rom, base)?;
     Ok(Pipeline::new(Box::new(FireStarts::new(env, max)?)))
 }

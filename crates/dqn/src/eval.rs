@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use atari_env::wrappers::{FireOnLifeLoss, FireStarts};
-use atari_env::{Palette, Pipeline, Preset, RomImage};
+use atari_env::{AtariConfig, Frameskip, Palette, Pipeline, Preset, RomImage};
 use qnet::{Head, NetSpec, QNet};
 use video::{VideoConfig, VideoWriter, Window, WindowState};
 /// The recording settings' types, so that callers need not depend on `video` themselves.
@@ -56,8 +56,17 @@ pub struct EvalConfig {
     /// Seeds the first game (later games continue its generators) and the ε decisions.
     pub seed: u64,
     /// Frames after which a game is cut off (truncated); [`MAX_EPISODE_FRAMES`] unless a
-    /// test wants short games.
+    /// test wants short games (or the run trained with another `max_num_frames_per_episode`).
     pub max_episode_frames: u32,
+    /// The base env's frameskip, when not the preset's (the run's `frameskip`, or a
+    /// Gymnasium id's).
+    pub frameskip: Option<Frameskip>,
+    /// The base env's sticky-action probability, when not the preset's.
+    pub repeat_action_probability: Option<f32>,
+    /// The game mode; `None`: the game's default.
+    pub mode: Option<u32>,
+    /// The difficulty switches; `None`: 0.
+    pub difficulty: Option<u32>,
 }
 
 impl EvalConfig {
@@ -77,8 +86,28 @@ impl EvalConfig {
             episodes: 10,
             epsilon: DEFAULT_EPSILON,
             seed: 0,
-            max_episode_frames: MAX_EPISODE_FRAMES,
+            max_episode_frames: config.max_num_frames_per_episode.unwrap_or(MAX_EPISODE_FRAMES),
+            frameskip: config.frameskip,
+            repeat_action_probability: config.repeat_action_probability.map(|p| p as f32),
+            mode: config.mode,
+            difficulty: config.difficulty,
         })
+    }
+
+    /// The base env the games are played on: the preset's with this configuration's
+    /// frameskip, sticky actions, frame limit, mode and difficulty.
+    pub fn base_env(&self) -> AtariConfig {
+        let mut base = self.env_preset.base_config();
+        if let Some(f) = self.frameskip {
+            base.frameskip = f;
+        }
+        if let Some(p) = self.repeat_action_probability {
+            base.repeat_action_probability = p;
+        }
+        base.max_num_frames_per_episode = Some(self.max_episode_frames);
+        base.mode = self.mode;
+        base.difficulty = self.difficulty;
+        base
     }
 
     fn validate(&self) -> Result<(), DqnError> {
@@ -106,8 +135,9 @@ impl EvalConfig {
             ));
         }
         // The presses are frames of the game: a count whose largest draw fills the frame limit
-        // would end games before the agent plays.
-        let per_press = u64::from(self.env_preset.frames_per_step());
+        // would end games before the agent plays. (With a stochastic frameskip, a press plays
+        // at most this many frames.)
+        let per_press = u64::from(self.env_preset.most_frames_per_step(&self.base_env()));
         let most = (u64::from(self.max_episode_frames) - 1) / per_press;
         if u64::from(self.fire_starts) > most {
             return bad(format!(
@@ -127,8 +157,7 @@ impl EvalConfig {
     /// (which then replace the single press at the start).
     pub fn pipeline(&self, rom: &RomImage) -> Result<Pipeline, DqnError> {
         self.validate()?;
-        let mut base = self.env_preset.base_config();
-        base.max_num_frames_per_episode = Some(self.max_episode_frames);
+        let base = self.base_env();
         if self.fire_starts == 0 {
             return Ok(self.env_preset.evaluation(rom, &base)?);
         }

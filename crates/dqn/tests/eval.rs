@@ -420,3 +420,33 @@ fn a_damaged_output_layer_is_described_in_prose() {
     assert!(msg.contains("`network.9.bias` has shape 0, but it must hold one value"), "{msg}");
     assert!(!msg.contains("Some("), "{msg}");
 }
+
+/// A run's base-env keys (a Gymnasium id's frameskip and sticky actions, its mode) are what
+/// its evaluation plays on; a stochastic frameskip bounds the FIRE starts by its largest draw.
+#[test]
+fn a_runs_base_env_keys_reach_its_evaluation() {
+    let mut run = Config::preset("report-run1").unwrap();
+    run.apply_overrides(&[
+        "frameskip=2..5",
+        "repeat_action_probability=0",
+        "max_num_frames_per_episode=5000",
+        "mode=4",
+        "difficulty=1",
+    ])
+    .unwrap();
+    let c = EvalConfig { episodes: 1, ..EvalConfig::for_training(&run).unwrap() };
+    let base = c.base_env();
+    assert_eq!(base.frameskip, atari_env::Frameskip::Uniform { low: 2, high: 5 });
+    assert_eq!(base.repeat_action_probability, 0.0);
+    assert_eq!(base.max_num_frames_per_episode, Some(5000));
+    assert_eq!((base.mode, base.difficulty), (Some(4), Some(1)));
+    let env = c.pipeline(&rom()).unwrap();
+    assert_eq!(env.atari().config(), &base);
+    // At most 4 frames x the report's MaxAndSkip(4) per press: 312 presses fit in 5000 frames.
+    assert!(EvalConfig { fire_starts: 312, ..c.clone() }.pipeline(&rom()).is_ok());
+    let msg = EvalConfig { fire_starts: 313, ..c.clone() }.pipeline(&rom()).err().unwrap();
+    assert!(msg.to_string().contains("use at most 312"), "{msg}");
+    let bad = EvalConfig { mode: Some(3), ..c };
+    let msg = bad.pipeline(&rom()).err().unwrap().to_string();
+    assert!(msg.contains("breakout has no mode 3; its modes are 0, 4, 8"), "{msg}");
+}

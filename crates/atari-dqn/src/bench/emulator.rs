@@ -14,14 +14,11 @@ use crate::reference;
 
 const ALE_BENCH: &str = include_str!("../../../../tools/ale_bench.py");
 
-/// The seven games of the DQN paper.
-const GAMES: &[&str] =
-    &["breakout", "pong", "space_invaders", "enduro", "qbert", "seaquest", "beam_rider"];
-
 #[derive(Args)]
 pub struct EmulatorArgs {
-    /// Games to measure (ALE ids, comma-separated).
-    #[arg(long, value_delimiter = ',', default_values_t = GAMES.iter().map(|s| s.to_string()).collect::<Vec<_>>())]
+    /// Games to measure: ALE ids and named sets (`dqn7`, the seven games of the DQN paper;
+    /// `atari57`; `all`, every game ALE registers), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "dqn7")]
     games: Vec<String>,
     /// Seconds of emulation per game and per measurement (above 0, at most a day).
     #[arg(long, default_value_t = 5.0, value_parser = super::seconds, allow_negative_numbers = true)]
@@ -54,7 +51,9 @@ pub fn run(args: EmulatorArgs) -> Result<()> {
         ))?;
     }
     let duration = Duration::from_secs_f64(args.seconds);
-    for game in &args.games {
+    let games = expand_sets(&args.games);
+    let (mut ratios, mut names) = (Vec::new(), Vec::new());
+    for game in &games {
         let rom = store.load_or_install(game, |m| say!("note: {m}"))?;
         let play = |draw| {
             ale::bench::random_play(&rom.bytes, &rom.md5, duration, 0, draw)
@@ -92,6 +91,64 @@ pub fn run(args: EmulatorArgs) -> Result<()> {
             )
         };
         emit(&line)?;
+        if let Some(t) = theirs {
+            ratios.push(drawn / t);
+            names.push(game.clone());
+        }
+    }
+    if ratios.len() > 1 {
+        let (slowest, worst) = ratios
+            .iter()
+            .zip(&names)
+            .min_by(|a, b| a.0.total_cmp(b.0))
+            .map(|(r, n)| (n.clone(), *r))
+            .expect("two or more ratios");
+        let summary = if args.json {
+            format!(
+                "{{\"games\": {}, \"median_ratio\": {:.3}, \"min_ratio\": {worst:.3}, \"slowest\": \"{slowest}\"}}\n",
+                ratios.len(),
+                super::median(ratios.clone()),
+            )
+        } else {
+            format!(
+                "{} games, drawn vs ALE: median {:.2}x, lowest {worst:.2}x ({slowest})\n",
+                ratios.len(),
+                super::median(ratios.clone()),
+            )
+        };
+        emit(&summary)?;
     }
     Ok(())
+}
+
+/// The games named on the command line, with the named sets spelled out, in order and
+/// without repeats.
+fn expand_sets(args: &[String]) -> Vec<String> {
+    let mut games: Vec<String> = Vec::new();
+    for arg in args {
+        let expanded = atari_roms::sets::named(arg)
+            .map(|set| set.iter().map(|g| g.to_string()).collect())
+            .unwrap_or_else(|| vec![arg.clone()]);
+        for g in expanded {
+            if !games.contains(&g) {
+                games.push(g);
+            }
+        }
+    }
+    games
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn named_sets_expand_in_order_without_repeats() {
+        let args = |a: &[&str]| a.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        assert_eq!(expand_sets(&args(&["pong", "dqn7"]))[..2], args(&["pong", "beam_rider"]));
+        assert_eq!(expand_sets(&args(&["dqn7"])).len(), 7);
+        assert_eq!(expand_sets(&args(&["atari57", "breakout"])).len(), 57);
+        assert_eq!(expand_sets(&args(&["all"])).len(), 104);
+        assert_eq!(expand_sets(&args(&["alien"])), args(&["alien"]));
+    }
 }

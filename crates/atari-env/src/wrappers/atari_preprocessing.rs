@@ -2,7 +2,7 @@
 
 use crate::image::{map_rows, map_rows_max, max_in_place, AreaResize};
 use crate::state;
-use crate::{AtariEnv, Env, EnvError, Episode, Step};
+use crate::{AtariEnv, Env, EnvError, Episode, Frameskip, Step};
 use atari2600::state::Persist;
 
 /// ALE's screens are 160 pixels wide.
@@ -62,7 +62,7 @@ impl<E: Env> AtariPreprocessing<E> {
             return Err(fail("frame_skip must be positive".into()));
         }
         let base_skip = inner.atari().config().frameskip;
-        if config.frame_skip > 1 && base_skip != 1 {
+        if config.frame_skip > 1 && base_skip != Frameskip::Fixed(1) {
             return Err(fail(format!(
                 "the base env already skips {base_skip} frames; build it with frameskip 1"
             )));
