@@ -50,6 +50,11 @@ pub struct EvalArgs {
     /// Show the games in a window at 60 fps (needs an X display); closing it stops.
     #[arg(long)]
     window: bool,
+    /// Overlay a perturbation saliency map (Greydanus et al. 2018: the change of the
+    /// Q-values when a Gaussian patch of the observation is blurred) on the video or window:
+    /// blue where the network looks. Several times slower; needs --video or --window.
+    #[arg(long)]
+    saliency: bool,
     /// For a model file: the training preset whose environment it was trained on
     /// [default: report-run1].
     #[arg(long, value_name = "NAME")]
@@ -89,6 +94,9 @@ fn remove_stale_videos(dir: &Path) {
 }
 
 pub fn run(args: EvalArgs) -> Result<ExitCode> {
+    if args.saliency && args.video.is_none() && !args.window {
+        bail!("--saliency draws on the recorded or shown games: add --video DIR or --window");
+    }
     let source = locate_model(&args.model)?;
     if let Some(note) = &source.note {
         say!("note: {note}");
@@ -211,6 +219,7 @@ pub fn run(args: EvalArgs) -> Result<ExitCode> {
     let recording = Recording {
         video: args.video.clone().map(|dir| (dir, format)),
         window: args.window.then(|| WindowConfig::new(format!("atari-dqn eval — {game}"))),
+        saliency: args.saliency.then(qnet::SaliencyConfig::default),
     };
     let total = eval.episodes;
     let mut report = |i: usize, e: &EpisodeResult| {

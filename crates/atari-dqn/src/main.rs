@@ -15,12 +15,14 @@ macro_rules! say {
 mod bench;
 mod emulate;
 mod eval;
+mod export;
 mod game;
 mod observe;
 mod output;
 mod plot;
 mod reference;
 mod roms;
+mod saliency;
 mod signals;
 mod train;
 
@@ -47,6 +49,10 @@ enum Command {
     Train(train::TrainArgs),
     /// Play whole games with a trained agent and print its score table (mean, std, min, max).
     Eval(eval::EvalArgs),
+    /// Write a trained run as a Hugging Face model folder (card, weights, config, score, replay).
+    Export(export::ExportArgs),
+    /// Perturbation saliency maps (Greydanus et al. 2018) of an agent's play, as PNG overlays.
+    Saliency(saliency::SaliencyArgs),
     /// Draw the report's training figures (PNG) from one run directory or several.
     Plot(plot::PlotArgs),
     /// Measure throughput (emulator, ...) beside the Python references when installed.
@@ -62,6 +68,8 @@ fn main() -> ExitCode {
         Command::Observe(args) => done(observe::run(args)),
         Command::Train(args) => train::run(args),
         Command::Eval(args) => eval::run(args),
+        Command::Export(args) => export::run(args),
+        Command::Saliency(args) => saliency::run(args),
         Command::Plot(args) => done(plot::run(args)),
         Command::Bench(args) => done(bench::run(args)),
     };

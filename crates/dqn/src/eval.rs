@@ -387,6 +387,10 @@ pub struct Recording {
     pub video: Option<(PathBuf, VideoFormat)>,
     /// A live window (its size is set to the game's screen).
     pub window: Option<WindowConfig>,
+    /// Overlay each agent step's perturbation saliency map (Greydanus et al. 2018; see
+    /// [`crate::saliency`]) on the recorded or shown frames. Each map costs some 290 forward
+    /// passes, so the games play several times slower.
+    pub saliency: Option<qnet::SaliencyConfig>,
 }
 
 /// One finished game.
@@ -522,11 +526,16 @@ struct Sinks {
     window: Option<Window>,
     rgb: Vec<u8>,
     window_closed: bool,
+    /// The maps and their overlay, when the evaluation draws saliency.
+    saliency: Option<(qnet::Saliency, crate::saliency::Overlay)>,
 }
 
 impl Sinks {
     fn push(&mut self, screen: &[u8], palette: &Palette) -> Result<(), DqnError> {
         palette.rgb_into(screen, &mut self.rgb);
+        if let Some((_, overlay)) = &self.saliency {
+            overlay.apply(&mut self.rgb);
+        }
         if let Some(w) = &mut self.writer {
             w.push_rgb(&self.rgb)?;
         }
@@ -578,8 +587,27 @@ pub fn evaluate_agent(
     };
     let recording_frames = recording.video.is_some() || window.is_some();
     env.atari_mut().record_frames(recording_frames);
-    let mut sinks =
-        Sinks { writer: None, window, rgb: vec![0; screen_len * 3], window_closed: false };
+    let saliency = match recording.saliency {
+        Some(saliency_config) => {
+            let (&[c, h, w] | &[c, h, w, 1]) = env.obs_shape() else {
+                return Err(DqnError::Config(format!(
+                    "saliency maps need image-stack observations, the {} preset gives shape {}",
+                    config.env_preset,
+                    dims(env.obs_shape())
+                )));
+            };
+            let maps = qnet::Saliency::new([c, h, w], saliency_config)?;
+            Some((maps, crate::saliency::Overlay::new(width as usize, height as usize)))
+        }
+        None => None,
+    };
+    let mut sinks = Sinks {
+        writer: None,
+        window,
+        rgb: vec![0; screen_len * 3],
+        window_closed: false,
+        saliency,
+    };
     let mut rng = Rng::new(config.seed, EPSILON_STREAM);
     let n_actions = env.num_actions() as u64;
     // Grown as games finish: the count is the user's, and what it would reserve is not.
@@ -611,6 +639,13 @@ pub fn evaluate_agent(
             } else {
                 net.greedy_action(env.observation())?
             };
+            // The map of the observation the action was chosen on, drawn over the frames
+            // that action plays.
+            if let Some((maps, overlay)) = &mut sinks.saliency {
+                maps.compute(net, env.observation())?;
+                let (h, w) = (env.obs_shape()[1], env.obs_shape()[2]);
+                overlay.set_map(maps.map(), w, h)?;
+            }
             let step = env.step(action)?;
             steps += 1;
             env.atari_mut().drain_frames(|s, p| sinks.push(s, p))?;

@@ -12,6 +12,8 @@
 //! - [`eval`]: whole-game evaluation of a trained agent (the report's Table 7.2), with
 //!   videos of every frame and a live window.
 //! - [`figures`]: the report's training curves from run directories, one run or several.
+//! - [`saliency`]: perturbation saliency maps (Greydanus et al. 2018) of a playing agent,
+//!   overlaid on the game's frames.
 //!
 //! ```no_run
 //! use std::sync::atomic::AtomicBool;
@@ -37,6 +39,7 @@ pub mod metrics;
 mod progress;
 pub mod replay;
 mod rng;
+pub mod saliency;
 pub mod tensorboard;
 mod trainer;
 

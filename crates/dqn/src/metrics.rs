@@ -14,6 +14,25 @@
 //!
 //! The TensorBoard tags are CleanRL's: `charts/episodic_return`, `charts/episodic_length`,
 //! `charts/epsilon`, `losses/td_loss`, `losses/q_values`, `charts/SPS`.
+//!
+//! The event file also holds the run's configuration, so that runs can be compared by their
+//! settings in TensorBoard's HParams tab and read back in its Text tab:
+//!
+//! - at step 0, when a run starts ([`Metrics::run_start`]): the resolved configuration as
+//!   HParams (every key of `config.toml`: numbers as numbers, strings and booleans as such),
+//!   and the `config.toml` text, as a TOML code block in Markdown, under the tag
+//!   [`CONFIG_TEXT_TAG`]. TensorBoard keeps only the first HParams of a run, so a resume that
+//!   changes keys (`--set total_steps=N`) adds the new `config.toml` text at its step and
+//!   leaves the HParams as the run started.
+//! - when the run reaches `total_steps` ([`Metrics::run_end`]), after its last checkpoint:
+//!   the HParams metrics as scalars at the last step, [`MEAN_RETURN_TAG`] (the mean raw
+//!   score of the last 100 games, or of all when fewer, the progress display's figure) and
+//!   [`BEST_MEAN_RETURN_TAG`] (the best mean over `best_window` games, the score of
+//!   `best.safetensors`), then the session's end. The trainer plays no separate evaluation
+//!   games, so these are training games' scores (ε-greedy, with the training pipeline's
+//!   life-loss episodes if it has them); `atari-dqn eval` gives the evaluation's. Lying after
+//!   the last checkpoint, they are cut when the run is extended, whose own end writes them
+//!   again. A stopped run has no end yet.
 
 use std::fmt::Write as _;
 use std::fs::File;
@@ -22,8 +41,55 @@ use std::path::{Path, PathBuf};
 
 use std::time::{Duration, Instant};
 
-use crate::tensorboard::{cut_for_append, open_for_append, EventWriter};
+use crate::config::Config;
+use crate::tensorboard::{
+    cut_for_append, open_for_append, EventWriter, HParam, HParamMetric, SessionStatus,
+};
 use crate::DqnError;
+
+/// The tag of the `config.toml` text (as PyTorch's `add_text("config", ...)` names it).
+pub const CONFIG_TEXT_TAG: &str = "config/text_summary";
+/// HParams metric: mean raw score of the run's last 100 games (all of them when fewer).
+pub const MEAN_RETURN_TAG: &str = "hparams/mean_return";
+/// HParams metric: the best mean raw score over `best_window` games (`best.json`'s score).
+pub const BEST_MEAN_RETURN_TAG: &str = "hparams/best_mean_return";
+
+const HPARAM_METRICS: [HParamMetric; 2] = [
+    HParamMetric {
+        tag: MEAN_RETURN_TAG,
+        description: "mean raw score of the last 100 training games (all of them when fewer)",
+    },
+    HParamMetric {
+        tag: BEST_MEAN_RETURN_TAG,
+        description: "best mean raw score over best_window training games (best.safetensors)",
+    },
+];
+
+/// Every key of the configuration's `config.toml`, in the order of [`Config`]'s fields, as
+/// an HParam: integers and floats as numbers, strings and booleans as such (a key left out
+/// of `config.toml`, as unset optional ones are, is left out here too).
+pub fn hparams_of(config: &Config) -> Vec<(String, HParam)> {
+    let table: toml::Table = toml::from_str(&config.to_toml()).expect("a config is plain data");
+    crate::config::keys()
+        .into_iter()
+        .filter_map(|k| {
+            let v = match table.get(k)? {
+                toml::Value::Integer(i) => HParam::Number(*i as f64),
+                toml::Value::Float(f) => HParam::Number(*f),
+                toml::Value::Boolean(b) => HParam::Bool(*b),
+                toml::Value::String(s) => HParam::Text(s.clone()),
+                other => HParam::Text(other.to_string()),
+            };
+            Some((k.to_string(), v))
+        })
+        .collect()
+}
+
+/// `config.toml` as the text summary shows it: a TOML code block, so that TensorBoard's
+/// Markdown keeps its lines.
+pub fn config_markdown(toml: &str) -> String {
+    format!("```toml\n{}\n```", toml.trim_end())
+}
 
 pub const CSV_HEADER: &str = "kind,step,return,length,epsilon,loss,mean_q,steps_per_s,wall_time\n";
 
@@ -176,6 +242,39 @@ impl Metrics {
         self.flush()
     }
 
+    /// A new run's configuration, at step 0: its HParams and its `config.toml` text.
+    pub fn run_start(&mut self, wall: f64, config: &Config) -> Result<(), DqnError> {
+        self.events.hparams(wall, &hparams_of(config), &HPARAM_METRICS)?;
+        self.config_text(wall, 0, config)
+    }
+
+    /// The `config.toml` text at `step` (a resume that changed keys).
+    pub fn config_text(&mut self, wall: f64, step: u64, config: &Config) -> Result<(), DqnError> {
+        self.events.text(wall, step, CONFIG_TEXT_TAG, &config_markdown(&config.to_toml()))?;
+        self.flush()
+    }
+
+    /// A run that reached its `total_steps`: the HParams metrics at `step` (those it has: none
+    /// before the first game), the session's end, then everything synced.
+    pub fn run_end(
+        &mut self,
+        wall: f64,
+        step: u64,
+        mean_return: Option<f64>,
+        best_mean_return: Option<f64>,
+    ) -> Result<(), DqnError> {
+        let values: Vec<(&str, f32)> =
+            [(MEAN_RETURN_TAG, mean_return), (BEST_MEAN_RETURN_TAG, best_mean_return)]
+                .into_iter()
+                .filter_map(|(tag, v)| Some((tag, v? as f32)))
+                .collect();
+        if !values.is_empty() {
+            self.events.scalars(wall, step, &values)?;
+        }
+        self.events.session_end(wall, step, SessionStatus::Success)?;
+        self.sync().map(|_| ())
+    }
+
     /// Flushes and syncs both files; returns their lengths (CSV, events).
     pub fn sync(&mut self) -> Result<(u64, u64), DqnError> {
         self.flush()?;
@@ -224,6 +323,59 @@ mod tests {
         assert_eq!(rows(&csv), 4);
         let events = crate::tensorboard::read_events(&dir.path().join(m.events_file())).unwrap();
         assert!(events.iter().any(|e| e.step == 30), "{events:?}");
+    }
+
+    /// The configuration's keys become HParams of the right kinds, its text a TOML block, and
+    /// a finished run's metrics are scalars before the session's end.
+    #[test]
+    fn a_run_records_its_config_as_hparams_and_text_and_its_end() {
+        let config = Config::preset("report-run1").unwrap();
+        let hparams = hparams_of(&config);
+        let get = |k: &str| hparams.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
+        assert_eq!(get("total_steps"), Some(HParam::Number(config.total_steps as f64)));
+        assert_eq!(get("gamma"), Some(HParam::Number(config.gamma)));
+        assert_eq!(get("optimizer"), Some(HParam::Text(config.optimizer.name().into())));
+        assert_eq!(get("double_dqn"), Some(HParam::Bool(config.double_dqn)));
+        let in_toml = crate::config::keys_of(&config.to_toml());
+        assert_eq!(hparams.len(), in_toml.len(), "every key of config.toml, no other");
+        assert_eq!(get("rom"), None, "unset optional keys are not in config.toml");
+
+        let dir = tempfile::tempdir().unwrap();
+        let mut m = Metrics::create(dir.path(), 1.0).unwrap();
+        m.run_start(1.0, &config).unwrap();
+        m.game(2.0, 10, 3.0, 120, 0.9).unwrap();
+        m.run_end(3.0, 40, Some(3.0), Some(2.5)).unwrap();
+        let events = crate::tensorboard::read_events(&dir.path().join(m.events_file())).unwrap();
+        let tags: Vec<&str> = events
+            .iter()
+            .flat_map(|e| {
+                let s = e.scalars.iter().map(|(t, _)| t.as_str());
+                s.chain(e.plugin_values.iter().map(|v| v.tag.as_str())).collect::<Vec<_>>()
+            })
+            .collect();
+        assert_eq!(
+            tags,
+            [
+                "_hparams_/experiment",
+                "_hparams_/session_start_info",
+                CONFIG_TEXT_TAG,
+                "charts/episodic_return",
+                "charts/episodic_length",
+                "charts/epsilon",
+                MEAN_RETURN_TAG,
+                BEST_MEAN_RETURN_TAG,
+                "_hparams_/session_end_info",
+            ]
+        );
+        let text = events[3].plugin_values[0].tensor.as_ref().unwrap();
+        let want = config_markdown(&config.to_toml());
+        assert!(text.ends_with(want.as_bytes()), "the text is the TOML block");
+        assert!(want.starts_with("```toml\ngame = ") && want.ends_with("\n```"), "{want}");
+        assert_eq!(
+            events[5].scalars,
+            [(MEAN_RETURN_TAG.into(), 3.0), (BEST_MEAN_RETURN_TAG.into(), 2.5)]
+        );
+        assert_eq!(events[5].step, 40);
     }
 
     /// A resume's files stay as they were until `cut`, then continue from the recorded lengths.

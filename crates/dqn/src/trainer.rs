@@ -476,7 +476,9 @@ impl<E: Environment> Trainer<E> {
             let ckpt = dir.join("checkpoints");
             std::fs::create_dir_all(&ckpt).map_err(DqnError::io(&ckpt))?;
             write_bytes_atomic(&dir.join("config.toml"), config.to_toml().as_bytes())?;
-            Metrics::create(dir, wall_time())
+            let mut metrics = Metrics::create(dir, wall_time())?;
+            metrics.run_start(wall_time(), &config)?;
+            Ok(metrics)
         };
         let mut t = Trainer::build(config.clone(), env, dir, lock, files)?;
         let seed = t.config.seed;
@@ -755,6 +757,10 @@ impl<E: Environment> Trainer<E> {
         // Every check has passed: from here on the directory changes. The logs lose what was
         // written after the checkpoint; what a crash left half-written goes.
         t.metrics.cut()?;
+        if t.config != saved {
+            // TensorBoard keeps a run's first HParams; the new keys are shown as text.
+            t.metrics.config_text(wall_time(), t.step, &t.config)?;
+        }
         checkpoint::remove_leftovers(&root)?;
         durable::remove_stale_temps(dir, durable::Stale::AllButOurs).map_err(DqnError::io(dir))?;
         t.last_checkpoint = Some((t.step, ckpt));
@@ -814,6 +820,12 @@ impl<E: Environment> Trainer<E> {
             Some((step, dir)) if *step == self.step => dir.clone(),
             _ => self.checkpoint()?,
         };
+        if finish == Finish::Completed {
+            // After the checkpoint, so that extending the run cuts them (see crate::metrics).
+            let best = self.stats.best.as_ref().map(|b| b.score);
+            let mean = self.stats.mean_of_last(RECENT);
+            self.metrics.run_end(wall_time(), self.step, mean, best)?;
+        }
         Ok(Summary {
             finish,
             step: self.step,

@@ -122,8 +122,11 @@ fn the_frame_limit_cuts_games_off_and_videos_hold_every_frame() {
     // Without the report's FIRE starts a game starts with one press, and 400 frames are
     // not enough to lose five balls.
     let c = EvalConfig { max_episode_frames: 400, fire_starts: 0, ..config(2, 5) };
-    let video =
-        Recording { video: Some((dir.path().join("new/videos"), VideoFormat::Mp4)), window: None };
+    let video = Recording {
+        video: Some((dir.path().join("new/videos"), VideoFormat::Mp4)),
+        window: None,
+        saliency: None,
+    };
     let games = run(&mut fresh(3), &c, video);
     for (i, g) in games.iter().enumerate() {
         assert!(g.truncated && g.frames == 400, "{g:?}");
@@ -143,7 +146,11 @@ fn the_frame_limit_cuts_games_off_and_videos_hold_every_frame() {
 
     // A whole game as a GIF, with the report's FIRE starts.
     let c = config(1, 2);
-    let gif = Recording { video: Some((dir.path().to_path_buf(), VideoFormat::Gif)), window: None };
+    let gif = Recording {
+        video: Some((dir.path().to_path_buf(), VideoFormat::Gif)),
+        window: None,
+        saliency: None,
+    };
     let game = &run(&mut fresh(4), &c, gif)[0];
     let v = game.video.as_ref().unwrap();
     assert!(!game.truncated && v.path.ends_with("breakout-episode-001.gif"), "{game:?}");
@@ -156,8 +163,11 @@ fn an_unwritable_video_directory_fails_before_playing() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("a-file");
     std::fs::write(&file, b"not a directory").unwrap();
-    let recording =
-        Recording { video: Some((file.join("videos"), VideoFormat::Mp4)), window: None };
+    let recording = Recording {
+        video: Some((file.join("videos"), VideoFormat::Mp4)),
+        window: None,
+        saliency: None,
+    };
     let mut played = 0;
     let stop = AtomicBool::new(false);
     let err = evaluate_agent(
@@ -346,7 +356,8 @@ fn absurd_counts_are_refused_before_anything_is_reserved_or_played() {
 fn the_stop_flag_ends_the_evaluation_after_the_game_in_play() {
     let dir = tempfile::tempdir().unwrap();
     let videos = dir.path().join("videos");
-    let recording = Recording { video: Some((videos.clone(), VideoFormat::Mp4)), window: None };
+    let recording =
+        Recording { video: Some((videos.clone(), VideoFormat::Mp4)), window: None, saliency: None };
     let c = EvalConfig { max_episode_frames: 200, fire_starts: 0, ..config(3, 0) };
     let stop = AtomicBool::new(false);
     let mut played = Vec::new();
@@ -366,7 +377,8 @@ fn the_stop_flag_ends_the_evaluation_after_the_game_in_play() {
 
     // Raised before the first step: no game is played, and no video is left behind.
     let empty = dir.path().join("none");
-    let recording = Recording { video: Some((empty.clone(), VideoFormat::Mp4)), window: None };
+    let recording =
+        Recording { video: Some((empty.clone(), VideoFormat::Mp4)), window: None, saliency: None };
     let result =
         evaluate_agent(&mut fresh(0), &rom(), "breakout", &c, recording, &stop, &mut |_, _| {})
             .unwrap();

@@ -76,7 +76,9 @@ fn events_without_timing(dir: &Path) -> Vec<(i64, Vec<(String, f32)>)> {
     read_events(&file)
         .unwrap()
         .into_iter()
-        .skip(1)
+        // The rows' events: not the version record, the HParams, the config text, nor the
+        // HParams metrics of a finished run (see dqn::metrics).
+        .filter(|e| e.scalars.iter().any(|(t, _)| !t.starts_with("hparams/")))
         .map(|e| (e.step, e.scalars.into_iter().filter(|(t, _)| t != "charts/SPS").collect()))
         .collect()
 }

@@ -21,6 +21,12 @@ pub enum PlotError {
     Empty { path: PathBuf },
 
     #[error(
+        "an RGB image of {width}x{height} pixels needs {} bytes, got {len}",
+        u64::from(*width) * u64::from(*height) * 3
+    )]
+    RgbLength { width: u32, height: u32, len: usize },
+
+    #[error(
         "a chart of {width}x{height} pixels cannot be drawn: width and height must each be \
          {MIN_SIZE} to {MAX_SIZE} pixels (e.g. 1000x600)"
     )]

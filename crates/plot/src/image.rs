@@ -57,6 +57,15 @@ impl Image {
         write_atomic(path, &self.to_png())
     }
 
+    /// An image of the given interleaved RGB bytes (`width * height * 3`, rows top to
+    /// bottom): a game frame or any picture drawn elsewhere, to be saved as PNG.
+    pub fn from_rgb(width: u32, height: u32, rgb: Vec<u8>) -> Result<Image, PlotError> {
+        if rgb.len() as u64 != u64::from(width) * u64::from(height) * 3 {
+            return Err(PlotError::RgbLength { width, height, len: rgb.len() });
+        }
+        Ok(Image { width, height, data: rgb })
+    }
+
     /// Mixes `c` into the pixel with weight `alpha` (0..=1); outside the image is ignored.
     pub(crate) fn blend(&mut self, x: i64, y: i64, c: Rgb, alpha: f32) {
         if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 || alpha <= 0.0 {

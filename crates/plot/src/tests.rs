@@ -224,3 +224,14 @@ fn sizes_outside_the_drawable_range_are_refused_by_check_size() {
     let img = Chart::new("").render(u32::MAX, 0);
     assert_eq!((img.width(), img.height()), (MAX_SIZE, MIN_SIZE));
 }
+
+#[test]
+fn an_rgb_frame_saves_as_itself_and_a_wrong_length_is_refused() {
+    let rgb: Vec<u8> = (0..160 * 210 * 3).map(|i| (i * 7 % 256) as u8).collect();
+    let img = Image::from_rgb(160, 210, rgb.clone()).unwrap();
+    let (w, h, px) = decode_png(&img.to_png());
+    assert_eq!((w, h), (160, 210));
+    assert_eq!(px, rgb);
+    let e = Image::from_rgb(160, 210, vec![0; 10]).unwrap_err().to_string();
+    assert_eq!(e, "an RGB image of 160x210 pixels needs 100800 bytes, got 10");
+}

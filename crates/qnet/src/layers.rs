@@ -24,7 +24,35 @@ fn scaled(v: u8) -> f32 {
 #[derive(Clone, Copy)]
 pub(crate) enum Input<'a> {
     U8(&'a [u8]),
+    /// An observation as `f32` on the `u8` scale (0 to 255, NCHW), scaled by `/ 255` as the
+    /// PyTorch module scales a float tensor: the perturbed images of a saliency map are not
+    /// whole bytes.
+    Obs(&'a [f32]),
     F32(&'a [f32]),
+}
+
+/// Copies the `k x k` patches of one observation (NCHW) into an im2col row in PyTorch's
+/// (c, ky, kx) order, scaling each value with `scale`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn unfold_obs<T: Copy>(
+    conv: &Conv,
+    image: &[T],
+    oy: usize,
+    ox: usize,
+    row: &mut [f32],
+    scale: impl Fn(T) -> f32,
+) {
+    let (k, s) = (conv.k, conv.s);
+    for c in 0..conv.cin {
+        for ky in 0..k {
+            let src = (c * conv.h + oy * s + ky) * conv.w + ox * s;
+            let dst = &mut row[(c * k + ky) * k..(c * k + ky + 1) * k];
+            for (d, &v) in dst.iter_mut().zip(&image[src..src + k]) {
+                *d = scale(v);
+            }
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -148,15 +176,11 @@ impl Conv {
             match input {
                 Input::U8(x) => {
                     let image = &x[b * self.in_len()..(b + 1) * self.in_len()];
-                    for c in 0..self.cin {
-                        for ky in 0..k {
-                            let src = (c * self.h + oy * s + ky) * self.w + ox * s;
-                            let dst = &mut row[(c * k + ky) * k..(c * k + ky + 1) * k];
-                            for (d, &v) in dst.iter_mut().zip(&image[src..src + k]) {
-                                *d = scaled(v);
-                            }
-                        }
-                    }
+                    unfold_obs(self, image, oy, ox, row, scaled);
+                }
+                Input::Obs(x) => {
+                    let image = &x[b * self.in_len()..(b + 1) * self.in_len()];
+                    unfold_obs(self, image, oy, ox, row, |v: f32| v / 255.0);
                 }
                 Input::F32(x) => {
                     let image = &x[b * self.in_len()..(b + 1) * self.in_len()];
@@ -474,6 +498,11 @@ impl Flatten {
             Input::U8(x) => {
                 for (o, &v) in out[..n * len].iter_mut().zip(&x[..n * len]) {
                     *o = scaled(v);
+                }
+            }
+            Input::Obs(x) => {
+                for (o, &v) in out[..n * len].iter_mut().zip(&x[..n * len]) {
+                    *o = v / 255.0;
                 }
             }
             Input::F32(x) => {

@@ -40,6 +40,7 @@ mod optim;
 mod pool;
 mod rng;
 mod safetensors;
+pub mod saliency;
 mod spec;
 
 pub use error::QnetError;
@@ -49,4 +50,5 @@ pub use net::{argmax, QNet};
 pub use optim::{Optimizer, OptimizerConfig};
 pub use rng::Rng;
 pub use safetensors::inspect;
+pub use saliency::{Saliency, SaliencyConfig};
 pub use spec::{Head, Layer, NetSpec, TensorSpec};

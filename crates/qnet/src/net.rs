@@ -236,7 +236,9 @@ impl Tape {
 fn f32s(x: Input<'_>) -> &[f32] {
     match x {
         Input::F32(v) => v,
-        Input::U8(_) => unreachable!("only Conv2d and Flatten read the u8 observation"),
+        Input::U8(_) | Input::Obs(_) => {
+            unreachable!("only Conv2d and Flatten read the observation")
+        }
     }
 }
 
@@ -441,6 +443,21 @@ impl Tape {
         keep: bool,
         pool: Option<&Pool>,
     ) {
+        self.forward_input(plan, params, views, Input::U8(obs), n, keep, pool);
+    }
+
+    /// [`Tape::forward`] on an observation of either kind (`u8`, or `f32` on the `u8` scale).
+    #[allow(clippy::too_many_arguments)]
+    fn forward_input(
+        &mut self,
+        plan: &Plan,
+        params: &[f32],
+        views: &[f32],
+        obs: Input<'_>,
+        n: usize,
+        keep: bool,
+        pool: Option<&Pool>,
+    ) {
         assert!(n <= self.cap && (self.keep || !keep), "tape too small for this pass");
         let Tape { torso, streams, scratch, thread_scratch, q, .. } = self;
         let parallel =
@@ -451,7 +468,7 @@ impl Tape {
             }
             None => forward_ops(ops, slots, x, n, params, views, scratch),
         };
-        run(&plan.torso, torso, Input::U8(obs));
+        run(&plan.torso, torso, obs);
         let feats = &torso.last().expect("the torso ends with Flatten").out;
         for (ops, slots) in plan.streams.iter().zip(streams.iter_mut()) {
             run(ops, slots, Input::F32(feats));
@@ -729,6 +746,51 @@ impl QNet {
             )));
         }
         self.act_forward(obs, batch);
+        out.copy_from_slice(&self.act.q[..batch * a]);
+        Ok(())
+    }
+
+    /// Q-values of `batch` observations given as `f32` on the `u8` scale (`[batch, C, H, W]`,
+    /// values 0 to 255, as the PyTorch module takes a float tensor and divides it by 255):
+    /// images that are not whole bytes, such as the perturbed observations of a saliency map
+    /// ([`crate::saliency`]). Otherwise as [`QNet::q_values`].
+    pub fn q_values_f32(
+        &mut self,
+        obs: &[f32],
+        batch: usize,
+        out: &mut [f32],
+    ) -> Result<(), QnetError> {
+        if obs.len() != batch * self.plan.obs_len {
+            return Err(QnetError::Argument(format!(
+                "{} observation values for a batch of {batch}, expected {} ({:?} per observation, \
+                 f32 NCHW)",
+                obs.len(),
+                batch * self.plan.obs_len,
+                self.spec.input
+            )));
+        }
+        let a = self.n_actions;
+        if out.len() != batch * a {
+            return Err(QnetError::Argument(format!(
+                "q_values_f32 output holds {} values, expected batch × actions = {}",
+                out.len(),
+                batch * a
+            )));
+        }
+        if batch > self.act.cap() {
+            let threads = self.pool.as_ref().map_or(1, |p| p.threads());
+            self.act = Tape::new(&self.plan, batch, false, threads);
+        }
+        let pool = self.pool.as_deref();
+        self.act.forward_input(
+            &self.plan,
+            &self.params,
+            &self.views,
+            Input::Obs(obs),
+            batch,
+            false,
+            pool,
+        );
         out.copy_from_slice(&self.act.q[..batch * a]);
         Ok(())
     }

@@ -29,6 +29,19 @@ impl Fixture {
 
     pub fn read(path: &std::path::Path) -> Fixture {
         let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        Fixture::parse(&bytes)
+    }
+
+    /// A fixture stored zlib-compressed (`NAME.safetensors.zlib`).
+    pub fn open_zlib(name: &str) -> Fixture {
+        let path = fixture(name);
+        let packed = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let bytes = miniz_oxide::inflate::decompress_to_vec_zlib(&packed)
+            .unwrap_or_else(|e| panic!("{}: not zlib data: {e:?}", path.display()));
+        Fixture::parse(&bytes)
+    }
+
+    pub fn parse(bytes: &[u8]) -> Fixture {
         let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
         let header: serde_json::Value = serde_json::from_slice(&bytes[8..8 + n]).unwrap();
         let data = &bytes[8 + n..];

@@ -1,0 +1,115 @@
+//! `atari-dqn saliency`: perturbation saliency maps (Greydanus et al. 2018) of a trained
+//! agent's play, one PNG and one `.npy` map per agent step (see `dqn::saliency`).
+
+use anyhow::{bail, Result};
+use atari_env::RomImage;
+use clap::Args;
+use dqn::eval::{load_network, locate_model, EvalConfig};
+use dqn::saliency::record_saliency;
+use dqn::Config;
+use qnet::SaliencyConfig;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use crate::game::{require_rules, GameArgs};
+use crate::signals::StopSignals;
+
+/// The most agent steps one command maps: each map costs 289 forward passes.
+const MAX_FRAMES: usize = 100_000;
+
+#[derive(Args)]
+pub struct SaliencyArgs {
+    /// A run directory (its best.safetensors and config.toml) or a .safetensors model file.
+    #[arg(value_name = "MODEL_OR_RUN")]
+    model: PathBuf,
+    #[command(flatten)]
+    game: GameArgs,
+    /// Agent steps to play and map (one PNG and one .npy each).
+    #[arg(long, value_name = "N", default_value_t = 100, allow_negative_numbers = true)]
+    frames: usize,
+    /// Directory for step-NNNNNN.png (the frame, map tinted blue) and step-NNNNNN.npy (the
+    /// coarse map: float32 [17, 17], location (r, c) centred on observation pixel (5r, 5c)).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Also write the overlaid frames as one video (MP4, or GIF for a .gif name), 15 fps.
+    #[arg(long, value_name = "FILE")]
+    video: Option<PathBuf>,
+    /// Probability of a uniformly random action at each step, in [0, 1].
+    #[arg(long, default_value_t = dqn::eval::DEFAULT_EPSILON, allow_negative_numbers = true)]
+    epsilon: f64,
+    /// Seeds the game and the random actions.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// For a model file: the training preset whose environment it was trained on
+    /// [default: report-run1].
+    #[arg(long, value_name = "NAME")]
+    preset: Option<String>,
+}
+
+pub fn run(args: SaliencyArgs) -> Result<ExitCode> {
+    if args.frames == 0 || args.frames > MAX_FRAMES {
+        bail!("--frames must be 1 to {MAX_FRAMES} agent steps, got {}", args.frames);
+    }
+    let source = locate_model(&args.model)?;
+    if let Some(note) = &source.note {
+        say!("note: {note}");
+    }
+    let config = match (&source.run_config, &args.preset) {
+        (Some(_), Some(_)) => bail!(
+            "{} comes with its run directory's config.toml; leave out --preset",
+            args.model.display()
+        ),
+        (Some(c), None) => c.clone(),
+        (None, preset) => Config::preset(preset.as_deref().unwrap_or(dqn::DEFAULT_PRESET))?,
+    };
+    let rom = match &source.run_config {
+        Some(run) => args.game.load_for_run(run)?,
+        None => args.game.load()?,
+    };
+    require_rules(&rom, "saliency")?;
+    let game = rom.info.map_or("game".to_string(), |i| i.id.to_string());
+    let mut eval = EvalConfig::for_training(&config)?;
+    eval.episodes = 1;
+    eval.epsilon = args.epsilon;
+    eval.seed = args.seed;
+    let image = RomImage::from(&rom);
+    let env = eval.pipeline(&image)?;
+    let (&[c, h, w] | &[c, h, w, 1]) = env.obs_shape() else {
+        bail!("the {} preset does not give image-stack observations", eval.env_preset);
+    };
+    let mut net = load_network(&source.model, [c, h, w], &game, &env.action_meanings())?;
+    drop(env);
+    say!(
+        "saliency: perturbation maps (Greydanus et al. 2018: Gaussian blur σ=3 under a σ=5 mask \
+         every 5 pixels, S = ½‖Q(I) − Q(I′)‖²) of {} on {game}, {} steps, into {}",
+        source.model.display(),
+        args.frames,
+        args.out.display()
+    );
+    // A signal ends the rollout after the step in hand; what was written stays.
+    let signals = StopSignals::install("stopping after this step; the maps written stay")?;
+    let record = record_saliency(
+        &mut net,
+        &image,
+        &eval,
+        args.frames,
+        SaliencyConfig::default(),
+        &args.out,
+        args.video.as_deref(),
+        signals.flag(),
+        &mut |s, png| {
+            if (s.step + 1) % 100 == 0 || s.step + 1 == args.frames {
+                say!("step {}/{}: {}", s.step + 1, args.frames, png.display());
+            }
+        },
+    )?;
+    say!("wrote {} maps ({} game(s)) into {}", record.steps, record.episodes, args.out.display());
+    if let Some(v) = record.video {
+        say!("video: {} ({} frames)", v.path.display(), v.frames);
+    }
+    if signals.stopped() {
+        say!("note: stopped after {} of {} steps", record.steps, args.frames);
+        return Ok(ExitCode::from(signals.exit_status()));
+    }
+    Ok(ExitCode::SUCCESS)
+}

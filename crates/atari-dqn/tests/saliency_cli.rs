@@ -1,0 +1,196 @@
+//! `atari-dqn saliency` as a user runs it, on real Breakout with an untrained Nature CNN: the
+//! per-step PNG overlays (decoded here), the `.npy` maps, the video, and refused input.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use qnet::{Head, NetSpec, QNet};
+
+fn saliency(args: &[&str]) -> (bool, String) {
+    let Output { status, stderr, .. } =
+        Command::new(env!("CARGO_BIN_EXE_atari-dqn")).arg("saliency").args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "the command panicked:\n{stderr}");
+    (status.success(), stderr)
+}
+
+/// Decodes an 8-bit RGB PNG (checking every chunk's CRC) into (width, height, pixels).
+fn decode_png(data: &[u8]) -> (u32, u32, Vec<u8>) {
+    assert_eq!(&data[..8], b"\x89PNG\r\n\x1a\n", "signature");
+    let (mut at, mut w, mut h, mut idat) = (8, 0, 0, Vec::new());
+    while at < data.len() {
+        let len = u32::from_be_bytes(data[at..at + 4].try_into().unwrap()) as usize;
+        let kind = &data[at + 4..at + 8];
+        let body = &data[at + 8..at + 8 + len];
+        let crc = u32::from_be_bytes(data[at + 8 + len..at + 12 + len].try_into().unwrap());
+        assert_eq!(crc, plot_crc(&data[at + 4..at + 8 + len]), "CRC of {kind:?}");
+        match kind {
+            b"IHDR" => {
+                w = u32::from_be_bytes(body[0..4].try_into().unwrap());
+                h = u32::from_be_bytes(body[4..8].try_into().unwrap());
+                assert_eq!(&body[8..], &[8, 2, 0, 0, 0], "8-bit RGB");
+            }
+            b"IDAT" => idat.extend_from_slice(body),
+            _ => {}
+        }
+        at += 12 + len;
+    }
+    let raw = miniz_oxide::inflate::decompress_to_vec_zlib(&idat).expect("zlib");
+    let stride = w as usize * 3;
+    assert_eq!(raw.len(), (stride + 1) * h as usize);
+    let mut out = vec![0u8; stride * h as usize];
+    for y in 0..h as usize {
+        let filter = raw[y * (stride + 1)];
+        for i in 0..stride {
+            let a = if i >= 3 { out[y * stride + i - 3] as i16 } else { 0 };
+            let b = if y > 0 { out[(y - 1) * stride + i] as i16 } else { 0 };
+            let c = if i >= 3 && y > 0 { out[(y - 1) * stride + i - 3] as i16 } else { 0 };
+            let pred = match filter {
+                0 => 0,
+                1 => a,
+                2 => b,
+                3 => (a + b) / 2,
+                4 => {
+                    let p = a + b - c;
+                    let (pa, pb, pc) = ((p - a).abs(), (p - b).abs(), (p - c).abs());
+                    if pa <= pb && pa <= pc {
+                        a
+                    } else if pb <= pc {
+                        b
+                    } else {
+                        c
+                    }
+                }
+                f => panic!("unknown filter {f}"),
+            };
+            out[y * stride + i] = (raw[y * (stride + 1) + 1 + i] as i16 + pred) as u8;
+        }
+    }
+    (w, h, out)
+}
+
+fn plot_crc(data: &[u8]) -> u32 {
+    let mut c = !0u32;
+    for &b in data {
+        c ^= u32::from(b);
+        for _ in 0..8 {
+            c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+        }
+    }
+    !c
+}
+
+/// The `.npy` file's shape and float32 values.
+fn read_npy(path: &Path) -> (String, Vec<f32>) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00");
+    let len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let header = String::from_utf8(bytes[10..10 + len].to_vec()).unwrap();
+    let values = bytes[10 + len..]
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    (header, values)
+}
+
+#[test]
+fn saliency_writes_a_decodable_overlay_and_a_map_per_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    std::fs::create_dir(&run).unwrap();
+    let mut config = dqn::Config::preset("report-run1").unwrap();
+    config.apply_overrides(&["fire_starts=0"]).unwrap();
+    std::fs::write(run.join("config.toml"), config.to_toml()).unwrap();
+    QNet::new(&NetSpec::nature(Head::Standard), 4, 5)
+        .unwrap()
+        .save(&run.join("model.safetensors"))
+        .unwrap();
+    let out = dir.path().join("maps");
+    let video = out.join("saliency.mp4");
+    let (ok, err) = saliency(&[
+        run.to_str().unwrap(),
+        "--frames",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+        "--video",
+        video.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(err.contains("Greydanus et al. 2018"), "{err}");
+    assert!(err.contains("wrote 3 maps"), "{err}");
+    for step in 1..=3 {
+        let png = std::fs::read(out.join(format!("step-{step:06}.png"))).unwrap();
+        let (w, h, px) = decode_png(&png);
+        assert_eq!((w, h), (160, 210), "the game's frame size");
+        // The most salient place is tinted to full blue.
+        assert!(px.chunks_exact(3).any(|p| p[2] == 255), "step {step}: no tint");
+        let (header, map) = read_npy(&out.join(format!("step-{step:06}.npy")));
+        assert!(header.contains("'descr': '<f4'") && header.contains("'shape': (17, 17)"));
+        assert_eq!(map.len(), 17 * 17);
+        assert!(map.iter().all(|v| v.is_finite() && *v >= 0.0), "{map:?}");
+        assert!(map.iter().any(|&v| v > 0.0), "a map that is all zero measures nothing");
+    }
+    assert!(!out.join("step-000004.png").exists());
+    assert!(err.contains("(3 frames)"), "{err}");
+    assert!(std::fs::metadata(&video).unwrap().len() > 0);
+    // No temporary file is left behind.
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 7, "{names:?}");
+}
+
+#[test]
+fn saliency_refuses_bad_input_with_what_to_do() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("maps");
+    let file = dir.path().join("pong.safetensors");
+    QNet::new(&NetSpec::nature(Head::Standard), 6, 1).unwrap().save(&file).unwrap();
+    let f = file.to_str().unwrap();
+    let o = out.to_str().unwrap();
+    let (ok, err) = saliency(&[f, "--game", "breakout", "--frames", "0", "--out", o]);
+    assert!(!ok && err.contains("--frames must be 1 to"), "{err}");
+    let (ok, err) = saliency(&[f, "--game", "breakout", "--frames", "1", "--out", o]);
+    assert!(!ok && err.contains("has 4 actions"), "{err}");
+    assert!(!out.exists(), "nothing is written for refused input");
+}
+
+#[test]
+fn eval_draws_the_maps_on_its_videos() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    std::fs::create_dir(&run).unwrap();
+    let mut config = dqn::Config::preset("report-run1").unwrap();
+    // A short game: 25 agent steps of 4 frames on the CleanRL pipeline.
+    config
+        .apply_overrides(&["fire_starts=0", "env_preset=cleanrl", "max_num_frames_per_episode=100"])
+        .unwrap();
+    std::fs::write(run.join("config.toml"), config.to_toml()).unwrap();
+    QNet::new(&NetSpec::nature(Head::Standard), 4, 5)
+        .unwrap()
+        .save(&run.join("model.safetensors"))
+        .unwrap();
+    let eval = |extra: &[&str], videos: &Path| {
+        let mut args = vec![run.to_str().unwrap(), "--episodes", "1", "--video"];
+        args.push(videos.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let out = Command::new(env!("CARGO_BIN_EXE_atari-dqn")).arg("eval").args(&args).output();
+        let out = out.unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success() && !stderr.contains("panicked"), "{stderr}");
+        std::fs::read(videos.join("breakout-episode-001.mp4")).unwrap()
+    };
+    let plain = eval(&[], &dir.path().join("plain"));
+    let drawn = eval(&["--saliency"], &dir.path().join("drawn"));
+    assert!(!drawn.is_empty());
+    assert_ne!(plain, drawn, "the saliency tint changes the frames");
+    // Without a video or window there is nothing to draw on.
+    let out = Command::new(env!("CARGO_BIN_EXE_atari-dqn"))
+        .args(["eval", run.to_str().unwrap(), "--saliency"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && stderr.contains("add --video DIR or --window"), "{stderr}");
+}
