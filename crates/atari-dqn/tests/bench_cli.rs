@@ -66,3 +66,25 @@ fn report_checks_its_write_destination_before_running_the_benchmarks() {
     let names: Vec<_> = fs::read_dir(tmp.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names, ["a-file"], "nothing is left behind");
 }
+
+#[test]
+fn emulator_takes_every_id_form_and_named_sets() {
+    let (ok, out, err) = atari_dqn(&[
+        "bench",
+        "emulator",
+        "--no-reference",
+        "--seconds",
+        "0.05",
+        "--games",
+        "ALE/Pong-v5,BreakoutNoFrameskip-v4",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let games: Vec<&str> = out.lines().filter(|l| l.starts_with("{\"game\"")).collect();
+    assert_eq!(games.len(), 2, "{out}");
+    assert!(games[0].contains("\"game\": \"pong\""), "{out}");
+    assert!(games[1].contains("\"game\": \"breakout\""), "{out}");
+    let (ok, _, err) =
+        atari_dqn(&["bench", "emulator", "--no-reference", "--seconds", "0.05", "--games", "pogn"]);
+    assert!(!ok && err.contains("did you mean pong"), "{err}");
+}

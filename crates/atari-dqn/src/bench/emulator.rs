@@ -54,6 +54,9 @@ pub fn run(args: EmulatorArgs) -> Result<()> {
     let games = expand_sets(&args.games);
     let (mut ratios, mut names) = (Vec::new(), Vec::new());
     for game in &games {
+        // Any id form names the game; the table and the reference use ALE's id (the
+        // emulator benchmark plays raw frames, so an id's env settings do not apply).
+        let game = &atari_roms::parse_game_id(game)?.rom.id.to_string();
         let rom = store.load_or_install(game, |m| say!("note: {m}"))?;
         let play = |draw| {
             ale::bench::random_play(&rom.bytes, &rom.md5, duration, 0, draw)
