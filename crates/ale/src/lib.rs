@@ -257,6 +257,17 @@ impl Ale {
     /// One `act`: applies `action` to player A for one frame (with the sticky-action draw) and
     /// returns the frame's reward. Does nothing once the game is over or truncated.
     pub fn act(&mut self, action: Action, paddle_strength: f32) -> i32 {
+        self.act_stepping(action, paddle_strength, None)
+    }
+
+    /// [`Ale::act`], stepping `game` instead of `self.game` when given (a game's `set_mode`
+    /// acts through [`ModeControl::act`] while it is out of `self`).
+    fn act_stepping(
+        &mut self,
+        action: Action,
+        paddle_strength: f32,
+        mut game: Option<&mut dyn Game>,
+    ) -> i32 {
         let p = self.settings.repeat_action_probability as f64;
         if self.rng.next_f64() >= p {
             self.d.player_a = action;
@@ -266,17 +277,20 @@ impl Ale {
             self.d.player_b = Action::Noop;
             self.d.paddle_b_strength = 0.0;
         }
-        if self.is_terminal() {
+        let truncated = self.is_truncated();
+        let rules: &dyn Game = game.as_deref().unwrap_or(self.game.as_ref());
+        if rules.is_terminal() || truncated {
             return 0;
         }
         // ALE's noopIllegalActions: a forbidden action is played as NOOP.
-        let legal = |a: Action| if self.game.is_legal(a) { a } else { Action::Noop };
+        let legal = |a: Action| if rules.is_legal(a) { a } else { Action::Noop };
         let (a, b) = (legal(self.d.player_a), legal(self.d.player_b));
         let (sa, sb) = (self.d.paddle_a_strength, self.d.paddle_b_strength);
-        self.emulate(Command::Play(a, sa), Command::Play(b, sb), 1);
+        let stepped = game.as_mut().map(|g| &mut **g as &mut dyn Game);
+        self.emulate_stepping(Command::Play(a, sa), Command::Play(b, sb), 1, stepped);
         self.d.frame_number += 1;
         self.d.episode_frame_number += 1;
-        self.game.reward()
+        game.map_or_else(|| self.game.reward(), |g| g.reward())
     }
 
     /// Game over or truncated (`game_over(with_truncation=True)`).
@@ -584,26 +598,7 @@ impl ModeControl for Ale {
     }
 
     fn act(&mut self, action: Action, game: &mut dyn Game) -> i32 {
-        let p = self.settings.repeat_action_probability as f64;
-        if self.rng.next_f64() >= p {
-            self.d.player_a = action;
-            self.d.paddle_a_strength = 1.0;
-        }
-        if self.rng.next_f64() >= p {
-            self.d.player_b = Action::Noop;
-            self.d.paddle_b_strength = 1.0;
-        }
-        let truncated = self.is_truncated();
-        if game.is_terminal() || truncated {
-            return 0;
-        }
-        let legal = |a: Action| if game.is_legal(a) { a } else { Action::Noop };
-        let (a, b) = (legal(self.d.player_a), legal(self.d.player_b));
-        let (sa, sb) = (self.d.paddle_a_strength, self.d.paddle_b_strength);
-        self.emulate_stepping(Command::Play(a, sa), Command::Play(b, sb), 1, Some(game));
-        self.d.frame_number += 1;
-        self.d.episode_frame_number += 1;
-        game.reward()
+        self.act_stepping(action, 1.0, Some(game))
     }
 
     fn rng_next(&mut self) -> u32 {
