@@ -283,15 +283,7 @@ impl Card<'_> {
     fn body(&self) -> String {
         let c = self.config;
         // `space_invaders` -> `Space Invaders`, as the score table names the game.
-        let display: Vec<String> = self
-            .game
-            .split('_')
-            .map(|w| {
-                let mut chars = w.chars();
-                chars.next().map_or(String::new(), |f| f.to_uppercase().chain(chars).collect())
-            })
-            .collect();
-        let display = display.join(" ");
+        let display = dqn::eval::display_name(self.game);
         let mut b = String::new();
         let _ = writeln!(b, "\n# DQN agent playing {}\n", self.env_id);
         let network = match (c.network, c.dueling) {

@@ -488,7 +488,7 @@ impl ScoreStats {
 }
 
 /// `space_invaders` → `Space Invaders`.
-fn display_name(id: &str) -> String {
+pub fn display_name(id: &str) -> String {
     id.split('_')
         .map(|w| {
             let mut c = w.chars();
