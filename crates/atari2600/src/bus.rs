@@ -5,7 +5,7 @@
 //! answers when A9 is clear and whose registers answer when it is set.
 
 use crate::cart::Cartridge;
-use crate::cpu;
+use crate::cpu::{self, IdleLoop};
 use crate::input::Input;
 use crate::random::Mt19937;
 use crate::riot::Riot;
@@ -101,22 +101,25 @@ impl cpu::Bus for SystemBus {
     fn idle_iterations(
         &mut self,
         pc: u16,
-        _addr: u16,
         first_read: u32,
         period: u32,
-    ) -> Option<(u32, u8)> {
-        // The code must be plain ROM reading `LDA $0284/$0286 (or a mirror); BNE *-3`.
+        max: u32,
+    ) -> Option<IdleLoop> {
+        // The code must be plain ROM reading `LDA/LDX/LDY $0284/$0286 (or a mirror); BNE *-3`.
         let byte = |i: u16| self.cart.rom_byte(pc.wrapping_add(i));
-        if byte(0)? != 0xad || byte(3)? != 0xd0 || byte(4)? != 0xfb {
+        let load = byte(0)?;
+        // LDY abs (0xAC), LDA abs (0xAD), LDX abs (0xAE).
+        if !(0xac..=0xae).contains(&load) || byte(3)? != 0xd0 || byte(4)? != 0xfb {
             return None;
         }
-        let code = [0xad, byte(1)?, byte(2)?];
-        let addr = u16::from_le_bytes([code[1], code[2]]) & 0x1fff;
+        let addr = u16::from_le_bytes([byte(1)?, byte(2)?]) & 0x1fff;
         let is_timer = addr & 0x1280 == 0x0280 && matches!(addr & 0x07, 0x04 | 0x06);
         if !is_timer {
             return None;
         }
-        self.riot.steady_reads(self.cycles.wrapping_add(first_read), period)
+        let (iterations, last) =
+            self.riot.steady_reads(self.cycles.wrapping_add(first_read), period, max)?;
+        Some(IdleLoop { iterations, last, load })
     }
 
     fn set_data_bus(&mut self, value: u8) {
@@ -125,3 +128,104 @@ impl cpu::Bus for SystemBus {
 }
 
 crate::persist_fields!(SystemBus { cycles, data_bus, riot, tia, cart, input, rng, stop });
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::console::Console;
+    use crate::cpu::Bus;
+
+    /// The system bus with the idle-loop shortcut on (counting the iterations it skips) or off
+    /// (every iteration is executed).
+    struct Probe<'a> {
+        bus: &'a mut SystemBus,
+        skip: bool,
+        skipped: u32,
+    }
+
+    impl Bus for Probe<'_> {
+        fn peek(&mut self, addr: u16) -> u8 {
+            self.bus.peek(addr)
+        }
+        fn poke(&mut self, addr: u16, value: u8, last_access_was_read: bool) {
+            self.bus.poke(addr, value, last_access_was_read)
+        }
+        fn add_cycles(&mut self, cycles: u32) {
+            self.bus.add_cycles(cycles)
+        }
+        fn stop_requested(&self) -> bool {
+            self.bus.stop_requested()
+        }
+        fn clear_stop(&mut self) {
+            self.bus.clear_stop()
+        }
+        fn idle_iterations(
+            &mut self,
+            pc: u16,
+            first_read: u32,
+            period: u32,
+            max: u32,
+        ) -> Option<IdleLoop> {
+            let idle = self.bus.idle_iterations(pc, first_read, period, max).filter(|_| self.skip);
+            self.skipped += idle.map_or(0, |i| i.iterations);
+            idle
+        }
+        fn set_data_bus(&mut self, value: u8) {
+            self.bus.set_data_bus(value)
+        }
+    }
+
+    /// A 4 KiB ROM that sets the 64-cycle timer and polls it with `load` until it expires,
+    /// then stores the register and starts over.
+    fn polling_rom(load: u8, timer_addr: u16) -> Vec<u8> {
+        let [lo, hi] = timer_addr.to_le_bytes();
+        let store = match load {
+            0xae => 0x86, // STX zp
+            0xac => 0x84, // STY zp
+            _ => 0x85,    // STA zp
+        };
+        #[rustfmt::skip]
+        let code = [
+            0xa9, 0x64,             // LDA #100
+            0x8d, 0x96, 0x02,       // STA TIM64T
+            load, lo, hi,           // LDx INTIM
+            0xd0, 0xfb,             // BNE *-3
+            store, 0x80,            // STx $80
+            0x4c, 0x00, 0xf0,       // JMP $F000
+        ];
+        let mut rom = vec![0xea; 4096];
+        rom[..code.len()].copy_from_slice(&code);
+        rom[0xffc] = 0x00;
+        rom[0xffd] = 0xf0;
+        rom
+    }
+
+    #[test]
+    fn skipping_timer_polling_loops_leaves_the_machine_as_running_them_does() {
+        for load in [0xad, 0xae, 0xac] {
+            for timer in [0x0284u16, 0x0286, 0x02a4] {
+                let rom = polling_rom(load, timer);
+                let mut skipped = Console::new(&rom, "not an ALE ROM").unwrap();
+                let mut executed = skipped.clone();
+                let mut skips = 0;
+                for round in 0..200 {
+                    // 50 instructions at a time, so that skips are cut short by the count too.
+                    let mut probe = Probe { bus: &mut skipped.bus, skip: true, skipped: 0 };
+                    skipped.cpu.execute(&mut probe, 50);
+                    skips += probe.skipped;
+                    let mut probe = Probe { bus: &mut executed.bus, skip: false, skipped: 0 };
+                    executed.cpu.execute(&mut probe, 50);
+                    let what = format!("load {load:#x}, timer {timer:#x}, round {round}");
+                    assert_eq!(skipped.cpu, executed.cpu, "{what}");
+                    assert_eq!(skipped.bus.cycles, executed.bus.cycles, "{what}");
+                    assert_eq!(skipped.bus.data_bus, executed.bus.data_bus, "{what}");
+                    assert_eq!(skipped.bus.riot.ram, executed.bus.riot.ram, "{what}");
+                }
+                assert!(
+                    skips > 1000,
+                    "load {load:#x}, timer {timer:#x}: {skips} iterations skipped"
+                );
+            }
+        }
+    }
+}

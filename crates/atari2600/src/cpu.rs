@@ -24,6 +24,18 @@ pub enum Stepped {
     BackBy5,
 }
 
+/// A timer-polling loop the bus found at the CPU's program counter (see
+/// [`Bus::idle_iterations`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct IdleLoop {
+    /// Iterations that certainly go round again.
+    pub iterations: u32,
+    /// The value the last of them loads.
+    pub last: u8,
+    /// The loop's load: `LDA abs` (0xAD), `LDX abs` (0xAE) or `LDY abs` (0xAC).
+    pub load: u8,
+}
+
 /// What the CPU sees of the machine: the system bus plus the clock.
 pub trait Bus {
     /// Reads a byte (a read can have side effects: bank switching, timer flags).
@@ -36,17 +48,18 @@ pub trait Bus {
     fn stop_requested(&self) -> bool;
     /// Clears a stop request before a new run.
     fn clear_stop(&mut self);
-    /// For the timer-polling loop `LDA addr; BNE *-3` at `pc`, whose next read of `addr` would
-    /// happen at the current cycle plus `first_read`: how many iterations, `period` cycles
-    /// apart, would read a value of 2 or more without side effects, so that the loop certainly
-    /// goes round again. `None` (the default) when `pc` or `addr` are not such a loop.
+    /// For the timer-polling loop `LDA/LDX/LDY addr; BNE *-3` at `pc`, whose next read of
+    /// `addr` would happen at the current cycle plus `first_read`: how many iterations (at most
+    /// `max`), `period` cycles apart, would read a value of 2 or more without side effects, so
+    /// that the loop certainly goes round again. `None` (the default) when `pc` or `addr` are
+    /// not such a loop.
     fn idle_iterations(
         &mut self,
         _pc: u16,
-        _addr: u16,
         _first_read: u32,
         _period: u32,
-    ) -> Option<(u32, u8)> {
+        _max: u32,
+    ) -> Option<IdleLoop> {
         None
     }
     /// Sets the data bus as a skipped stretch of execution would have left it.
@@ -438,26 +451,30 @@ impl Cpu {
         true
     }
 
-    /// `LDA abs; BNE *-3` waiting for INTIM to reach zero is a large share of what Atari games
-    /// execute. While the value read is 2 or more, each iteration only reads the timer (which
-    /// has no side effect before it expires) and branches back: skipping them all at once,
-    /// with the cycles, registers, flags and data bus they would have left, is exact. Returns
-    /// the iterations skipped (at most `max`).
+    /// `LDA abs; BNE *-3` (or the same with LDX or LDY, as Venture waits) waiting for INTIM to
+    /// reach zero is a large share of what Atari games execute. While the value read is 2 or
+    /// more, each iteration only reads the timer (which has no side effect before it expires)
+    /// and branches back: skipping them all at once, with the cycles, registers, flags and data
+    /// bus they would have left, is exact. Returns the iterations skipped (at most `max`).
     fn skip_idle_loop<B: Bus>(&mut self, bus: &mut B, max: u32) -> u32 {
         let pc = self.pc;
         // Branch back by 5 bytes, from PC + 5 (the BNE's end) to the LDA at PC.
         let period = if (pc ^ pc.wrapping_add(5)) & 0xff00 != 0 { 8 } else { 7 };
-        let Some((n, last)) = bus.idle_iterations(pc, 0, 4, period) else {
+        let Some(idle) = bus.idle_iterations(pc, 4, period, max) else {
             return 0;
         };
-        let n = n.min(max);
+        let n = idle.iterations;
         if n == 0 {
             return 0;
         }
         bus.add_cycles(n * period);
         bus.set_data_bus(0xfb); // the BNE's operand, the last byte each iteration fetches
-        self.a = last;
-        self.set_nz(last);
+        match idle.load {
+            0xae => self.x = idle.last,
+            0xac => self.y = idle.last,
+            _ => self.a = idle.last,
+        }
+        self.set_nz(idle.last);
         self.ir = 0xd0;
         n
     }

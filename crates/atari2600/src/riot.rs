@@ -78,11 +78,11 @@ impl Riot {
         }
     }
 
-    /// How many timer reads at `first`, `first + period`, ... return 2 or more, and the value
-    /// of the last of them. Such reads have no side effect (the timer has not expired), which
-    /// is what lets the CPU skip a polling loop exactly. Only for intervals of 8 cycles or more,
-    /// where consecutive reads cannot jump over a value.
-    pub fn steady_reads(&self, first: u32, period: u32) -> Option<(u32, u8)> {
+    /// How many timer reads at `first`, `first + period`, ... return 2 or more (at most `max`
+    /// of them), and the value of the last of those. Such reads have no side effect (the timer
+    /// has not expired), which is what lets the CPU skip a polling loop exactly. Only for
+    /// intervals of 8 cycles or more, where consecutive reads cannot jump over a value.
+    pub fn steady_reads(&self, first: u32, period: u32, max: u32) -> Option<(u32, u8)> {
         if self.interval_shift < 3 || period == 0 {
             return None;
         }
@@ -99,7 +99,10 @@ impl Riot {
         if (d0 as i64) > max_d {
             return Some((0, 0));
         }
-        let n = ((max_d - d0 as i64) / period as i64 + 1) as u32;
+        let n = ((max_d - d0 as i64) / period as i64 + 1).min(max as i64) as u32;
+        if n == 0 {
+            return Some((0, 0));
+        }
         let last_d = d0 as i64 + (n as i64 - 1) * period as i64;
         let last = (timer - (last_d >> self.interval_shift) - 1) as u8;
         Some((n, last))
@@ -202,7 +205,7 @@ mod tests {
                     let mut r = riot();
                     r.poke(shift_addr, value, start);
                     let first = start + 4;
-                    let (n, last) = r.steady_reads(first, period).unwrap();
+                    let (n, last) = r.steady_reads(first, period, u32::MAX).unwrap();
                     let mut seen = 0;
                     let mut got_last = 0;
                     loop {
@@ -224,7 +227,7 @@ mod tests {
         // TIM1T counts too fast to skip safely.
         let mut r = riot();
         r.poke(0x294, 100, 0);
-        assert_eq!(r.steady_reads(4, 7), None);
+        assert_eq!(r.steady_reads(4, 7, u32::MAX), None);
     }
 
     #[test]

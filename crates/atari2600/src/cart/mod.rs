@@ -399,7 +399,14 @@ impl Cartridge {
     /// port): for looking at code without touching the machine.
     pub fn rom_byte(&self, addr: u16) -> Option<u8> {
         let offset = addr & 0x0fff;
-        (addr & 0x1000 != 0 && offset >= self.ports_end && self.fast.contains(&offset))
+        if addr & 0x1000 == 0 {
+            return None;
+        }
+        if self.kind == CartKind::FE {
+            // FE has no hotspot: every read is a plain ROM read, of the bank A13 selects.
+            return Some(self.image[fe::image_offset(addr)]);
+        }
+        (offset >= self.ports_end && self.fast.contains(&offset))
             .then(|| self.window[offset as usize])
     }
 
