@@ -2,7 +2,7 @@
 
 use crate::image::{map_rows, map_rows_max, max_in_place, AreaResize};
 use crate::state;
-use crate::{AtariEnv, Env, EnvError, Episode, Frameskip, Step};
+use crate::{AtariEnv, Env, EnvError, Frameskip, Step};
 use atari2600::state::Persist;
 
 /// ALE's screens are 160 pixels wide.
@@ -118,6 +118,8 @@ impl<E: Env> AtariPreprocessing<E> {
 }
 
 impl<E: Env> Env for AtariPreprocessing<E> {
+    forward_to_inner!(atari, atari_mut, episode);
+
     fn obs_shape(&self) -> &[usize] {
         &self.shape
     }
@@ -197,14 +199,6 @@ impl<E: Env> Env for AtariPreprocessing<E> {
         &self.out
     }
 
-    fn atari(&self) -> &AtariEnv {
-        self.inner.atari()
-    }
-
-    fn atari_mut(&mut self) -> &mut AtariEnv {
-        self.inner.atari_mut()
-    }
-
     fn save_state(&self, out: &mut Vec<u8>) {
         state::save_tag(out, "AtariPreprocessing");
         state::save_bytes(out, &self.buffers[0]);
@@ -220,9 +214,5 @@ impl<E: Env> Env for AtariPreprocessing<E> {
         self.lives.load(input)?;
         self.fresh = false;
         self.inner.load_state(input)
-    }
-
-    fn episode(&self) -> Option<Episode> {
-        self.inner.episode()
     }
 }

@@ -1,7 +1,7 @@
 //! SB3's `ClipRewardEnv`.
 
 use crate::state;
-use crate::{AtariEnv, Env, EnvError, Episode, Step};
+use crate::{Env, EnvError, Step};
 
 /// Replaces each reward by its sign (`np.sign`), so one learning rate fits every game.
 pub struct ClipReward<E> {
@@ -26,29 +26,19 @@ fn sign(r: f64) -> f64 {
 }
 
 impl<E: Env> Env for ClipReward<E> {
-    fn obs_shape(&self) -> &[usize] {
-        self.inner.obs_shape()
-    }
-
-    fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
-        self.inner.reset(seed)
-    }
+    forward_to_inner!(
+        obs_shape,
+        reset,
+        observation,
+        atari,
+        atari_mut,
+        episode,
+        skip_drawing_next_step
+    );
 
     fn step(&mut self, action: usize) -> Result<Step, EnvError> {
         let step = self.inner.step(action)?;
         Ok(Step { reward: sign(step.reward), ..step })
-    }
-
-    fn observation(&mut self) -> &[u8] {
-        self.inner.observation()
-    }
-
-    fn atari(&self) -> &AtariEnv {
-        self.inner.atari()
-    }
-
-    fn atari_mut(&mut self) -> &mut AtariEnv {
-        self.inner.atari_mut()
     }
 
     fn save_state(&self, out: &mut Vec<u8>) {
@@ -59,13 +49,6 @@ impl<E: Env> Env for ClipReward<E> {
     fn load_state(&mut self, input: &mut &[u8]) -> Result<(), EnvError> {
         state::load_tag(input, "ClipReward")?;
         self.inner.load_state(input)
-    }
-
-    fn episode(&self) -> Option<Episode> {
-        self.inner.episode()
-    }
-    fn skip_drawing_next_step(&mut self) {
-        self.inner.skip_drawing_next_step()
     }
 }
 

@@ -1,7 +1,7 @@
 //! SB3's `EpisodicLifeEnv`.
 
 use crate::state;
-use crate::{AtariEnv, Env, EnvError, Episode, Step};
+use crate::{Env, EnvError, Step};
 use atari2600::state::Persist;
 
 /// Ends the (training) episode when a life is lost, but resets the game only when it is
@@ -20,9 +20,7 @@ impl<E: Env> EpisodicLife<E> {
 }
 
 impl<E: Env> Env for EpisodicLife<E> {
-    fn obs_shape(&self) -> &[usize] {
-        self.inner.obs_shape()
-    }
+    forward_to_inner!(obs_shape, observation, atari, atari_mut, episode, skip_drawing_next_step);
 
     fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
         // After a life loss, a no-op step continues the game (unless that ends it).
@@ -44,18 +42,6 @@ impl<E: Env> Env for EpisodicLife<E> {
         Ok(step)
     }
 
-    fn observation(&mut self) -> &[u8] {
-        self.inner.observation()
-    }
-
-    fn atari(&self) -> &AtariEnv {
-        self.inner.atari()
-    }
-
-    fn atari_mut(&mut self) -> &mut AtariEnv {
-        self.inner.atari_mut()
-    }
-
     fn save_state(&self, out: &mut Vec<u8>) {
         state::save_tag(out, "EpisodicLife");
         self.lives.save(out);
@@ -68,12 +54,5 @@ impl<E: Env> Env for EpisodicLife<E> {
         self.lives.load(input)?;
         self.was_real_done.load(input)?;
         self.inner.load_state(input)
-    }
-
-    fn episode(&self) -> Option<Episode> {
-        self.inner.episode()
-    }
-    fn skip_drawing_next_step(&mut self) {
-        self.inner.skip_drawing_next_step()
     }
 }

@@ -1,7 +1,7 @@
 //! FIRE after each lost life, for evaluation over whole games.
 
 use crate::state;
-use crate::{AtariEnv, Env, EnvError, Episode, Step};
+use crate::{Env, EnvError, Step};
 use atari2600::state::Persist;
 
 /// Presses FIRE once after every step that loses a life without ending the game, and, when
@@ -36,9 +36,7 @@ impl<E: Env> FireOnLifeLoss<E> {
 }
 
 impl<E: Env> Env for FireOnLifeLoss<E> {
-    fn obs_shape(&self) -> &[usize] {
-        self.inner.obs_shape()
-    }
+    forward_to_inner!(obs_shape, observation, atari, atari_mut, episode);
 
     fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
         self.inner.reset(seed)?;
@@ -61,22 +59,6 @@ impl<E: Env> Env for FireOnLifeLoss<E> {
         }
         self.lives = self.inner.atari().ale().lives();
         Ok(step)
-    }
-
-    fn observation(&mut self) -> &[u8] {
-        self.inner.observation()
-    }
-
-    fn atari(&self) -> &AtariEnv {
-        self.inner.atari()
-    }
-
-    fn atari_mut(&mut self) -> &mut AtariEnv {
-        self.inner.atari_mut()
-    }
-
-    fn episode(&self) -> Option<Episode> {
-        self.inner.episode()
     }
 
     fn save_state(&self, out: &mut Vec<u8>) {

@@ -1,7 +1,7 @@
 //! SB3's `FireResetEnv`.
 
 use crate::state;
-use crate::{AtariEnv, Env, EnvError, Episode, Step};
+use crate::{Env, EnvError, Step};
 use atari2600::state::Persist;
 
 /// Presses FIRE (action 1) and then action 2 after each reset, for games that wait for FIRE
@@ -34,9 +34,7 @@ impl<E: Env> FireReset<E> {
 }
 
 impl<E: Env> Env for FireReset<E> {
-    fn obs_shape(&self) -> &[usize] {
-        self.inner.obs_shape()
-    }
+    forward_to_inner!(obs_shape, atari, atari_mut, episode, skip_drawing_next_step);
 
     fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
         self.showing_kept = false;
@@ -67,14 +65,6 @@ impl<E: Env> Env for FireReset<E> {
         }
     }
 
-    fn atari(&self) -> &AtariEnv {
-        self.inner.atari()
-    }
-
-    fn atari_mut(&mut self) -> &mut AtariEnv {
-        self.inner.atari_mut()
-    }
-
     fn save_state(&self, out: &mut Vec<u8>) {
         state::save_tag(out, "FireReset");
         state::save_bytes(out, &self.kept);
@@ -87,12 +77,5 @@ impl<E: Env> Env for FireReset<E> {
         state::load_bytes(input, &mut self.kept)?;
         self.showing_kept.load(input)?;
         self.inner.load_state(input)
-    }
-
-    fn episode(&self) -> Option<Episode> {
-        self.inner.episode()
-    }
-    fn skip_drawing_next_step(&mut self) {
-        self.inner.skip_drawing_next_step()
     }
 }

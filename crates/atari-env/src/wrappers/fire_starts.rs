@@ -1,6 +1,6 @@
 //! The report's FIRE presses before each game.
 
-use crate::{AtariEnv, Env, EnvError, Episode, Step};
+use crate::{Env, EnvError, Step};
 
 /// Presses FIRE (action 1) a random 1 to `max` times after each reset, as the report's loop
 /// does with `for _ in range(random.randint(1, 30)): env.step(1)` before a game, steps it does
@@ -38,9 +38,7 @@ impl<E: Env> FireStarts<E> {
 }
 
 impl<E: Env> Env for FireStarts<E> {
-    fn obs_shape(&self) -> &[usize] {
-        self.inner.obs_shape()
-    }
+    forward_to_inner!(obs_shape, observation, atari, atari_mut, episode, skip_drawing_next_step);
 
     fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
         self.inner.reset(seed)?;
@@ -67,22 +65,6 @@ impl<E: Env> Env for FireStarts<E> {
         self.inner.step(action)
     }
 
-    fn observation(&mut self) -> &[u8] {
-        self.inner.observation()
-    }
-
-    fn atari(&self) -> &AtariEnv {
-        self.inner.atari()
-    }
-
-    fn atari_mut(&mut self) -> &mut AtariEnv {
-        self.inner.atari_mut()
-    }
-
-    fn episode(&self) -> Option<Episode> {
-        self.inner.episode()
-    }
-
     fn save_state(&self, out: &mut Vec<u8>) {
         // Nothing of its own changes: the presses are drawn from the base env's generator.
         self.inner.save_state(out)
@@ -90,9 +72,5 @@ impl<E: Env> Env for FireStarts<E> {
 
     fn load_state(&mut self, input: &mut &[u8]) -> Result<(), EnvError> {
         self.inner.load_state(input)
-    }
-
-    fn skip_drawing_next_step(&mut self) {
-        self.inner.skip_drawing_next_step()
     }
 }

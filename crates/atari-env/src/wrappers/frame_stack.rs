@@ -1,7 +1,7 @@
 //! Gymnasium's `FrameStackObservation`.
 
 use crate::state;
-use crate::{AtariEnv, Env, EnvError, Episode, Step};
+use crate::{Env, EnvError, Step};
 use atari2600::state::{Persist, StateError};
 
 /// The last `stack` observations, oldest first, shape `(stack, ...)`. After a reset every
@@ -52,6 +52,8 @@ impl<E: Env> FrameStackObservation<E> {
 }
 
 impl<E: Env> Env for FrameStackObservation<E> {
+    forward_to_inner!(atari, atari_mut, episode);
+
     fn obs_shape(&self) -> &[usize] {
         &self.shape
     }
@@ -84,14 +86,6 @@ impl<E: Env> Env for FrameStackObservation<E> {
         &self.out
     }
 
-    fn atari(&self) -> &AtariEnv {
-        self.inner.atari()
-    }
-
-    fn atari_mut(&mut self) -> &mut AtariEnv {
-        self.inner.atari_mut()
-    }
-
     fn save_state(&self, out: &mut Vec<u8>) {
         state::save_tag(out, "FrameStackObservation");
         state::save_bytes(out, &self.ring);
@@ -108,9 +102,5 @@ impl<E: Env> Env for FrameStackObservation<E> {
         }
         self.fresh = false;
         self.inner.load_state(input)
-    }
-
-    fn episode(&self) -> Option<Episode> {
-        self.inner.episode()
     }
 }

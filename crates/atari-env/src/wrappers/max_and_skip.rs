@@ -2,7 +2,7 @@
 
 use crate::image::max_in_place;
 use crate::state;
-use crate::{AtariEnv, Env, EnvError, Episode, Step};
+use crate::{Env, EnvError, Step};
 use atari2600::state::Persist;
 
 /// Repeats an action `skip` times, sums the rewards and returns the element-wise maximum of
@@ -40,9 +40,7 @@ impl<E: Env> MaxAndSkip<E> {
 }
 
 impl<E: Env> Env for MaxAndSkip<E> {
-    fn obs_shape(&self) -> &[usize] {
-        self.inner.obs_shape()
-    }
+    forward_to_inner!(obs_shape, atari, atari_mut, episode);
 
     fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
         self.showing_max = false;
@@ -86,14 +84,6 @@ impl<E: Env> Env for MaxAndSkip<E> {
         &self.max
     }
 
-    fn atari(&self) -> &AtariEnv {
-        self.inner.atari()
-    }
-
-    fn atari_mut(&mut self) -> &mut AtariEnv {
-        self.inner.atari_mut()
-    }
-
     fn save_state(&self, out: &mut Vec<u8>) {
         state::save_tag(out, "MaxAndSkip");
         state::save_bytes(out, &self.frames[0]);
@@ -109,9 +99,5 @@ impl<E: Env> Env for MaxAndSkip<E> {
         self.showing_max.load(input)?;
         self.max_fresh = false;
         self.inner.load_state(input)
-    }
-
-    fn episode(&self) -> Option<Episode> {
-        self.inner.episode()
     }
 }

@@ -8,6 +8,50 @@
 //!
 //! Each wrapper allocates its buffers when it is built; stepping allocates nothing.
 
+/// Writes the [`Env`](crate::Env) methods a wrapper passes through unchanged to its `inner`
+/// environment, by name. The trait leaves them required, so a wrapper must either write a
+/// method or name it here: none forgets to forward one by accident.
+macro_rules! forward_to_inner {
+    ($($method:ident),+ $(,)?) => {
+        $(forward_to_inner!(@one $method);)+
+    };
+    (@one obs_shape) => {
+        fn obs_shape(&self) -> &[usize] {
+            self.inner.obs_shape()
+        }
+    };
+    (@one reset) => {
+        fn reset(&mut self, seed: Option<u64>) -> Result<(), crate::EnvError> {
+            self.inner.reset(seed)
+        }
+    };
+    (@one observation) => {
+        fn observation(&mut self) -> &[u8] {
+            self.inner.observation()
+        }
+    };
+    (@one atari) => {
+        fn atari(&self) -> &crate::AtariEnv {
+            self.inner.atari()
+        }
+    };
+    (@one atari_mut) => {
+        fn atari_mut(&mut self) -> &mut crate::AtariEnv {
+            self.inner.atari_mut()
+        }
+    };
+    (@one episode) => {
+        fn episode(&self) -> Option<crate::Episode> {
+            self.inner.episode()
+        }
+    };
+    (@one skip_drawing_next_step) => {
+        fn skip_drawing_next_step(&mut self) {
+            self.inner.skip_drawing_next_step()
+        }
+    };
+}
+
 mod atari_preprocessing;
 mod clip_reward;
 mod episodic_life;

@@ -1,7 +1,7 @@
 //! SB3's `NoopResetEnv`.
 
 use crate::state;
-use crate::{AtariEnv, Env, EnvError, Episode, Step};
+use crate::{Env, EnvError, Step};
 
 /// Starts each episode with a random number (1 to `noop_max`) of no-op steps, drawn from the
 /// base env's `np_random` as SB3 draws it, so that episodes do not all start alike.
@@ -23,9 +23,7 @@ impl<E: Env> NoopReset<E> {
 }
 
 impl<E: Env> Env for NoopReset<E> {
-    fn obs_shape(&self) -> &[usize] {
-        self.inner.obs_shape()
-    }
+    forward_to_inner!(obs_shape, observation, atari, atari_mut, episode, skip_drawing_next_step);
 
     fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
         self.inner.reset(seed)?;
@@ -46,18 +44,6 @@ impl<E: Env> Env for NoopReset<E> {
         self.inner.step(action)
     }
 
-    fn observation(&mut self) -> &[u8] {
-        self.inner.observation()
-    }
-
-    fn atari(&self) -> &AtariEnv {
-        self.inner.atari()
-    }
-
-    fn atari_mut(&mut self) -> &mut AtariEnv {
-        self.inner.atari_mut()
-    }
-
     fn save_state(&self, out: &mut Vec<u8>) {
         state::save_tag(out, "NoopReset");
         self.inner.save_state(out);
@@ -66,12 +52,5 @@ impl<E: Env> Env for NoopReset<E> {
     fn load_state(&mut self, input: &mut &[u8]) -> Result<(), EnvError> {
         state::load_tag(input, "NoopReset")?;
         self.inner.load_state(input)
-    }
-
-    fn episode(&self) -> Option<Episode> {
-        self.inner.episode()
-    }
-    fn skip_drawing_next_step(&mut self) {
-        self.inner.skip_drawing_next_step()
     }
 }

@@ -1,7 +1,7 @@
 //! What Gymnasium's `ObservationWrapper` is: a wrapper that changes only the observation.
 
 use crate::state;
-use crate::{AtariEnv, Env, EnvError, Episode, Step};
+use crate::{Env, EnvError, Step};
 
 /// How an [`ObservationWrapper`] turns its inner environment's observation into its own.
 /// (`Send`, as environments are: a vector env steps them on worker threads.)
@@ -32,6 +32,8 @@ impl<E: Env, T: Transform> ObservationWrapper<E, T> {
 }
 
 impl<E: Env, T: Transform> Env for ObservationWrapper<E, T> {
+    forward_to_inner!(atari, atari_mut, episode, skip_drawing_next_step);
+
     fn obs_shape(&self) -> &[usize] {
         &self.shape
     }
@@ -54,14 +56,6 @@ impl<E: Env, T: Transform> Env for ObservationWrapper<E, T> {
         &self.out
     }
 
-    fn atari(&self) -> &AtariEnv {
-        self.inner.atari()
-    }
-
-    fn atari_mut(&mut self) -> &mut AtariEnv {
-        self.inner.atari_mut()
-    }
-
     fn save_state(&self, out: &mut Vec<u8>) {
         state::save_tag(out, T::NAME);
         self.inner.save_state(out);
@@ -71,13 +65,5 @@ impl<E: Env, T: Transform> Env for ObservationWrapper<E, T> {
         state::load_tag(input, T::NAME)?;
         self.fresh = false;
         self.inner.load_state(input)
-    }
-
-    fn episode(&self) -> Option<Episode> {
-        self.inner.episode()
-    }
-
-    fn skip_drawing_next_step(&mut self) {
-        self.inner.skip_drawing_next_step()
     }
 }

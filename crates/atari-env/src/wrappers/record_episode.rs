@@ -1,7 +1,7 @@
 //! Gymnasium's `RecordEpisodeStatistics`.
 
 use crate::state;
-use crate::{AtariEnv, Env, EnvError, Episode, Step};
+use crate::{Env, EnvError, Episode, Step};
 use atari2600::state::Persist;
 
 /// Sums the rewards and counts the steps of each episode of its inner environment, and
@@ -21,9 +21,7 @@ impl<E: Env> RecordEpisodeStatistics<E> {
 }
 
 impl<E: Env> Env for RecordEpisodeStatistics<E> {
-    fn obs_shape(&self) -> &[usize] {
-        self.inner.obs_shape()
-    }
+    forward_to_inner!(obs_shape, observation, atari, atari_mut, skip_drawing_next_step);
 
     fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
         self.inner.reset(seed)?;
@@ -45,18 +43,6 @@ impl<E: Env> Env for RecordEpisodeStatistics<E> {
         Ok(step)
     }
 
-    fn observation(&mut self) -> &[u8] {
-        self.inner.observation()
-    }
-
-    fn atari(&self) -> &AtariEnv {
-        self.inner.atari()
-    }
-
-    fn atari_mut(&mut self) -> &mut AtariEnv {
-        self.inner.atari_mut()
-    }
-
     fn save_state(&self, out: &mut Vec<u8>) {
         state::save_tag(out, "RecordEpisodeStatistics");
         self.total_reward.save(out);
@@ -75,8 +61,5 @@ impl<E: Env> Env for RecordEpisodeStatistics<E> {
 
     fn episode(&self) -> Option<Episode> {
         self.finished
-    }
-    fn skip_drawing_next_step(&mut self) {
-        self.inner.skip_drawing_next_step()
     }
 }
