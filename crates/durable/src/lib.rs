@@ -14,7 +14,7 @@
 mod lock;
 
 use std::fs::{self, File, OpenOptions};
-use std::io::{self, BufWriter, Read, Write};
+use std::io::{self, BufWriter, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -84,17 +84,30 @@ impl AtomicFile {
     /// Starts writing `dest`. The temporary file is `.<name>.<pid>.<n>.tmp` in the same
     /// directory, so that [`remove_stale_temps`] can tell whose it is.
     pub fn create(dest: &Path) -> io::Result<AtomicFile> {
+        Self::open(dest, None)
+    }
+
+    /// Like [`AtomicFile::create`], for a writer that keeps several temporaries for one
+    /// destination (a video spools its frames to one and assembles the file in another):
+    /// `tag` keeps them apart, as `.<name>.<tag>.<pid>.<n>.tmp` (still the pattern of
+    /// [`remove_stale_temps`], with `<name>.<tag>` as the name). A temporary that is never
+    /// committed is removed when dropped.
+    pub fn create_tagged(dest: &Path, tag: &str) -> io::Result<AtomicFile> {
+        Self::open(dest, Some(tag))
+    }
+
+    fn open(dest: &Path, tag: Option<&str>) -> io::Result<AtomicFile> {
         let name = dest.file_name().ok_or_else(|| {
             io::Error::new(io::ErrorKind::InvalidInput, "the path has no file name")
         })?;
+        let name = match tag {
+            Some(tag) => format!("{}.{tag}", name.to_string_lossy()),
+            None => name.to_string_lossy().into_owned(),
+        };
         let dir = parent_dir(dest);
         loop {
             let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-            let tmp = dir.join(format!(
-                ".{}.{}.{n}{TEMP_SUFFIX}",
-                name.to_string_lossy(),
-                std::process::id()
-            ));
+            let tmp = dir.join(format!(".{name}.{}.{n}{TEMP_SUFFIX}", std::process::id()));
             match OpenOptions::new().read(true).write(true).create_new(true).open(&tmp) {
                 Ok(file) => {
                     return Ok(AtomicFile {
@@ -114,6 +127,22 @@ impl AtomicFile {
     /// The path the file will have.
     pub fn dest(&self) -> &Path {
         &self.dest
+    }
+
+    /// The temporary file's path, where the content is until [`AtomicFile::commit`].
+    pub fn temp_path(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// Appends everything written to `other` so far (read back from its temporary file).
+    pub fn append_from(&mut self, other: &mut AtomicFile) -> io::Result<()> {
+        let src = other.out.as_mut().expect("an AtomicFile is not read after commit");
+        src.flush()?;
+        let file = src.get_mut();
+        file.seek(SeekFrom::Start(0))?;
+        io::copy(file, self)?;
+        file.seek(SeekFrom::End(0))?;
+        Ok(())
     }
 
     /// Flushes, syncs and renames the file onto its destination, then syncs the directory so
@@ -237,6 +266,27 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_file_assembled_from_a_tagged_spool_holds_both_and_the_spool_vanishes() {
+        let dir = tempfile::tempdir().unwrap();
+        let dest = dir.path().join("v.mp4");
+        let mut spool = AtomicFile::create_tagged(&dest, "mdat").unwrap();
+        let name = spool.temp_path().file_name().unwrap().to_string_lossy().into_owned();
+        assert!(name.starts_with(".v.mp4.mdat.") && name.ends_with(TEMP_SUFFIX), "{name}");
+        spool.write_all(b"frames").unwrap();
+        let mut out = AtomicFile::create_tagged(&dest, "mp4").unwrap();
+        out.write_all(b"head:").unwrap();
+        out.append_from(&mut spool).unwrap();
+        spool.write_all(b"+more").unwrap();
+        out.append_from(&mut spool).unwrap();
+        let digest = out.commit().unwrap();
+        drop(spool);
+        let want = b"head:framesframes+more";
+        assert_eq!(fs::read(&dest).unwrap(), want);
+        assert_eq!(digest, Digest::of(want));
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1, "only the destination is left");
+    }
 
     #[test]
     fn a_committed_file_has_its_content_and_digest_and_no_temporary_is_left() {
