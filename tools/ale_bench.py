@@ -5,7 +5,9 @@ Plays uniformly random actions from the full action set, one `act` (one frame) a
 sticky actions off, resetting on game over, for about SECONDS seconds on one core; prints one
 JSON line {"game": ..., "frames": ..., "seconds": ..., "frames_per_s": ...}.
 
-    python3 tools/ale_bench.py --game breakout --seconds 5
+    .venv/bin/python tools/ale_bench.py --game breakout --seconds 5
+
+(.venv: the reference environment, built by tools/make_venv.sh from tools/requirements.txt.)
 """
 import argparse
 import json

@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """The reference for `atari-dqn emulate`: the same protocol, run by ale-py 0.12.1.
 
-    python3 tools/ale_emulate.py --game breakout --actions FILE --out FILE
-    python3 tools/ale_emulate.py --rom PATH --actions FILE --out FILE
+    .venv/bin/python tools/ale_emulate.py --game breakout --actions FILE --out FILE
+    .venv/bin/python tools/ale_emulate.py --rom PATH --actions FILE --out FILE
+
+(.venv: the reference environment, built by tools/make_venv.sh from tools/requirements.txt.)
 
 FILE holds one ALE action id (0-17, the full action set) per line. The machine starts as after
 ALE's loadROM with random_seed 0 and sticky actions off. For each id it emulates one frame

@@ -8,13 +8,15 @@ reset line after every game over; one more Breakout trace uses sticky actions
 (repeat_action_probability 0.25, random_seed 7). A game is recorded until it has seen at least MIN_FRAMES frames
 and MIN_GAME_OVERS game overs, or MAX_FRAMES frames. The traces are written zlib-compressed:
 
-    python3 tools/ale_traces.py crates/ale/tests/traces
+    .venv/bin/python tools/ale_traces.py crates/ale/tests/traces
+
+(.venv: the reference environment, built by tools/make_venv.sh from tools/requirements.txt.)
 
 With `--games`, it records the compact traces of every game ALE registers (or of the games
 named after it) into crates/ale/tests/games, one `<id>.trace.z` (or `<id>-mode<N>.trace.z` for
 the non-default modes of MODE_TRACES) each:
 
-    python3 tools/ale_traces.py --games crates/ale/tests/games [ID ...]
+    .venv/bin/python tools/ale_traces.py --games crates/ale/tests/games [ID ...]
 
 A compact trace starts with one JSON line: the game, its MD5, the mode and difficulty played,
 and what ALE reports about the game (minimal and legal action sets, modes, difficulties). Then

@@ -6,7 +6,9 @@ frames, so paddles and joysticks travel), runs `atari-dqn emulate` and tools/ale
 it, and compares the two outputs line by line (RAM, screen MD5, reward, lives, game over and
 the resets after each game over). The seed is printed, so that a failure can be replayed.
 
-    python3 tools/emulate_check.py --bin target/release/atari-dqn [--frames 3000] [--seed S] [GAME ...]
+    .venv/bin/python tools/emulate_check.py --bin target/release/atari-dqn [--frames 3000] [--seed S] [GAME ...]
+
+(.venv: the reference environment, built by tools/make_venv.sh from tools/requirements.txt.)
 
 With no games it checks all 104 that ALE registers. Exits 1 if any game differs.
 """

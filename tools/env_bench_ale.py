@@ -2,7 +2,9 @@
 """The reference side of `atari-dqn bench env`: ale-py's AtariVectorEnv doing the work the
 Rust side measures.
 
-    python3 tools/env_bench_ale.py --game breakout --envs 8 --threads 2 --seconds 3 --seed 0
+    .venv/bin/python tools/env_bench_ale.py --game breakout --envs 8 --threads 2 --seconds 3 --seed 0
+
+(.venv: the reference environment, built by tools/make_venv.sh from tools/requirements.txt.)
 
 AtariVectorEnv's defaults are the workload: v5 game settings without sticky actions,
 frameskip 4 with max-pooling of the last two frames, ALE grayscale resized to 84x84, stacks of

@@ -2,7 +2,9 @@
 """Records the fixtures crates/atari-env's tests replay: what Gymnasium 1.x, ale-py 0.12.1,
 Stable-Baselines3, OpenCV and numpy compute, for the Rust crate to match byte for byte.
 
-    python3 tools/env_fixtures.py [--out crates/atari-env/tests/fixtures]
+    .venv/bin/python tools/env_fixtures.py [--out crates/atari-env/tests/fixtures]
+
+(.venv: the reference environment, built by tools/make_venv.sh from tools/requirements.txt.)
 
 Writes (zlib-compressed JSON, or JSON lines for the runs):
 - seeding.json: numpy's SeedSequence.generate_state, PCG64 raw outputs, Generator.integers

@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """The reference for `atari-dqn observe`: the same protocol, run by Gymnasium + ale-py.
 
-    python3 tools/env_observe.py --game breakout --actions FILE --out FILE
-    python3 tools/env_observe.py --rom PATH --actions FILE --out FILE
+    .venv/bin/python tools/env_observe.py --game breakout --actions FILE --out FILE
+    .venv/bin/python tools/env_observe.py --rom PATH --actions FILE --out FILE
+
+(.venv: the reference environment, built by tools/make_venv.sh from tools/requirements.txt.)
 
 The environment is
     AtariPreprocessing(gym.make("ALE/<Game>-v5", frameskip=1, repeat_action_probability=0.0),

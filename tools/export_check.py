@@ -1,7 +1,9 @@
 """Checks an `atari-dqn export` folder from Python, as a Hub user would use it.
 
-    /work/venv-torch/bin/pip install pyyaml==6.0.3   # torch and safetensors as for the other tools
-    /work/venv-torch/bin/python tools/export_check.py EXPORT_DIR
+    .venv/bin/python tools/export_check.py EXPORT_DIR
+
+(.venv: the reference environment, built by tools/make_venv.sh from tools/requirements.txt,
+which has its pyyaml, torch and safetensors.)
 
 Reads the card's YAML front matter with PyYAML (the Hub's fields: library_name, tags,
 model-index with one mean_reward "mean +/- std" equal to eval.json's), then runs the card's

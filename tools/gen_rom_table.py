@@ -5,8 +5,10 @@ The table is ALE's: the ids are the file stems of ale_py/roms/*.bin and the MD5s
 of ale_py/roms/md5.json, the same check ale-py performs when it loads a ROM. Sizes are read
 from the ROM files so that a truncated or oversized copy can be named as such.
 
-    python3 -m pip install ale-py==0.12.1
-    python3 tools/gen_rom_table.py > crates/atari-roms/src/table.rs
+    .venv/bin/python tools/gen_rom_table.py > crates/atari-roms/src/table.rs
+
+(.venv: the reference environment, built by tools/make_venv.sh from tools/requirements.txt,
+which has ale-py 0.12.1.)
 """
 import json
 import pathlib

@@ -6,7 +6,9 @@ forward on the observations, Huber loss on Q(s, a), backward, Adam step (lr 1e-4
 batch-1 forward from a u8 numpy frame and argmax. Both run with torch.set_num_threads(THREADS)
 (default 2) and print one JSON line: {"updates_per_s": .., "act_per_s": ..}.
 
-Usage: /work/refenv/bin/python tools/qnet_bench_torch.py [--threads 2] [--seconds 10]
+Usage: .venv/bin/python tools/qnet_bench_torch.py [--threads 2] [--seconds 10]
+
+(.venv: the reference environment, built by tools/make_venv.sh from tools/requirements.txt.)
 """
 
 import argparse

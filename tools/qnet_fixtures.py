@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Writes the PyTorch reference fixtures that `crates/qnet/tests/` compare the engine against.
 
-Run from the repository root with the reference environment:
+Run from the repository root with the reference environment (built by tools/make_venv.sh from
+tools/requirements.txt):
 
-    /work/refenv/bin/python tools/qnet_fixtures.py
+    .venv/bin/python tools/qnet_fixtures.py
 
 It writes into crates/qnet/tests/fixtures/:
 

@@ -6,7 +6,9 @@ skips 4 frames with sticky actions), ResizeObservation((84, 84)), GrayscaleObser
 FrameStackObservation(4), then SB3's MaxAndSkipEnv(4); a reset whenever an episode ends.
 Prints one JSON line. Versions: ale-py 0.12.1, gymnasium 1.x, stable-baselines3 2.x.
 
-    python tools/report_bench_env.py --steps 10000
+    .venv/bin/python tools/report_bench_env.py --steps 10000
+
+(.venv: the reference environment, built by tools/make_venv.sh from tools/requirements.txt.)
 """
 
 import argparse

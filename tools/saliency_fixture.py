@@ -2,9 +2,10 @@
 """Writes the reference perturbation saliency map (Greydanus et al. 2018) that
 `crates/qnet/tests/saliency.rs` compares `qnet::Saliency` against.
 
-Run from the repository root with PyTorch 2.9.1 and SciPy:
+Run from the repository root with PyTorch 2.9.1 and SciPy, as in the reference environment
+(built by tools/make_venv.sh from tools/requirements.txt):
 
-    /work/venv-torch/bin/python tools/saliency_fixture.py
+    .venv/bin/python tools/saliency_fixture.py
 
 The map is the paper's, as its code (`saliency.py`, `score_frame` with `occlude`) computes it:
 for each location (i, j) of the grid range(0, 84, 5) x range(0, 84, 5),

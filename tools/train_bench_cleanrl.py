@@ -13,7 +13,9 @@ environment instead (ALE/Breakout-v5, which skips 4 frames with sticky actions, 
 ResizeObservation, GrayscaleObservation, FrameStackObservation(4) and SB3's MaxAndSkipEnv(4))
 with the report's loss and learning rate: the reference of `atari-dqn bench report`.
 
-    python tools/train_bench_cleanrl.py --learning-starts 5000 --steps 2000
+    .venv/bin/python tools/train_bench_cleanrl.py --learning-starts 5000 --steps 2000
+
+(.venv: the reference environment, built by tools/make_venv.sh from tools/requirements.txt.)
 """
 
 import argparse

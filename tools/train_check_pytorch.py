@@ -1,6 +1,8 @@
 """Loads a training run's model into the report's PyTorch `DQN` class (appendix A).
 
-    /work/refenv/bin/python tools/train_check_pytorch.py RUN_DIR [N_ACTIONS]
+    .venv/bin/python tools/train_check_pytorch.py RUN_DIR [N_ACTIONS]
+
+(.venv: the reference environment, built by tools/make_venv.sh from tools/requirements.txt.)
 
 `load_state_dict(strict=True)` of `model.safetensors` and `best.safetensors` (when present),
 then a greedy action on a blank 4x84x84 stack; prints one JSON line, exits 1 on failure.

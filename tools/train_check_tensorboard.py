@@ -1,7 +1,9 @@
 """Checks that TensorBoard reads a training run's event file and that it agrees with the run.
 
-    /work/venv-torch/bin/pip install tensorboard==2.20.0
-    /work/venv-torch/bin/python tools/train_check_tensorboard.py RUN_DIR
+    .venv/bin/python tools/train_check_tensorboard.py RUN_DIR
+
+(.venv: the reference environment, built by tools/make_venv.sh from tools/requirements.txt,
+which has tensorboard 2.20.0.)
 
 Loads the run's `events.out.tfevents.*` with TensorBoard's own EventAccumulator (the loader
 behind its web UI), then compares every scalar with the matching metrics.csv row: same step,

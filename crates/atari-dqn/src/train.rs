@@ -354,6 +354,13 @@ fn train<E: Environment>(mut trainer: Trainer<E>, signals: &StopSignals) -> Resu
         qnet::kernels::active(),
         c.threads
     );
+    if c.capture_video {
+        say!(
+            "videos: one evaluation game every {} steps, into {}",
+            c.video_every,
+            trainer.dir().join(dqn::videos::VIDEO_DIR).display()
+        );
+    }
     let summary = trainer
         .run_noting_stop(signals.flag(), &mut ProgressBar::new(), &mut || signals.announce())?;
     let best = summary.best_score.map_or("-".into(), |b| format!("{b}"));

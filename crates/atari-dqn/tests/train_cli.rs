@@ -312,6 +312,8 @@ fn print_config_names_each_source_and_reads_back() {
     assert_eq!(source("target_update"), "base report-run1");
     assert_eq!(source("gamma"), format!("--config {f}"));
     assert_eq!(source("seed"), "--set");
+    assert_eq!(source("capture_video"), "base report-run1");
+    assert!(text.contains("capture_video = false") && text.contains("video_every = 500000"));
     let printed = root.path().join("printed.toml");
     std::fs::write(&printed, &text).unwrap();
     let again = atari_dqn(&["train", "--config", printed.to_str().unwrap(), "--print-config"])
@@ -336,4 +338,19 @@ fn a_default_run_that_cannot_start_leaves_no_directory() {
     assert!(err.contains("more than this machine's") && err.contains("lower buffer_size"), "{err}");
     let left: Vec<_> = std::fs::read_dir(cwd.path().join("runs")).unwrap().collect();
     assert!(left.is_empty(), "{left:?}");
+}
+
+/// The catch environment has no screen: `capture_video` on it is refused before anything is
+/// written, saying what to change.
+#[test]
+fn capture_video_on_the_catch_environment_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_dir = dir.path().join("run");
+    let mut args = vec!["train", "--run-dir", run_dir.to_str().unwrap()];
+    args.extend_from_slice(CATCH);
+    args.extend_from_slice(&["--set", "capture_video=true"]);
+    let (code, err) = run(&mut atari_dqn(&args));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("no screen to record") && err.contains("capture_video = false"), "{err}");
+    assert!(!run_dir.exists(), "nothing written");
 }

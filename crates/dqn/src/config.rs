@@ -144,6 +144,19 @@ pub struct Config {
     /// Save the replay memory in every checkpoint, so that a resumed run is exact (the files are
     /// as large as the memory).
     pub save_replay: bool,
+    /// Record one evaluation game of the current online network as an MP4 every `video_every`
+    /// steps, into the run directory's `videos/step-<t>.mp4` (CleanRL's `--capture-video`).
+    /// The game is `eval`'s: whole (all lives), ε = 0.05, on its own environment and
+    /// generators, so recording changes nothing in the run. Atari environments only. Omitted:
+    /// false.
+    #[serde(default)]
+    pub capture_video: bool,
+    /// Steps between two training videos: one each time the step count passes a multiple of
+    /// it (none at step 0). The presets set a tenth of their `total_steps`, ten videos a run;
+    /// omitted: 500,000, ten in the report's 5M steps. Set it lower for a shorter run, e.g.
+    /// `total_steps / 10`.
+    #[serde(default = "default_video_every")]
+    pub video_every: u64,
 }
 
 macro_rules! named_enum {
@@ -291,6 +304,8 @@ const KEY_NAMES: &[&str] = &[
     "best_window",
     "log_every_updates",
     "save_replay",
+    "capture_video",
+    "video_every",
 ];
 
 /// Keys that may be left out (meaning the default the field's doc names); `none` removes them.
@@ -335,10 +350,17 @@ fn drop_alternative(table: &mut toml::Table, key: &str) {
 }
 
 /// Keys that configurations written before them lack, read as their default.
-const DEFAULTED_KEYS: &[&str] = &["keep_checkpoints"];
+const DEFAULTED_KEYS: &[&str] = &["keep_checkpoints", "capture_video", "video_every"];
 
 fn default_keep_checkpoints() -> usize {
     2
+}
+
+/// `video_every` when omitted: ten videos in the 5M steps of the report's runs.
+pub const DEFAULT_VIDEO_EVERY: u64 = 500_000;
+
+fn default_video_every() -> u64 {
+    DEFAULT_VIDEO_EVERY
 }
 
 /// The largest replay memory, minibatch and vector env accepted: far beyond any published
@@ -509,6 +531,7 @@ impl Config {
             ("num_envs", self.num_envs as u64),
             ("threads", self.threads as u64),
             ("best_window", self.best_window as u64),
+            ("video_every", self.video_every),
         ];
         if let Some((k, _)) = positive.iter().find(|(_, v)| *v == 0) {
             return Err(config_err(format!("`{k}` must be at least 1")));
@@ -663,6 +686,12 @@ impl Config {
                 "`{k}` is a setting of the Atari base env; the catch environment has none"
             )));
         }
+        if self.env_preset == EnvPreset::Catch && self.capture_video {
+            return Err(config_err(
+                "`capture_video` records games of an Atari environment, and the catch \
+                 environment has no screen to record; set capture_video = false",
+            ));
+        }
         if self.env_preset == EnvPreset::Catch && self.network == NetworkKind::Nature {
             return Err(config_err(
                 "the catch environment's 2x20x10 images are too small for the nature network; \
@@ -683,6 +712,15 @@ impl Config {
                 self.total_steps,
                 self.epsilon(self.total_steps),
                 self.epsilon_end
+            ));
+        }
+        if self.capture_video && self.video_every > self.total_steps {
+            out.push(format!(
+                "capture_video is on, but video_every ({}) is more than total_steps ({}): the \
+                 run records no video; set video_every lower, e.g. {}",
+                self.video_every,
+                self.total_steps,
+                (self.total_steps / 10).max(1)
             ));
         }
         out
@@ -1019,6 +1057,53 @@ mod tests {
         let c = Config::from_toml(&text).unwrap();
         assert_eq!(c.keep_checkpoints, 2);
         assert_eq!(c.rom, None);
+    }
+
+    /// The training-video keys: off by default, ten videos in a 5M-step run, read as their
+    /// defaults from a config.toml written before them, and refused or warned about where
+    /// they cannot work.
+    #[test]
+    fn video_keys_default_to_off_and_are_checked() {
+        let run1 = Config::preset("report-run1").unwrap();
+        assert!(!run1.capture_video);
+        assert_eq!(run1.video_every, DEFAULT_VIDEO_EVERY);
+        for (name, _) in PRESETS {
+            let c = Config::preset(name).unwrap();
+            assert!(!c.capture_video, "{name}");
+            assert_eq!((c.total_steps / c.video_every, c.total_steps % c.video_every), (10, 0));
+        }
+        let text = run1.to_toml();
+        assert!(
+            text.contains("capture_video = false\n") && text.contains("video_every = 500000\n")
+        );
+        let old: String = text
+            .lines()
+            .filter(|l| !l.starts_with("capture_video") && !l.starts_with("video_every"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert_eq!(Config::from_toml(&old).unwrap(), run1);
+        let mut c = run1.clone();
+        c.apply_overrides(&["capture_video=true", "video_every=50000"]).unwrap();
+        assert!(c.capture_video && c.video_every == 50_000);
+        assert_eq!(Config::from_toml(&c.to_toml()).unwrap(), c);
+        let e = c.clone().apply_overrides(&["video_every=0"]).unwrap_err().to_string();
+        assert!(e.contains("`video_every` must be at least 1"), "{e}");
+        let catch = ["env_preset=catch", "network=tiny", "fire_starts=0"];
+        let e = c.clone().apply_overrides(&catch).unwrap_err().to_string();
+        assert!(
+            e.contains("catch environment has no screen") && e.contains("capture_video = false"),
+            "{e}"
+        );
+        let mut off = run1.clone();
+        off.apply_overrides(&catch).unwrap();
+        assert!(!off.capture_video, "the catch environment trains without videos");
+        assert!(c.warnings().is_empty(), "{:?}", c.warnings());
+        c.apply_overrides(&["total_steps=40000", "exploration_steps=10000"]).unwrap();
+        let w = c.warnings();
+        assert!(
+            w.len() == 1 && w[0].contains("records no video") && w[0].contains("e.g. 4000"),
+            "{w:?}"
+        );
     }
 
     /// The base-env keys are omitted until set (so that older config.toml files read and

@@ -54,6 +54,12 @@ pub trait Environment {
     fn save_state(&self) -> Option<Vec<u8>>;
     /// Restores [`Environment::save_state`]'s bytes.
     fn load_state(&mut self, state: &[u8]) -> Result<(), DqnError>;
+    /// The Atari game these environments play, for the training videos (`capture_video`),
+    /// which play it on an evaluation environment of their own; `None` (the default) for an
+    /// environment without a screen to record, such as Catch.
+    fn rom(&self) -> Option<&RomImage> {
+        None
+    }
 }
 
 impl Outcome for BatchView<'_> {
@@ -87,6 +93,7 @@ impl Outcome for BatchView<'_> {
 pub struct AtariVector {
     env: VectorEnv,
     layout: ObsLayout,
+    rom: RomImage,
 }
 
 impl AtariVector {
@@ -140,7 +147,8 @@ impl AtariVector {
         // no frames; every other preset slides its stack by one frame per step.
         let planes_per_step = if preset.pools_whole_stacks() { stack } else { 1 };
         let env = VectorEnv::new(pipelines, threads.clamp(1, num_envs))?;
-        Ok(AtariVector { env, layout: ObsLayout { stack, height, width, planes_per_step } })
+        let layout = ObsLayout { stack, height, width, planes_per_step };
+        Ok(AtariVector { env, layout, rom: rom.clone() })
     }
 
     pub fn vector(&self) -> &VectorEnv {
@@ -173,6 +181,9 @@ impl Environment for AtariVector {
     }
     fn load_state(&mut self, state: &[u8]) -> Result<(), DqnError> {
         Ok(self.env.load_state(state)?)
+    }
+    fn rom(&self) -> Option<&RomImage> {
+        Some(&self.rom)
     }
 }
 

@@ -14,6 +14,8 @@
 //! - [`figures`]: the report's training curves from run directories, one run or several.
 //! - [`saliency`]: perturbation saliency maps (Greydanus et al. 2018) of a playing agent,
 //!   overlaid on the game's frames.
+//! - [`videos`]: videos while training (`capture_video`), one evaluation game of the current
+//!   network every `video_every` steps, without changing the run.
 //!
 //! ```no_run
 //! use std::sync::atomic::AtomicBool;
@@ -42,6 +44,7 @@ mod rng;
 pub mod saliency;
 pub mod tensorboard;
 mod trainer;
+pub mod videos;
 
 pub use catch::{Catch, CatchBatch, CATCH_ACTIONS};
 pub use config::{

@@ -94,6 +94,16 @@ impl ProgressBar {
         let _ = err.flush();
     }
 
+    /// Says `text` on a line of its own (a training video written, a warning), in place of
+    /// the bar when one is drawn (the next update draws it again below). Said whether or not
+    /// the bar is drawn: it is a message, not progress.
+    pub fn note(&mut self, text: &str) {
+        let mut err = std::io::stderr().lock();
+        let clear = if self.enabled { "\r\x1b[K" } else { "" };
+        let _ = writeln!(err, "{clear}{text}");
+        let _ = err.flush();
+    }
+
     /// Ends the line so that later messages start on their own.
     pub fn finish(&mut self) {
         if self.enabled {

@@ -20,6 +20,9 @@
 //!    exactly CleanRL's loop; with N, steps count environment steps (the vector env advances
 //!    `t` by N), so the ratio of updates to experience and every schedule stay the same.
 //! 5. **Checkpoint** every `checkpoint_every` steps, when stopped, and at the end.
+//! 6. **Video**, with `capture_video`: every `video_every` steps, one evaluation game of the
+//!    online network recorded as `videos/step-<t>.mp4`, on an environment and generators of
+//!    its own, so that the run is the same with or without it (see [`crate::videos`]).
 //!
 //! Random numbers come from the trainer's generator (ε decisions and random actions) and the
 //! replay memory's (minibatches), both saved in checkpoints; the network is initialised from
@@ -45,6 +48,7 @@
 //!   `save_replay`) and `manifest.json` (every file's length and checksum); see
 //!   [`crate::checkpoint`]. The newest `keep_checkpoints` stay resumable, older ones keep only
 //!   their network and `state.json`. `checkpoints/latest` names the newest.
+//! - `videos/step-<t>.mp4`: with `capture_video`, see [`crate::videos`].
 //!
 //! **Resume** continues from the newest checkpoint that verifies, saying which it passed over
 //! and why; a run stopped before its first checkpoint starts again from step 0 with its saved
@@ -56,7 +60,10 @@
 //! continuation is the uninterrupted run bit for bit; without it the memory starts empty and
 //! learning pauses for another `learning_starts` steps while it refills (ε, the networks, the
 //! optimizer and the generators continue). An environment that cannot save its state starts
-//! new games seeded with `seed + t`. [`Trainer::resume`] says which applies.
+//! new games seeded with `seed + t`. [`Trainer::resume`] says which applies. The videos keep
+//! their schedule: the next is at the next multiple of `video_every` after the resumed step,
+//! and a video due at the resumed step itself that is missing (the run stopped while
+//! recording it) is recorded first.
 
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -76,6 +83,7 @@ use crate::metrics::Metrics;
 use crate::progress::{ProgressBar, Status};
 use crate::replay::{ObsLayout, ReplayMemory, SampleBuffers};
 use crate::rng::Rng;
+use crate::videos::{self, TrainingVideo, VideoCapture};
 use crate::DqnError;
 
 /// Window of the score shown by the progress display.
@@ -132,6 +140,7 @@ fn is_run_file(name: &str) -> bool {
             | "best.safetensors"
             | "best.json"
             | "checkpoints"
+            | "videos"
     ) || name.starts_with("events.out.tfevents.")
         || (name.starts_with('.') && name.ends_with(".tmp"))
 }
@@ -275,6 +284,12 @@ pub struct Trainer<E: Environment> {
     loss: Loss,
     /// The step and directory of the last checkpoint this process wrote.
     last_checkpoint: Option<(u64, PathBuf)>,
+    /// With `capture_video`: the game and folder of the training videos.
+    video: Option<VideoCapture>,
+    /// A video due at the resumed step that is missing, recorded before the first step.
+    video_owed: bool,
+    /// The videos this process recorded or failed to.
+    videos: Vec<TrainingVideo>,
     /// Held for the trainer's life (declared last, so released after everything is written).
     _lock: DirLock,
 }
@@ -354,6 +369,22 @@ fn read_latest(root: &Path) -> Result<String, String> {
     Ok(name)
 }
 
+/// The training videos of a run with `capture_video` on `env`, which must play an Atari game.
+fn video_capture<E: Environment>(
+    config: &Config,
+    env: &E,
+    dir: &Path,
+) -> Result<VideoCapture, DqnError> {
+    let rom = env.rom().ok_or_else(|| {
+        DqnError::Config(
+            "capture_video records games of an Atari environment, and this environment has no \
+             game to record; set capture_video = false"
+                .into(),
+        )
+    })?;
+    VideoCapture::new(config, rom, dir)
+}
+
 fn state_err(path: &Path, message: impl Into<String>) -> DqnError {
     DqnError::Checkpoint { path: path.to_path_buf(), message: message.into() }
 }
@@ -393,6 +424,8 @@ impl<E: Environment> Trainer<E> {
             LossKind::Mse => Loss::Mse,
         };
         let window = config.best_window.max(RECENT);
+        let video =
+            if config.capture_video { Some(video_capture(&config, &env, dir)?) } else { None };
         // The run directory's files come after the large allocations, so that a memory that
         // does not fit leaves nothing behind.
         let metrics = metrics()?;
@@ -423,6 +456,9 @@ impl<E: Environment> Trainer<E> {
             rule,
             loss,
             last_checkpoint: None,
+            video,
+            video_owed: false,
+            videos: Vec::new(),
             _lock: lock,
             config,
             env,
@@ -763,6 +799,14 @@ impl<E: Environment> Trainer<E> {
         }
         checkpoint::remove_leftovers(&root)?;
         durable::remove_stale_temps(dir, durable::Stale::AllButOurs).map_err(DqnError::io(dir))?;
+        if let Some(video) = &t.video {
+            video.remove_leftovers()?;
+            // The checkpoint is written before the video of its step: if that video is
+            // missing, the run stopped (or failed) while recording it.
+            let before = t.step.saturating_sub(t.num_envs as u64);
+            let due = t.step / t.config.video_every > before / t.config.video_every;
+            t.video_owed = due && !video.exists(t.step);
+        }
         t.last_checkpoint = Some((t.step, ckpt));
         write_bytes_atomic(&config_path, t.config.to_toml().as_bytes())?;
         Ok(t)
@@ -787,6 +831,11 @@ impl<E: Environment> Trainer<E> {
     /// Environment steps taken.
     pub fn step(&self) -> u64 {
         self.step
+    }
+
+    /// The training videos this trainer recorded (or failed to, or abandoned), oldest first.
+    pub fn videos(&self) -> &[TrainingVideo] {
+        &self.videos
     }
 
     pub fn dir(&self) -> &Path {
@@ -847,6 +896,9 @@ impl<E: Environment> Trainer<E> {
         progress.start(self.step);
         self.stats.row_start = Instant::now();
         self.stats.row_step = self.step;
+        if std::mem::take(&mut self.video_owed) {
+            self.record_video(stop, progress);
+        }
         let n = self.num_envs as u64;
         loop {
             if self.step >= until {
@@ -871,6 +923,11 @@ impl<E: Environment> Trainer<E> {
             self.step += n;
             if self.step / self.config.checkpoint_every > before / self.config.checkpoint_every {
                 self.checkpoint()?;
+            }
+            if self.config.capture_video
+                && self.step / self.config.video_every > before / self.config.video_every
+            {
+                self.record_video(stop, progress);
             }
             progress.update(&Status {
                 step: self.step,
@@ -996,6 +1053,20 @@ impl<E: Environment> Trainer<E> {
             self.flush_best()?;
         }
         Ok(())
+    }
+
+    /// Step 6: one evaluation game of the online network as the video of this step. Its
+    /// outcome is said and kept ([`Trainer::videos`]); a failed video does not stop training
+    /// (see [`crate::videos`]). The time it takes is left out of the steps/s of the logs.
+    fn record_video(&mut self, stop: &AtomicBool, progress: &mut ProgressBar) {
+        let Some(capture) = &self.video else { return };
+        let started = Instant::now();
+        let seed = videos::video_seed(self.config.seed, self.step);
+        let outcome = capture.record(self.learner.online_mut(), self.step, seed, stop);
+        progress.note(&outcome.to_string());
+        progress.start(self.step);
+        self.stats.row_start += started.elapsed();
+        self.videos.push(outcome);
     }
 
     fn flush_best(&mut self) -> Result<(), DqnError> {

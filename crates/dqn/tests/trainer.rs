@@ -681,3 +681,188 @@ fn a_life_lost_at_the_first_step_after_an_autoreset_is_terminal_and_punished() {
         assert_eq!(out.rewards[0], expected, "step {k}");
     }
 }
+
+/// The report's first run on Breakout, shortened as in the resume test above (updates from
+/// step 200 on), with `extra` keys.
+fn short_breakout(extra: &[&str]) -> Config {
+    let mut c = Config::preset("report-run1").unwrap();
+    c.apply_overrides(&[
+        "total_steps=640",
+        "learning_starts=200",
+        "exploration_steps=400",
+        "target_update=100",
+        "buffer_size=1000",
+        "checkpoint_every=100000",
+        "log_every_updates=20",
+        "save_replay=true",
+    ])
+    .unwrap();
+    c.apply_overrides(extra).unwrap();
+    c
+}
+
+fn breakout_env(rom: &atari_env::RomImage, c: &Config) -> Result<dqn::AtariVector, DqnError> {
+    dqn::AtariVector::new(rom, c.env_preset.atari().unwrap(), c.num_envs, c.threads, c.fire_starts)
+}
+
+/// Every name in a run's `videos/` folder, sorted (hidden ones and temporaries included).
+fn video_listing(run: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(run.join("videos"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    names
+}
+
+/// Checks that `file` is an MP4 of `frames` H.264 frames of the Atari screen: by ffprobe when
+/// it is installed, else by its first box (`ftyp`, the MP4 signature).
+fn assert_mp4(file: &Path, frames: u64) {
+    let bytes = read(file);
+    assert_eq!(&bytes[4..8], b"ftyp", "{} is not an MP4", file.display());
+    let out = match std::process::Command::new("ffprobe")
+        .args(["-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries"])
+        .args(["stream=codec_name,width,height,nb_read_frames", "-of", "csv=p=0"])
+        .arg(file)
+        .output()
+    {
+        Ok(out) => out,
+        Err(_) => {
+            eprintln!("NOTE: ffprobe is not on PATH, so the videos were not decoded");
+            return;
+        }
+    };
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && stderr.trim().is_empty(), "{}: {stderr}", file.display());
+    assert_eq!(
+        String::from_utf8(out.stdout).unwrap().trim(),
+        format!("h264,160,210,{frames}"),
+        "{}",
+        file.display()
+    );
+}
+
+/// The videos a trainer wrote: (step, path, frames); panics on a failed or abandoned one.
+fn written(t: &Trainer<dqn::AtariVector>) -> Vec<(u64, std::path::PathBuf, u64)> {
+    t.videos()
+        .iter()
+        .map(|v| match v {
+            dqn::videos::TrainingVideo::Written { step, path, frames, .. } => {
+                (*step, path.clone(), *frames)
+            }
+            other => panic!("{other}"),
+        })
+        .collect()
+}
+
+/// `capture_video` records a whole evaluation game every `video_every` steps, named by step,
+/// and the run is bit for bit the run without it: networks, optimizer, replay memory,
+/// generators, logs and best model. Stopped after the checkpoint of a video's step and before
+/// its video was complete (its file missing, a half-written one in `.recording/`), the resumed
+/// run records that video first (the same bytes as the uninterrupted run's), keeps the others
+/// and goes on with the schedule: no video lost, none repeated.
+#[test]
+fn videos_while_training_change_nothing_and_keep_their_schedule_across_a_resume() {
+    let rom = breakout();
+    let make = |c: &Config| breakout_env(&rom, c);
+    let (plain, filmed, resumed) =
+        (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let c = short_breakout(&[]);
+    Trainer::new(c.clone(), make(&c).unwrap(), plain.path())
+        .unwrap()
+        .run(&never(), &mut quiet())
+        .unwrap();
+    assert!(!plain.path().join("videos").exists(), "no videos unless asked for");
+
+    let c = short_breakout(&["capture_video=true", "video_every=200"]);
+    let mut t = Trainer::new(c.clone(), make(&c).unwrap(), filmed.path()).unwrap();
+    t.run(&never(), &mut quiet()).unwrap();
+    assert_same_run(plain.path(), filmed.path());
+    let names = ["step-0000000200.mp4", "step-0000000400.mp4", "step-0000000600.mp4"];
+    assert_eq!(video_listing(filmed.path()), names);
+    let videos = written(&t);
+    assert_eq!(videos.iter().map(|v| v.0).collect::<Vec<_>>(), [200, 400, 600]);
+    for ((_, path, frames), name) in videos.iter().zip(names) {
+        assert_eq!(*path, filmed.path().join("videos").join(name));
+        // A whole game with the report's FIRE starts: more than the 16 frames of a step.
+        assert!(*frames > 300, "{frames} frames");
+        assert_mp4(path, *frames);
+    }
+    drop(t);
+
+    let mut t = Trainer::new(c.clone(), make(&c).unwrap(), resumed.path()).unwrap();
+    t.train_until(400, &never(), &mut quiet()).unwrap();
+    t.checkpoint().unwrap();
+    drop(t);
+    let videos = resumed.path().join("videos");
+    std::fs::remove_file(videos.join(names[1])).unwrap();
+    std::fs::create_dir(videos.join(".recording")).unwrap();
+    std::fs::write(videos.join(".recording/breakout-episode-001.mp4"), b"half").unwrap();
+    let first = std::fs::metadata(videos.join(names[0])).unwrap().modified().unwrap();
+    let mut t = Trainer::resume(resumed.path(), &[], make, &mut |n| panic!("{n}")).unwrap();
+    assert_eq!(t.step(), 400);
+    t.run(&never(), &mut quiet()).unwrap();
+    assert_eq!(written(&t).iter().map(|v| v.0).collect::<Vec<_>>(), [400, 600]);
+    assert_eq!(video_listing(resumed.path()), names, "no leftover, no repeat");
+    assert_eq!(std::fs::metadata(videos.join(names[0])).unwrap().modified().unwrap(), first);
+    for name in names {
+        let (a, b) = (filmed.path().join("videos").join(name), videos.join(name));
+        assert!(read(&a) == read(&b), "{name} differs from the uninterrupted run's");
+    }
+    assert_same_run(plain.path(), resumed.path());
+
+    // Stopped between two videos, the continuation records the next one only.
+    let between = tempfile::tempdir().unwrap();
+    let mut t = Trainer::new(c.clone(), make(&c).unwrap(), between.path()).unwrap();
+    t.train_until(320, &never(), &mut quiet()).unwrap();
+    t.checkpoint().unwrap();
+    drop(t);
+    let mut t = Trainer::resume(between.path(), &[], make, &mut |n| panic!("{n}")).unwrap();
+    t.run(&never(), &mut quiet()).unwrap();
+    assert_eq!(written(&t).iter().map(|v| v.0).collect::<Vec<_>>(), [400, 600]);
+    assert_eq!(video_listing(between.path()), names);
+}
+
+/// A video that cannot be written (here its folder cannot be made: a file holds its name)
+/// is a warning, and the run trains on to its end as it would have without videos.
+#[test]
+fn a_video_that_cannot_be_written_does_not_stop_training() {
+    let rom = breakout();
+    let c = short_breakout(&[
+        "total_steps=260",
+        "capture_video=true",
+        "video_every=100",
+        "save_replay=false",
+    ]);
+    let dir = tempfile::tempdir().unwrap();
+    let mut t = Trainer::new(c.clone(), breakout_env(&rom, &c).unwrap(), dir.path()).unwrap();
+    std::fs::write(dir.path().join("videos"), b"not a folder").unwrap();
+    let s = t.run(&never(), &mut quiet()).unwrap();
+    assert_eq!((s.finish, s.step), (Finish::Completed, 260));
+    let failed: Vec<(u64, String)> = t
+        .videos()
+        .iter()
+        .map(|v| match v {
+            dqn::videos::TrainingVideo::Failed { step, reason } => (*step, reason.clone()),
+            other => panic!("{other:?}"),
+        })
+        .collect();
+    assert_eq!(failed.iter().map(|f| f.0).collect::<Vec<_>>(), [100, 200]);
+    assert!(failed[0].1.contains("videos"), "{failed:?}");
+    assert!(t.videos()[0].to_string().contains("training goes on"));
+    assert_eq!(read(&dir.path().join("videos")), b"not a folder");
+    assert!(latest(dir.path()).ends_with("step-0000000260"));
+}
+
+/// Videos need a game with a screen: the catch environment refuses `capture_video` by its
+/// config, and an environment without a ROM behind an Atari config is refused by the trainer.
+#[test]
+fn capture_video_is_refused_where_there_is_no_game_to_record() {
+    let mut c = catch_config(&[]);
+    let e = c.apply_overrides(&["capture_video=true"]).unwrap_err().to_string();
+    assert!(e.contains("no screen to record") && e.contains("capture_video = false"), "{e}");
+    let c = catch_config(&["env_preset=cleanrl", "capture_video=true"]);
+    let dir = tempfile::tempdir().unwrap();
+    let e = Trainer::new(c, Catch::new(1), dir.path()).err().unwrap().to_string();
+    assert!(e.contains("has no game to record"), "{e}");
+}

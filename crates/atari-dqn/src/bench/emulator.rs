@@ -40,7 +40,7 @@ pub fn run(args: EmulatorArgs) -> Result<()> {
     let reference = !args.no_reference && reference::has_module("ale_py");
     if !reference && !args.no_reference && !args.json {
         say!(
-            "note: ale-py is not importable by {}; measuring ours only (set ATARI_DQN_PYTHON to a Python with ale-py==0.12.1)",
+            "note: ale-py is not importable by {}; measuring ours only (set ATARI_DQN_PYTHON to a Python with ale-py==0.12.1, e.g. the .venv/bin/python that tools/make_venv.sh builds)",
             reference::python().to_string_lossy()
         );
     }

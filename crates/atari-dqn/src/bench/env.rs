@@ -36,7 +36,7 @@ pub fn run(args: EnvArgs) -> Result<()> {
     let with_reference = !args.no_reference && reference::has_module("ale_py");
     if !with_reference && !args.no_reference {
         say!(
-            "note: ale-py is not importable by {}; measuring ours only (set ATARI_DQN_PYTHON to a Python with ale-py==0.12.1)",
+            "note: ale-py is not importable by {}; measuring ours only (set ATARI_DQN_PYTHON to a Python with ale-py==0.12.1, e.g. the .venv/bin/python that tools/make_venv.sh builds)",
             reference::python().to_string_lossy()
         );
     }

@@ -58,7 +58,7 @@ pub fn run(args: LearnerArgs) -> Result<()> {
     let with_torch = !args.no_reference && reference::has_module("torch");
     if !with_torch && !args.no_reference && !args.json {
         say!(
-            "note: torch is not importable by {}; measuring ours only (set ATARI_DQN_PYTHON)",
+            "note: torch is not importable by {}; measuring ours only (set ATARI_DQN_PYTHON, e.g. to the .venv/bin/python that tools/make_venv.sh builds)",
             reference::python().to_string_lossy()
         );
     }

@@ -80,7 +80,7 @@ pub fn run(args: ReportArgs) -> Result<()> {
     let with_reference = !args.no_reference && reference::has_module(modules);
     if !with_reference && !args.no_reference {
         say!(
-            "note: {} cannot import {modules}; measuring ours only (set ATARI_DQN_PYTHON)",
+            "note: {} cannot import {modules}; measuring ours only (set ATARI_DQN_PYTHON, e.g. to the .venv/bin/python that tools/make_venv.sh builds)",
             reference::python().to_string_lossy()
         );
     }
