@@ -26,6 +26,7 @@ use video::{VideoConfig, VideoWriter, Window, WindowState};
 pub use video::{VideoFormat, VideoSummary, WindowConfig};
 
 use crate::config::Config;
+use crate::env::{Environment, Outcome};
 use crate::rng::Rng;
 use crate::DqnError;
 
@@ -677,6 +678,43 @@ pub fn evaluate_agent(
         window_closed: sinks.window_closed,
         interrupted,
     })
+}
+
+/// Mean raw score of the first `games` games that `net` finishes on the vector environment
+/// `env` (ε-greedy with `epsilon`): a quick measure for tests and experiments, without the
+/// whole-game protocol, videos and table of [`evaluate_agent`].
+pub fn mean_score<E: Environment>(
+    net: &mut QNet,
+    env: &mut E,
+    games: usize,
+    seed: u64,
+    epsilon: f64,
+) -> Result<f64, DqnError> {
+    let n = env.num_envs();
+    let len = env.layout().obs_len();
+    let mut rng = Rng::new(seed, 3);
+    let mut obs = env.reset(seed)?.obs().to_vec();
+    let mut actions = vec![0; n];
+    let (mut sum, mut count) = (0.0, 0usize);
+    while count < games {
+        net.greedy_actions(&obs, n, &mut actions)?;
+        for a in actions.iter_mut() {
+            if rng.unit() < epsilon {
+                *a = rng.below(env.num_actions() as u64) as usize;
+            }
+        }
+        let out = env.step(&actions)?;
+        for i in 0..n {
+            if let Some(g) = out.game_end(i) {
+                if count < games {
+                    sum += g.score;
+                    count += 1;
+                }
+            }
+        }
+        obs.copy_from_slice(&out.obs()[..n * len]);
+    }
+    Ok(sum / games as f64)
 }
 
 #[cfg(test)]

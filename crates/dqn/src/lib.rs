@@ -55,4 +55,4 @@ pub use error::DqnError;
 pub use progress::{ProgressBar, Status};
 pub use replay::{ObsLayout, ReplayMemory, SampleBuffers};
 pub use rng::Rng;
-pub use trainer::{claim_run_dir, evaluate, network_spec, Finish, Summary, Trainer};
+pub use trainer::{claim_run_dir, network_spec, Finish, Summary, Trainer};

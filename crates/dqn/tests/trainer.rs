@@ -8,8 +8,7 @@ use std::time::{Duration, Instant};
 
 use dqn::tensorboard::read_events;
 use dqn::{
-    evaluate, Catch, CatchBatch, Config, DqnError, Environment, Finish, ObsLayout, ProgressBar,
-    Trainer,
+    Catch, CatchBatch, Config, DqnError, Environment, Finish, ObsLayout, ProgressBar, Trainer,
 };
 
 fn catch_config(extra: &[&str]) -> Config {
@@ -128,7 +127,7 @@ fn catch_is_learned_by_the_same_loop_that_trains_on_atari() {
         &dir.path().join("model.safetensors"),
     )
     .unwrap();
-    let score = evaluate(&mut net, &mut Catch::new(4), 100, 12345, 0.0).unwrap();
+    let score = dqn::eval::mean_score(&mut net, &mut Catch::new(4), 100, 12345, 0.0).unwrap();
     eprintln!("catch: mean greedy score {score} over 100 games after {:.1?}", started.elapsed());
     assert!(score >= 0.9, "mean greedy score {score}");
 }

@@ -11,31 +11,13 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use crate::net::{argmax, QNet, Tape};
+use crate::net::{QNet, Tape};
 use crate::optim::{Optimizer, OptimizerConfig};
 use crate::pool::Pool;
+use crate::td::{self, Loss, TargetRule};
 use crate::QnetError;
 
 pub use crate::pool::MAX_THREADS;
-
-/// The regression loss between `Q(s, a)` and its target, averaged over the batch.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Loss {
-    /// `F.smooth_l1_loss` / `F.huber_loss` with delta 1 (the loss of the Nature DQN).
-    Huber,
-    /// `F.mse_loss`.
-    Mse,
-}
-
-/// How the bootstrap value of the next state is chosen.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum TargetRule {
-    /// `y = r + γ(1 - done) · max_a Q_target(s', a)` (Mnih et al. 2015).
-    Max,
-    /// Double DQN (van Hasselt et al. 2016):
-    /// `y = r + γ(1 - done) · Q_target(s', argmax_a Q_online(s', a))`.
-    Double,
-}
 
 /// A minibatch of transitions; observations are `[batch, C, H, W]` u8, contiguous.
 #[derive(Clone, Copy, Debug)]
@@ -143,19 +125,11 @@ impl Worker {
             );
         }
         for b in 0..count {
-            let row = &self.q_next[b * a..(b + 1) * a];
-            let bootstrap = match rule {
-                TargetRule::Max => row.iter().copied().fold(f32::NEG_INFINITY, |m, v| {
-                    if v > m || v.is_nan() {
-                        v
-                    } else {
-                        m
-                    }
-                }),
-                TargetRule::Double => row[argmax(&self.tape.q[b * a..(b + 1) * a])],
-            };
+            let q_target_next = &self.q_next[b * a..(b + 1) * a];
+            let q_online_next = &self.tape.q[b * a..(b + 1) * a];
             let i = start + b;
-            self.y[b] = batch.rewards[i] + gamma * (1.0 - batch.dones[i]) * bootstrap;
+            let bootstrap = td::bootstrap(rule, q_target_next, q_online_next);
+            self.y[b] = td::target(batch.rewards[i], batch.dones[i], gamma, bootstrap);
         }
 
         self.tape.forward(&online.plan, &online.params, &online.views, obs, count, true, None);
@@ -165,13 +139,8 @@ impl Worker {
         for b in 0..count {
             let act = batch.actions[start + b] as usize;
             let q = self.tape.q[b * a + act];
-            let d = q - self.y[b];
             self.q_sum += f64::from(q);
-            let (l, g) = match loss {
-                Loss::Huber if d.abs() < 1.0 => (0.5 * d * d, norm * d),
-                Loss::Huber => (d.abs() - 0.5, norm * d.signum()),
-                Loss::Mse => (d * d, 2.0 * norm * d),
-            };
+            let (l, g) = td::loss_and_slope(loss, q, self.y[b], norm);
             self.loss_sum += f64::from(l);
             dq[b * a + act] = g;
         }

@@ -42,13 +42,15 @@ mod rng;
 mod safetensors;
 pub mod saliency;
 mod spec;
+pub mod td;
 
 pub use error::QnetError;
 pub use kernels::Kernels;
-pub use learner::{Batch, Learner, LearnerConfig, Loss, TargetRule, UpdateStats, MAX_THREADS};
+pub use learner::{Batch, Learner, LearnerConfig, UpdateStats, MAX_THREADS};
 pub use net::{argmax, QNet};
 pub use optim::{Optimizer, OptimizerConfig};
 pub use rng::Rng;
 pub use safetensors::inspect;
 pub use saliency::{Saliency, SaliencyConfig};
 pub use spec::{Head, Layer, NetSpec, TensorSpec};
+pub use td::{Loss, TargetRule};
