@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{bail, Result};
-use atari_env::{AtariConfig, Preset, RomImage};
+use atari_env::{AtariConfig, EnvPreset, RomImage};
 use clap::Args;
 use dqn::eval::{
     evaluate_agent, load_network, locate_model, EpisodeResult, EvalConfig, Recording, VideoFormat,
@@ -149,7 +149,7 @@ pub fn run(args: EvalArgs) -> Result<ExitCode> {
 
     let mut eval = EvalConfig::for_training(&config)?;
     if let Some(name) = &args.env_preset {
-        let preset: Preset = name.parse()?;
+        let preset: EnvPreset = name.parse()?;
         if preset != eval.env_preset && source.run_config.is_some() {
             say!("note: the run trained on the {} preset; playing on {preset}", eval.env_preset);
         }

@@ -593,21 +593,21 @@ pub fn run(args: ExportArgs) -> Result<ExitCode> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use atari_env::{Frameskip, Preset};
+    use atari_env::{EnvPreset, Frameskip};
 
     #[test]
     fn the_gymnasium_id_is_the_one_registered_with_the_base_envs_settings() {
         let id = |base: &AtariConfig| gymnasium_id("breakout", base);
-        assert_eq!(id(&Preset::Report.base_config()), ("ALE/Breakout-v5".into(), true));
-        assert_eq!(id(&Preset::CleanRl.base_config()), ("BreakoutNoFrameskip-v4".into(), true));
-        assert_eq!(id(&Preset::Sb3.base_config()), ("BreakoutNoFrameskip-v4".into(), true));
-        let mut base = Preset::Report.base_config();
+        assert_eq!(id(&EnvPreset::Report.base_config()), ("ALE/Breakout-v5".into(), true));
+        assert_eq!(id(&EnvPreset::CleanRl.base_config()), ("BreakoutNoFrameskip-v4".into(), true));
+        assert_eq!(id(&EnvPreset::Sb3.base_config()), ("BreakoutNoFrameskip-v4".into(), true));
+        let mut base = EnvPreset::Report.base_config();
         base.frameskip = Frameskip::Uniform { low: 2, high: 5 };
         base.repeat_action_probability = 0.0;
         assert_eq!(id(&base), ("Breakout-v4".into(), true));
         base.frameskip = Frameskip::Fixed(7);
         assert_eq!(id(&base), ("ALE/Breakout-v5".into(), false), "none matches");
-        let mut ms = Preset::CleanRl.base_config();
+        let mut ms = EnvPreset::CleanRl.base_config();
         ms.repeat_action_probability = 0.25;
         assert_eq!(gymnasium_id("ms_pacman", &ms), ("MsPacmanNoFrameskip-v0".into(), true));
     }

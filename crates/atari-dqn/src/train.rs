@@ -7,7 +7,7 @@ use anyhow::{bail, Context, Result};
 use atari_env::{AtariConfig, RomImage};
 use atari_roms::GameId;
 use clap::Args;
-use dqn::{AtariVector, Catch, Config, EnvPreset, Environment, Finish, ProgressBar, Trainer};
+use dqn::{AtariVector, Catch, Config, EnvPreset, Finish, ProgressBar, Trainer, TrainingEnv};
 
 use crate::game::{require_rules, GameArgs};
 use crate::signals::StopSignals;
@@ -243,7 +243,7 @@ fn with_sources(toml: &str, sources: &std::collections::BTreeMap<String, String>
     out
 }
 
-fn begin<E: Environment>(
+fn begin<E: TrainingEnv>(
     config: Config,
     env: E,
     dir: &Path,
@@ -290,7 +290,7 @@ fn atari(rom: &atari_roms::Rom, c: &Config) -> Result<AtariVector, dqn::DqnError
     )
 }
 
-fn resume<E: Environment>(
+fn resume<E: TrainingEnv>(
     dir: &Path,
     overrides: &[String],
     make_env: impl FnOnce(&Config) -> Result<E, dqn::DqnError>,
@@ -343,7 +343,7 @@ fn check_memory(c: &Config, layout: dqn::ObsLayout) -> Result<(), dqn::DqnError>
 /// Runs the loop until the end or a stop signal; a run stopped by a signal exits with 128 + the
 /// signal's number (130 for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP), as a shell reports a
 /// process the signal killed, so that scripts do not read it as finished.
-fn train<E: Environment>(mut trainer: Trainer<E>, signals: &StopSignals) -> Result<ExitCode> {
+fn train<E: TrainingEnv>(mut trainer: Trainer<E>, signals: &StopSignals) -> Result<ExitCode> {
     let c = trainer.config();
     say!(
         "training {} ({} env) for {} steps in {} ({} matrix products, {} threads)",

@@ -202,7 +202,7 @@ pub struct AtariConfig {
 }
 
 /// The names [`AtariConfig::preset`] knows.
-pub const ENV_PRESETS: &[&str] = &["v5", "NoFrameskip-v4"];
+pub const BASE_ENVS: &[&str] = &["v5", "NoFrameskip-v4"];
 
 /// The names [`AtariConfig::set`] knows (ale-py's keyword arguments).
 pub const ENV_SETTINGS: &[&str] = &[
@@ -339,7 +339,7 @@ impl AtariConfig {
         match name {
             "v5" => Ok(AtariConfig::v5()),
             "NoFrameskip-v4" => Ok(AtariConfig::no_frameskip_v4()),
-            _ => Err(EnvError::UnknownPreset { name: name.into(), known: ENV_PRESETS.join(", ") }),
+            _ => Err(EnvError::UnknownPreset { name: name.into(), known: BASE_ENVS.join(", ") }),
         }
     }
 

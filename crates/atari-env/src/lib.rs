@@ -9,9 +9,9 @@
 //!
 //! - [`AtariEnv`]: ale-py's `AtariEnv`, with its seeding ([`seeding`] reproduces numpy's).
 //! - [`wrappers`]: one type per Gymnasium / SB3 wrapper, composable through [`Env`].
-//! - [`Pipeline`] and [`Preset`]: the standard compositions, with the lifecycle checks a
+//! - [`Pipeline`] and [`EnvPreset`]: the standard compositions, with the lifecycle checks a
 //!   training loop wants (no step before reset or after the end), and their evaluation
-//!   forms ([`Preset::evaluation`]: whole games, raw scores, FIRE after each lost life).
+//!   forms ([`EnvPreset::evaluation`]: whole games, raw scores, FIRE after each lost life).
 //! - [`AtariEnv::record_frames`]: every emulated frame kept, for videos of the real game.
 //! - [`VectorEnv`]: several pipelines stepped on a persistent thread pool, with same-step
 //!   autoreset and the final observation kept for the replay memory.
@@ -33,7 +33,7 @@ pub mod wrappers;
 pub use ale::Palette;
 pub use atari::{AtariConfig, AtariEnv, Frameskip, Info, ObsType, RomImage};
 pub use error::EnvError;
-pub use pipeline::{Pipeline, Preset};
+pub use pipeline::{EnvPreset, Pipeline};
 pub use vector::{BatchView, VectorEnv};
 
 /// What one step returns besides the observation.

@@ -127,7 +127,7 @@ impl Pipeline {
 /// (all with `RecordEpisodeStatistics` right above the base env, which changes nothing but
 /// reports whole games). Observations are `4 x 84 x 84` grayscale stacks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Preset {
+pub enum EnvPreset {
     /// SB3's `AtariWrapper` + `FrameStackObservation(4)` on `<Game>NoFrameskip-v4`:
     /// NoopReset(30), MaxAndSkip(4), EpisodicLife, FireReset (when the game has FIRE),
     /// WarpFrame (OpenCV grayscale, then resize), ClipReward.
@@ -151,53 +151,53 @@ pub enum Preset {
     ReportNoFrameSelection,
 }
 
-/// The names `Preset::from_str` knows.
-pub const PRESETS: &[&str] =
+/// The names `EnvPreset::from_str` knows.
+pub const ENV_PRESETS: &[&str] =
     &["sb3", "cleanrl", "gymnasium", "report", "report-no-frame-selection"];
 
-impl FromStr for Preset {
+impl FromStr for EnvPreset {
     type Err = EnvError;
-    fn from_str(s: &str) -> Result<Preset, EnvError> {
+    fn from_str(s: &str) -> Result<EnvPreset, EnvError> {
         match s {
-            "sb3" => Ok(Preset::Sb3),
-            "cleanrl" => Ok(Preset::CleanRl),
-            "gymnasium" => Ok(Preset::Gymnasium),
-            "report" => Ok(Preset::Report),
-            "report-no-frame-selection" => Ok(Preset::ReportNoFrameSelection),
-            _ => Err(EnvError::UnknownPreset { name: s.into(), known: PRESETS.join(", ") }),
+            "sb3" => Ok(EnvPreset::Sb3),
+            "cleanrl" => Ok(EnvPreset::CleanRl),
+            "gymnasium" => Ok(EnvPreset::Gymnasium),
+            "report" => Ok(EnvPreset::Report),
+            "report-no-frame-selection" => Ok(EnvPreset::ReportNoFrameSelection),
+            _ => Err(EnvError::UnknownPreset { name: s.into(), known: ENV_PRESETS.join(", ") }),
         }
     }
 }
 
-impl fmt::Display for Preset {
+impl fmt::Display for EnvPreset {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
-            Preset::Sb3 => "sb3",
-            Preset::CleanRl => "cleanrl",
-            Preset::Gymnasium => "gymnasium",
-            Preset::Report => "report",
-            Preset::ReportNoFrameSelection => "report-no-frame-selection",
+            EnvPreset::Sb3 => "sb3",
+            EnvPreset::CleanRl => "cleanrl",
+            EnvPreset::Gymnasium => "gymnasium",
+            EnvPreset::Report => "report",
+            EnvPreset::ReportNoFrameSelection => "report-no-frame-selection",
         })
     }
 }
 
-impl Preset {
+impl EnvPreset {
     /// The base env the composition is defined on (`gym.make` of which id, with which
     /// arguments).
     pub fn base_config(self) -> AtariConfig {
         match self {
-            Preset::Sb3 | Preset::CleanRl => AtariConfig::no_frameskip_v4(),
-            Preset::Gymnasium => {
+            EnvPreset::Sb3 | EnvPreset::CleanRl => AtariConfig::no_frameskip_v4(),
+            EnvPreset::Gymnasium => {
                 AtariConfig { frameskip: Frameskip::Fixed(1), ..AtariConfig::v5() }
             }
-            Preset::Report | Preset::ReportNoFrameSelection => AtariConfig::v5(),
+            EnvPreset::Report | EnvPreset::ReportNoFrameSelection => AtariConfig::v5(),
         }
     }
 
     /// The report's own pipeline or its variant: the compositions the report's training loop
     /// (with its FIRE presses at each game start) runs on.
     pub fn is_report(self) -> bool {
-        matches!(self, Preset::Report | Preset::ReportNoFrameSelection)
+        matches!(self, EnvPreset::Report | EnvPreset::ReportNoFrameSelection)
     }
 
     /// Emulated frames per agent step: the base env's frameskip times the repeats of the
@@ -208,14 +208,14 @@ impl Preset {
         self.most_frames_per_step(&self.base_config())
     }
 
-    /// [`Preset::frames_per_step`] on another base env (e.g. one of a Gymnasium id's). A
+    /// [`EnvPreset::frames_per_step`] on another base env (e.g. one of a Gymnasium id's). A
     /// stochastic frameskip (`-v0`/`-v4`: 2 to 4 frames, drawn at each step) has no fixed
     /// count; this is then the most frames a step can play, the bound that a check of what
     /// fits into a frame limit needs (the evaluation's FIRE starts).
     pub fn most_frames_per_step(self, base: &AtariConfig) -> u32 {
         let repeats = match self {
-            Preset::Sb3 | Preset::CleanRl | Preset::Gymnasium | Preset::Report => 4,
-            Preset::ReportNoFrameSelection => 1,
+            EnvPreset::Sb3 | EnvPreset::CleanRl | EnvPreset::Gymnasium | EnvPreset::Report => 4,
+            EnvPreset::ReportNoFrameSelection => 1,
         };
         base.frameskip.max() * repeats
     }
@@ -224,7 +224,7 @@ impl Preset {
     /// MaxAndSkipEnv over FrameStackObservation), so that consecutive observations share no
     /// frame; in every other composition the stack slides by one frame per step.
     pub fn pools_whole_stacks(self) -> bool {
-        self == Preset::Report
+        self == EnvPreset::Report
     }
 
     /// The composition on its own base env.
@@ -237,29 +237,29 @@ impl Preset {
         Ok(Pipeline::new(self.env(rom, base)?))
     }
 
-    /// [`Preset::build`]'s composition before the pipeline's checks, to wrap further.
+    /// [`EnvPreset::build`]'s composition before the pipeline's checks, to wrap further.
     pub fn env(self, rom: &RomImage, base: &AtariConfig) -> Result<Box<dyn Env>, EnvError> {
         let env = RecordEpisodeStatistics::new(AtariEnv::new(rom, base.clone())?);
         Ok(match self {
-            Preset::Sb3 => {
+            EnvPreset::Sb3 => {
                 let env = sb3_core(env)?;
                 let env = ClipReward::new(WarpFrame::new(env, 84, 84)?);
                 Box::new(FrameStackObservation::new(env, 4)?)
             }
-            Preset::CleanRl => {
+            EnvPreset::CleanRl => {
                 let env = ClipReward::new(sb3_core(env)?);
                 let env = GrayscaleObservation::new(ResizeObservation::new(env, (84, 84))?)?;
                 Box::new(FrameStackObservation::new(env, 4)?)
             }
-            Preset::Gymnasium => {
+            EnvPreset::Gymnasium => {
                 let env = AtariPreprocessing::new(env, AtariPreprocessingConfig::default())?;
                 Box::new(FrameStackObservation::new(env, 4)?)
             }
-            Preset::Report => {
+            EnvPreset::Report => {
                 let env = GrayscaleObservation::new(ResizeObservation::new(env, (84, 84))?)?;
                 Box::new(MaxAndSkip::new(FrameStackObservation::new(env, 4)?, 4)?)
             }
-            Preset::ReportNoFrameSelection => {
+            EnvPreset::ReportNoFrameSelection => {
                 let env = GrayscaleObservation::new(ResizeObservation::new(env, (84, 84))?)?;
                 Box::new(FrameStackObservation::new(env, 4)?)
             }
@@ -270,7 +270,7 @@ impl Preset {
     /// observations (the same wrappers, so the network sees what it learned on), but whole
     /// games with raw rewards. SB3's `EpisodicLifeEnv` and `ClipRewardEnv` are left out;
     /// the frame limit is the base env's (108,000 frames in every preset). Used as is, it
-    /// misses only the FIRE presses that [`Preset::evaluation`] adds; build on it to start
+    /// misses only the FIRE presses that [`EnvPreset::evaluation`] adds; build on it to start
     /// games differently (the report's random FIRE starts).
     pub fn evaluation_env(
         self,
@@ -281,27 +281,27 @@ impl Preset {
             Ok(RecordEpisodeStatistics::new(AtariEnv::new(rom, base.clone())?))
         };
         Ok(match self {
-            Preset::Sb3 => {
+            EnvPreset::Sb3 => {
                 let env = sb3_whole_games(base_env()?)?;
                 Box::new(FrameStackObservation::new(WarpFrame::new(env, 84, 84)?, 4)?)
             }
-            Preset::CleanRl => {
+            EnvPreset::CleanRl => {
                 let env = sb3_whole_games(base_env()?)?;
                 let env = GrayscaleObservation::new(ResizeObservation::new(env, (84, 84))?)?;
                 Box::new(FrameStackObservation::new(env, 4)?)
             }
-            Preset::Gymnasium => {
+            EnvPreset::Gymnasium => {
                 let config =
                     AtariPreprocessingConfig { terminal_on_life_loss: false, ..Default::default() };
                 let env = AtariPreprocessing::new(base_env()?, config)?;
                 Box::new(FrameStackObservation::new(env, 4)?)
             }
             // The report's compositions already play whole games with raw rewards.
-            Preset::Report | Preset::ReportNoFrameSelection => self.env(rom, base)?,
+            EnvPreset::Report | EnvPreset::ReportNoFrameSelection => self.env(rom, base)?,
         })
     }
 
-    /// [`Preset::evaluation_env`] with FIRE pressed when a game starts (unless the preset
+    /// [`EnvPreset::evaluation_env`] with FIRE pressed when a game starts (unless the preset
     /// already does) and after each lost life, for games that have FIRE
     /// ([`FireOnLifeLoss`]): an evaluation episode is a whole game, to game over or to the
     /// base env's frame limit, that no policy can stall by never serving.
@@ -312,7 +312,7 @@ impl Preset {
             return Ok(Pipeline::new(env));
         }
         // SB3's FireResetEnv (in sb3 and cleanrl) already presses it when a game starts.
-        let on_reset = !matches!(self, Preset::Sb3 | Preset::CleanRl);
+        let on_reset = !matches!(self, EnvPreset::Sb3 | EnvPreset::CleanRl);
         Ok(Pipeline::new(Box::new(FireOnLifeLoss::new(env, on_reset)?)))
     }
 }

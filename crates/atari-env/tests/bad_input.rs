@@ -3,12 +3,12 @@
 mod common;
 
 use atari_env::wrappers::{AtariPreprocessing, AtariPreprocessingConfig, WarpFrame};
-use atari_env::{AtariConfig, AtariEnv, Env, EnvError, ObsType, Pipeline, Preset, VectorEnv};
+use atari_env::{AtariConfig, AtariEnv, Env, EnvError, EnvPreset, ObsType, Pipeline, VectorEnv};
 
 #[test]
 fn pipelines_refuse_out_of_order_calls_and_bad_actions_without_playing() {
     let rom = common::rom("breakout");
-    let mut env = Preset::Gymnasium.pipeline(&rom).unwrap();
+    let mut env = EnvPreset::Gymnasium.pipeline(&rom).unwrap();
     assert!(matches!(env.step(0), Err(EnvError::StepBeforeReset)));
     env.reset(Some(3)).unwrap();
     let frames = env.info().frame_number;
@@ -37,7 +37,7 @@ fn the_base_env_refuses_the_same() {
 
 #[test]
 fn unknown_presets_and_settings_name_the_known_ones() {
-    let e = "atari".parse::<Preset>().unwrap_err();
+    let e = "atari".parse::<EnvPreset>().unwrap_err();
     assert!(e.to_string().contains("sb3, cleanrl, gymnasium, report"), "{e}");
     let e = AtariConfig::preset("v3").unwrap_err();
     assert!(e.to_string().contains("v5, NoFrameskip-v4"), "{e}");
@@ -82,20 +82,21 @@ fn impossible_compositions_and_game_settings_are_errors() {
 #[test]
 fn vector_envs_check_their_input_before_playing() {
     let rom = common::rom("breakout");
-    let make = |n| (0..n).map(|_| Preset::Sb3.pipeline(&rom).unwrap()).collect::<Vec<_>>();
+    let make = |n| (0..n).map(|_| EnvPreset::Sb3.pipeline(&rom).unwrap()).collect::<Vec<_>>();
     assert!(matches!(VectorEnv::new(Vec::new(), 1), Err(EnvError::NoEnvironments)));
     assert!(matches!(VectorEnv::new(make(2), 3), Err(EnvError::Threads { threads: 3, envs: 2 })));
     assert!(matches!(VectorEnv::new(make(2), 0), Err(EnvError::Threads { .. })));
     let pong = common::rom("pong");
     let mixed = |a: Pipeline, b: Pipeline| VectorEnv::new(vec![a, b], 1).err();
     // SB3's WarpFrame keeps a channel axis: (4, 84, 84, 1) against (4, 84, 84).
-    let e = mixed(Preset::Sb3.pipeline(&rom).unwrap(), Preset::Report.pipeline(&rom).unwrap());
+    let e =
+        mixed(EnvPreset::Sb3.pipeline(&rom).unwrap(), EnvPreset::Report.pipeline(&rom).unwrap());
     assert!(matches!(e, Some(EnvError::MixedEnvironments { index: 1, .. })), "{e:?}");
-    let e = mixed(Preset::Sb3.pipeline(&rom).unwrap(), Preset::Sb3.pipeline(&pong).unwrap());
+    let e = mixed(EnvPreset::Sb3.pipeline(&rom).unwrap(), EnvPreset::Sb3.pipeline(&pong).unwrap());
     assert!(matches!(e, Some(EnvError::MixedEnvironments { index: 1, .. })), "{e:?}");
     // Same shapes and action counts: compositions may differ.
-    let g = Preset::Gymnasium.pipeline(&rom).unwrap();
-    assert!(mixed(g, Preset::Report.pipeline(&rom).unwrap()).is_none());
+    let g = EnvPreset::Gymnasium.pipeline(&rom).unwrap();
+    assert!(mixed(g, EnvPreset::Report.pipeline(&rom).unwrap()).is_none());
     let mut venv = VectorEnv::new(make(2), 2).unwrap();
     assert!(matches!(venv.step(&[0, 0]), Err(EnvError::StepBeforeReset)));
     assert!(matches!(venv.reset(Some(u64::MAX)), Err(EnvError::SeedOverflow { .. })));

@@ -6,7 +6,7 @@
 mod common;
 
 use atari_env::wrappers::FireOnLifeLoss;
-use atari_env::{AtariConfig, AtariEnv, Env, Frameskip, Pipeline, Preset, Step};
+use atari_env::{AtariConfig, AtariEnv, Env, EnvPreset, Frameskip, Pipeline, Step};
 
 /// Plays `policy` until the episode ends or `max_steps`; returns the steps and life losses.
 fn play(env: &mut Pipeline, max_steps: usize, policy: impl Fn(usize) -> usize) -> (Vec<Step>, u32) {
@@ -28,7 +28,7 @@ fn play(env: &mut Pipeline, max_steps: usize, policy: impl Fn(usize) -> usize) -
 #[test]
 fn a_policy_that_never_fires_still_plays_whole_games_to_game_over() {
     let rom = common::rom("breakout");
-    for preset in [Preset::Report, Preset::Sb3, Preset::CleanRl, Preset::Gymnasium] {
+    for preset in [EnvPreset::Report, EnvPreset::Sb3, EnvPreset::CleanRl, EnvPreset::Gymnasium] {
         let mut env = preset.evaluation(&rom, &preset.base_config()).unwrap();
         env.reset(Some(5)).unwrap();
         assert_eq!(env.info().lives, 5, "{preset}");
@@ -45,7 +45,7 @@ fn a_policy_that_never_fires_still_plays_whole_games_to_game_over() {
 
     // Without the presses, the same policy stands still until the frame limit.
     let base = AtariConfig { max_num_frames_per_episode: Some(3_000), ..AtariConfig::v5() };
-    let mut stalled = Pipeline::new(Preset::Report.evaluation_env(&rom, &base).unwrap());
+    let mut stalled = Pipeline::new(EnvPreset::Report.evaluation_env(&rom, &base).unwrap());
     stalled.reset(Some(5)).unwrap();
     let (steps, losses) = play(&mut stalled, 20_000, |_| 0);
     let last = steps.last().unwrap();
@@ -56,8 +56,8 @@ fn a_policy_that_never_fires_still_plays_whole_games_to_game_over() {
 #[test]
 fn sb3_evaluation_sees_the_training_observations_but_plays_on_with_raw_rewards() {
     let rom = common::rom("breakout");
-    let mut train = Preset::Sb3.pipeline(&rom).unwrap();
-    let mut eval = Preset::Sb3.evaluation(&rom, &Preset::Sb3.base_config()).unwrap();
+    let mut train = EnvPreset::Sb3.pipeline(&rom).unwrap();
+    let mut eval = EnvPreset::Sb3.evaluation(&rom, &EnvPreset::Sb3.base_config()).unwrap();
     train.reset(Some(11)).unwrap();
     eval.reset(Some(11)).unwrap();
     let sign = |r: f64| (r > 0.0) as i32 as f64 - (r < 0.0) as i32 as f64;
@@ -157,9 +157,9 @@ fn recording_keeps_every_frame_exactly_and_changes_nothing() {
 
     // A whole evaluation pipeline gives the same observations, rewards and ends with and
     // without recording, and records every frame of the game.
-    let base = Preset::Report.base_config();
-    let mut plain = Preset::Report.evaluation(&rom, &base).unwrap();
-    let mut recorded = Preset::Report.evaluation(&rom, &base).unwrap();
+    let base = EnvPreset::Report.base_config();
+    let mut plain = EnvPreset::Report.evaluation(&rom, &base).unwrap();
+    let mut recorded = EnvPreset::Report.evaluation(&rom, &base).unwrap();
     recorded.atari_mut().record_frames(true);
     plain.reset(Some(8)).unwrap();
     recorded.reset(Some(8)).unwrap();

@@ -6,8 +6,8 @@
 
 mod common;
 
-use atari_env::pipeline::PRESETS;
-use atari_env::Preset;
+use atari_env::pipeline::ENV_PRESETS;
+use atari_env::EnvPreset;
 
 /// SplitMix64, so that a failure names a reproducible case.
 fn next(state: &mut u64) -> u64 {
@@ -24,7 +24,7 @@ const NO_NOOP: &[&str] = &["backgammon", "video_checkers"];
 #[test]
 fn every_game_steps_under_every_pipeline() {
     let games = atari_roms::sets::named("all").expect("every game");
-    let presets: Vec<Preset> = PRESETS.iter().map(|p| p.parse().unwrap()).collect();
+    let presets: Vec<EnvPreset> = ENV_PRESETS.iter().map(|p| p.parse().unwrap()).collect();
     let failures: Vec<String> = std::thread::scope(|scope| {
         let workers: Vec<_> = games
             .chunks(games.len().div_ceil(2))
@@ -55,7 +55,7 @@ fn every_game_steps_under_every_pipeline() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-fn play(rom: &atari_env::RomImage, preset: Preset, rng: &mut u64) -> Result<(), String> {
+fn play(rom: &atari_env::RomImage, preset: EnvPreset, rng: &mut u64) -> Result<(), String> {
     let mut env = preset.pipeline(rom).map_err(|e| e.to_string())?;
     env.reset(Some(*rng)).map_err(|e| e.to_string())?;
     let n = env.num_actions();

@@ -4,12 +4,12 @@
 mod common;
 
 use atari_env::wrappers::FireStarts;
-use atari_env::{AtariConfig, Env, EnvError, Preset};
+use atari_env::{AtariConfig, Env, EnvError, EnvPreset};
 
 #[test]
 fn a_reset_presses_fire_a_seeded_random_number_of_times() {
     let rom = common::rom("breakout");
-    let preset = Preset::Report;
+    let preset = EnvPreset::Report;
     let mut counts = Vec::new();
     for seed in 0..8 {
         let mut wrapped = FireStarts::new(preset.env(&rom, &preset.base_config()).unwrap(), 30)
@@ -39,7 +39,7 @@ fn a_reset_presses_fire_a_seeded_random_number_of_times() {
 #[test]
 fn fire_starts_need_fire_and_a_positive_count() {
     let rom = common::rom("breakout");
-    let env = Preset::Report.env(&rom, &Preset::Report.base_config()).unwrap();
+    let env = EnvPreset::Report.env(&rom, &EnvPreset::Report.base_config()).unwrap();
     let err = FireStarts::new(env, 0).err().expect("refused");
     assert!(matches!(err, EnvError::Incompatible { wrapper: "FireStarts", .. }), "{err}");
     assert!(err.to_string().contains("positive count"), "{err}");
@@ -48,7 +48,7 @@ fn fire_starts_need_fire_and_a_positive_count() {
 #[test]
 fn presses_that_reach_the_frame_limit_end_the_game_as_truncated() {
     let rom = common::rom("breakout");
-    let preset = Preset::Report;
+    let preset = EnvPreset::Report;
     // 10 presses of 16 frames fill the limit; the drawn count is far above it.
     let limit = 10 * preset.frames_per_step();
     let base = AtariConfig { max_num_frames_per_episode: Some(limit), ..preset.base_config() };
@@ -71,11 +71,11 @@ fn presses_that_reach_the_frame_limit_end_the_game_as_truncated() {
 fn frames_per_step_are_the_frames_one_step_plays() {
     let rom = common::rom("breakout");
     for preset in [
-        Preset::Sb3,
-        Preset::CleanRl,
-        Preset::Gymnasium,
-        Preset::Report,
-        Preset::ReportNoFrameSelection,
+        EnvPreset::Sb3,
+        EnvPreset::CleanRl,
+        EnvPreset::Gymnasium,
+        EnvPreset::Report,
+        EnvPreset::ReportNoFrameSelection,
     ] {
         let mut env = preset.pipeline(&rom).unwrap();
         env.reset(Some(0)).unwrap();

@@ -7,7 +7,7 @@ mod common;
 
 use alloc_count::allocations_during;
 
-use atari_env::{Pipeline, Preset, VectorEnv};
+use atari_env::{EnvPreset, Pipeline, VectorEnv};
 
 #[global_allocator]
 static GLOBAL: alloc_count::Counting = alloc_count::Counting;
@@ -30,7 +30,7 @@ fn steps_and_resets_do_not_allocate_after_the_first_reset() {
         n, 0,
         "the emulator (crates/ale, crates/atari2600) allocated {n} times in 400 frames"
     );
-    for preset in [Preset::Sb3, Preset::CleanRl, Preset::Gymnasium, Preset::Report] {
+    for preset in [EnvPreset::Sb3, EnvPreset::CleanRl, EnvPreset::Gymnasium, EnvPreset::Report] {
         let mut env = preset.pipeline(&rom).unwrap();
         env.reset(Some(1)).unwrap();
         let mut ends = 0;
@@ -50,7 +50,7 @@ fn steps_and_resets_do_not_allocate_after_the_first_reset() {
     // Evaluation games recorded frame by frame: once a whole game has grown the recording
     // buffer to a step's worth of frames (a step with a FIRE press after a lost life is the
     // longest), steps and drains allocate nothing.
-    for preset in [Preset::Sb3, Preset::CleanRl, Preset::Gymnasium, Preset::Report] {
+    for preset in [EnvPreset::Sb3, EnvPreset::CleanRl, EnvPreset::Gymnasium, EnvPreset::Report] {
         let mut env = preset.evaluation(&rom, &preset.base_config()).unwrap();
         env.atari_mut().record_frames(true);
         env.reset(Some(2)).unwrap();
@@ -81,7 +81,7 @@ fn steps_and_resets_do_not_allocate_after_the_first_reset() {
         assert!(frames > 1500 * 4, "{preset}: {frames} bytes of frames recorded");
         assert_eq!(n, 0, "{preset} evaluation, recording ({ends} games ended): {n} allocations");
     }
-    let envs = (0..4).map(|_| Preset::Gymnasium.pipeline(&rom).unwrap()).collect();
+    let envs = (0..4).map(|_| EnvPreset::Gymnasium.pipeline(&rom).unwrap()).collect();
     let mut venv = VectorEnv::new(envs, 2).unwrap();
     venv.reset(Some(0)).unwrap();
     let mut actions = [0usize; 4];

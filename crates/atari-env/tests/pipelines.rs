@@ -6,14 +6,14 @@
 
 mod common;
 
-use atari_env::{AtariConfig, AtariEnv, Pipeline, Preset};
+use atari_env::{AtariConfig, AtariEnv, EnvPreset, Pipeline};
 use serde_json::Value;
 
 fn build(header: &Value) -> Pipeline {
     let rom = common::rom(header["game"].as_str().unwrap());
     let composition = header["composition"].as_str().unwrap();
-    let preset = (composition != "base").then(|| composition.parse::<Preset>().unwrap());
-    let mut base = preset.map_or_else(AtariConfig::v5, Preset::base_config);
+    let preset = (composition != "base").then(|| composition.parse::<EnvPreset>().unwrap());
+    let mut base = preset.map_or_else(AtariConfig::v5, EnvPreset::base_config);
     for (key, value) in header["base"].as_object().unwrap() {
         let value = value.as_str().map_or_else(|| value.to_string(), str::to_string);
         base.set(key, &value).unwrap();
@@ -114,10 +114,11 @@ replays! {
 #[test]
 fn the_report_without_frame_selection_steps_4_frames_and_slides_its_stack() {
     let rom = common::rom("breakout");
-    let mut plain = Preset::ReportNoFrameSelection.pipeline(&rom).unwrap();
-    let mut report = Preset::Report.pipeline(&rom).unwrap();
+    let mut plain = EnvPreset::ReportNoFrameSelection.pipeline(&rom).unwrap();
+    let mut report = EnvPreset::Report.pipeline(&rom).unwrap();
     assert!(
-        Preset::Report.pools_whole_stacks() && !Preset::ReportNoFrameSelection.pools_whole_stacks()
+        EnvPreset::Report.pools_whole_stacks()
+            && !EnvPreset::ReportNoFrameSelection.pools_whole_stacks()
     );
     assert_eq!(plain.obs_shape(), report.obs_shape());
     plain.reset(Some(5)).unwrap();
@@ -142,7 +143,7 @@ fn the_report_without_frame_selection_steps_4_frames_and_slides_its_stack() {
     report.step(0).unwrap();
     assert_eq!(report.info().frame_number - frames, 16);
     assert_eq!(
-        "report-no-frame-selection".parse::<Preset>().unwrap(),
-        Preset::ReportNoFrameSelection
+        "report-no-frame-selection".parse::<EnvPreset>().unwrap(),
+        EnvPreset::ReportNoFrameSelection
     );
 }

@@ -4,7 +4,7 @@
 
 mod common;
 
-use atari_env::{EnvError, Pipeline, Preset, VectorEnv};
+use atari_env::{EnvError, EnvPreset, Pipeline, VectorEnv};
 
 /// What one step shows: everything a training loop reads.
 fn record(env: &mut Pipeline, action: usize) -> String {
@@ -28,7 +28,7 @@ fn action(t: usize, n: usize) -> usize {
 #[test]
 fn a_restored_pipeline_continues_exactly() {
     let rom = common::rom("breakout");
-    for preset in [Preset::Sb3, Preset::CleanRl, Preset::Gymnasium, Preset::Report] {
+    for preset in [EnvPreset::Sb3, EnvPreset::CleanRl, EnvPreset::Gymnasium, EnvPreset::Report] {
         let mut original = preset.pipeline(&rom).unwrap();
         original.reset(Some(3)).unwrap();
         let n = original.num_actions();
@@ -66,7 +66,7 @@ fn a_restored_pipeline_continues_exactly() {
 fn a_restored_vector_env_continues_exactly_on_any_thread_count() {
     let rom = common::rom("pong");
     let build = |threads| {
-        let envs = (0..3).map(|_| Preset::Sb3.pipeline(&rom).unwrap()).collect();
+        let envs = (0..3).map(|_| EnvPreset::Sb3.pipeline(&rom).unwrap()).collect();
         VectorEnv::new(envs, threads).unwrap()
     };
     let mut original = build(2);
@@ -93,26 +93,26 @@ fn a_restored_vector_env_continues_exactly_on_any_thread_count() {
 #[test]
 fn a_state_of_another_environment_is_refused() {
     let breakout = common::rom("breakout");
-    let mut sb3 = Preset::Sb3.pipeline(&breakout).unwrap();
+    let mut sb3 = EnvPreset::Sb3.pipeline(&breakout).unwrap();
     sb3.reset(Some(0)).unwrap();
     let mut saved = Vec::new();
     sb3.save_state(&mut saved);
 
-    let mut gym = Preset::Gymnasium.pipeline(&breakout).unwrap();
+    let mut gym = EnvPreset::Gymnasium.pipeline(&breakout).unwrap();
     let err = gym.load_state(&mut &saved[..]).unwrap_err();
     assert!(matches!(err, EnvError::StateMismatch { .. }), "{err}");
     assert!(err.to_string().contains("resume with the game, preset and settings"), "{err}");
 
     let pong = common::rom("pong");
-    let mut other_game = Preset::Sb3.pipeline(&pong).unwrap();
+    let mut other_game = EnvPreset::Sb3.pipeline(&pong).unwrap();
     let err = other_game.load_state(&mut &saved[..]).unwrap_err();
     assert!(err.to_string().contains("MD5"), "{err}");
 
-    let mut same = Preset::Sb3.pipeline(&breakout).unwrap();
+    let mut same = EnvPreset::Sb3.pipeline(&breakout).unwrap();
     let err = same.load_state(&mut &saved[..saved.len() / 2]).unwrap_err();
     assert!(matches!(err, EnvError::State(_)), "{err}");
 
-    let envs = |n| (0..n).map(|_| Preset::Sb3.pipeline(&breakout).unwrap()).collect();
+    let envs = |n| (0..n).map(|_| EnvPreset::Sb3.pipeline(&breakout).unwrap()).collect();
     let two = VectorEnv::new(envs(2), 1).unwrap();
     let state = two.save_state().unwrap();
     let mut three = VectorEnv::new(envs(3), 1).unwrap();

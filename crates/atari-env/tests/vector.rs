@@ -3,9 +3,9 @@
 
 mod common;
 
-use atari_env::{Pipeline, Preset, RomImage, VectorEnv};
+use atari_env::{EnvPreset, Pipeline, RomImage, VectorEnv};
 
-fn pipelines(rom: &RomImage, preset: Preset, n: usize) -> Vec<Pipeline> {
+fn pipelines(rom: &RomImage, preset: EnvPreset, n: usize) -> Vec<Pipeline> {
     (0..n).map(|_| preset.pipeline(rom).unwrap()).collect()
 }
 
@@ -56,8 +56,9 @@ fn lone_run(mut env: Pipeline, seed: u64, i: usize, steps: usize) -> (Vec<u8>, V
 fn every_thread_count_gives_the_lone_pipelines_results_with_same_step_autoreset() {
     let rom = common::rom("breakout");
     let (envs, steps, seed) = (3, 400, 5);
-    let lone: Vec<_> =
-        (0..envs).map(|i| lone_run(Preset::Sb3.pipeline(&rom).unwrap(), seed, i, steps)).collect();
+    let lone: Vec<_> = (0..envs)
+        .map(|i| lone_run(EnvPreset::Sb3.pipeline(&rom).unwrap(), seed, i, steps))
+        .collect();
     let ends: usize =
         lone.iter().map(|(_, e)| e.iter().filter(|x| x.final_obs.is_some()).count()).sum();
     assert!(ends >= 3, "the run should cross episode ends ({ends})");
@@ -68,7 +69,7 @@ fn every_thread_count_gives_the_lone_pipelines_results_with_same_step_autoreset(
         .count();
     assert!(restarts >= 1, "an autoreset after a lost life should restore lives");
     for threads in 1..=envs {
-        let mut venv = VectorEnv::new(pipelines(&rom, Preset::Sb3, envs), threads).unwrap();
+        let mut venv = VectorEnv::new(pipelines(&rom, EnvPreset::Sb3, envs), threads).unwrap();
         assert_eq!(venv.threads(), threads);
         let (n, obs_len) = (venv.num_actions(), venv.obs_len());
         assert_eq!(obs_len, 4 * 84 * 84);
@@ -102,7 +103,7 @@ fn every_thread_count_gives_the_lone_pipelines_results_with_same_step_autoreset(
 #[test]
 fn finished_games_are_reported_at_their_last_step_with_their_raw_return() {
     let rom = common::rom("pong");
-    let mut venv = VectorEnv::new(pipelines(&rom, Preset::Gymnasium, 2), 2).unwrap();
+    let mut venv = VectorEnv::new(pipelines(&rom, EnvPreset::Gymnasium, 2), 2).unwrap();
     venv.reset(Some(1)).unwrap();
     let mut games = 0;
     for t in 0..2500 {

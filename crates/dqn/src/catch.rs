@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::env::{Environment, GameEnd, Outcome};
+use crate::env::{GameEnd, Outcome, TrainingEnv};
 use crate::replay::ObsLayout;
 use crate::rng::Rng;
 use crate::DqnError;
@@ -139,7 +139,7 @@ impl Catch {
     }
 }
 
-impl Environment for Catch {
+impl TrainingEnv for Catch {
     type Outcome<'a> = &'a CatchBatch;
 
     fn num_envs(&self) -> usize {

@@ -209,13 +209,13 @@ named_enum!(
 
 impl EnvPreset {
     /// The `atari-env` preset, for the Atari environments.
-    pub fn atari(self) -> Option<atari_env::Preset> {
+    pub fn atari(self) -> Option<atari_env::EnvPreset> {
         match self {
-            EnvPreset::Report => Some(atari_env::Preset::Report),
-            EnvPreset::ReportNoFrameSelection => Some(atari_env::Preset::ReportNoFrameSelection),
-            EnvPreset::CleanRl => Some(atari_env::Preset::CleanRl),
-            EnvPreset::Sb3 => Some(atari_env::Preset::Sb3),
-            EnvPreset::Gymnasium => Some(atari_env::Preset::Gymnasium),
+            EnvPreset::Report => Some(atari_env::EnvPreset::Report),
+            EnvPreset::ReportNoFrameSelection => Some(atari_env::EnvPreset::ReportNoFrameSelection),
+            EnvPreset::CleanRl => Some(atari_env::EnvPreset::CleanRl),
+            EnvPreset::Sb3 => Some(atari_env::EnvPreset::Sb3),
+            EnvPreset::Gymnasium => Some(atari_env::EnvPreset::Gymnasium),
             EnvPreset::Catch => None,
         }
     }
@@ -726,7 +726,7 @@ impl Config {
         out
     }
 
-    /// The base env of the run: its preset's ([`atari_env::Preset::base_config`]) with
+    /// The base env of the run: its preset's ([`atari_env::EnvPreset::base_config`]) with
     /// `frameskip`, `repeat_action_probability`, `max_num_frames_per_episode`, `mode` and
     /// `difficulty` where they are set; `None` for the catch environment.
     pub fn base_env(&self) -> Option<AtariConfig> {
@@ -1116,7 +1116,7 @@ mod tests {
             assert!(!text.contains(key), "{key} in\n{text}");
         }
         assert!(!text.contains("mode") && !text.contains("difficulty"), "{text}");
-        assert_eq!(run1.base_env().unwrap(), atari_env::Preset::Report.base_config());
+        assert_eq!(run1.base_env().unwrap(), atari_env::EnvPreset::Report.base_config());
         let mut c = run1.clone();
         c.apply_overrides(&[
             "frameskip=2..5",

@@ -1,10 +1,10 @@
 //! What the trainer needs from environments, and the Atari vector env behind it.
 //!
-//! The trainer is generic over [`Environment`] so that the learning test drives the very loop
+//! The trainer is generic over [`TrainingEnv`] so that the learning test drives the very loop
 //! that trains on Atari, with the small [`crate::Catch`] game instead of an emulator.
 
 use atari_env::wrappers::FireStarts;
-use atari_env::{AtariConfig, BatchView, EnvError, Pipeline, Preset, RomImage, VectorEnv};
+use atari_env::{AtariConfig, BatchView, EnvError, EnvPreset, Pipeline, RomImage, VectorEnv};
 
 use crate::replay::ObsLayout;
 use crate::DqnError;
@@ -38,7 +38,7 @@ pub trait Outcome {
 }
 
 /// `num_envs` environments stepped together.
-pub trait Environment {
+pub trait TrainingEnv {
     type Outcome<'a>: Outcome
     where
         Self: 'a;
@@ -52,7 +52,7 @@ pub trait Environment {
     /// Everything that determines the environments' future (emulators, random streams, wrapper
     /// buffers), for an exact resume; `None` when this environment cannot save it.
     fn save_state(&self) -> Option<Vec<u8>>;
-    /// Restores [`Environment::save_state`]'s bytes.
+    /// Restores [`TrainingEnv::save_state`]'s bytes.
     fn load_state(&mut self, state: &[u8]) -> Result<(), DqnError>;
     /// The Atari game these environments play, for the training videos (`capture_video`),
     /// which play it on an evaluation environment of their own; `None` (the default) for an
@@ -102,7 +102,7 @@ impl AtariVector {
     /// (report preset only).
     pub fn new(
         rom: &RomImage,
-        preset: Preset,
+        preset: EnvPreset,
         num_envs: usize,
         threads: usize,
         fire_starts: u32,
@@ -114,7 +114,7 @@ impl AtariVector {
     /// settings, a game mode): [`crate::Config::base_env`].
     pub fn with_base(
         rom: &RomImage,
-        preset: Preset,
+        preset: EnvPreset,
         base: &AtariConfig,
         num_envs: usize,
         threads: usize,
@@ -156,7 +156,7 @@ impl AtariVector {
     }
 }
 
-impl Environment for AtariVector {
+impl TrainingEnv for AtariVector {
     type Outcome<'a> = BatchView<'a>;
 
     fn num_envs(&self) -> usize {
@@ -190,7 +190,7 @@ impl Environment for AtariVector {
 /// One of the report's compositions with [`FireStarts`] on top.
 fn with_fire_starts(
     rom: &RomImage,
-    preset: Preset,
+    preset: EnvPreset,
     base: &AtariConfig,
     max: u32,
 ) -> Result<Pipeline, EnvError> {

@@ -19,14 +19,14 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use atari_env::wrappers::{FireOnLifeLoss, FireStarts};
-use atari_env::{AtariConfig, Frameskip, Palette, Pipeline, Preset, RomImage};
+use atari_env::{AtariConfig, EnvPreset, Frameskip, Palette, Pipeline, RomImage};
 use qnet::{Head, NetSpec, QNet};
 use video::{VideoConfig, VideoWriter, Window, WindowState};
 /// The recording settings' types, so that callers need not depend on `video` themselves.
 pub use video::{VideoFormat, VideoSummary, WindowConfig};
 
 use crate::config::Config;
-use crate::env::{Environment, Outcome};
+use crate::env::{Outcome, TrainingEnv};
 use crate::rng::Rng;
 use crate::DqnError;
 
@@ -47,7 +47,7 @@ const EPSILON_STREAM: u64 = 4;
 #[derive(Clone, Debug, PartialEq)]
 pub struct EvalConfig {
     /// The preprocessing the agent was trained with.
-    pub env_preset: Preset,
+    pub env_preset: EnvPreset,
     /// The report's 1..=N random FIRE presses at the start of each game (0: one press, when
     /// the game has FIRE and the preset does not press it itself).
     pub fire_starts: u32,
@@ -154,7 +154,7 @@ impl EvalConfig {
         Ok(())
     }
 
-    /// The evaluation environment: [`Preset::evaluation`], or with the report's FIRE starts
+    /// The evaluation environment: [`EnvPreset::evaluation`], or with the report's FIRE starts
     /// (which then replace the single press at the start).
     pub fn pipeline(&self, rom: &RomImage) -> Result<Pipeline, DqnError> {
         self.validate()?;
@@ -683,7 +683,7 @@ pub fn evaluate_agent(
 /// Mean raw score of the first `games` games that `net` finishes on the vector environment
 /// `env` (ε-greedy with `epsilon`): a quick measure for tests and experiments, without the
 /// whole-game protocol, videos and table of [`evaluate_agent`].
-pub fn mean_score<E: Environment>(
+pub fn mean_score<E: TrainingEnv>(
     net: &mut QNet,
     env: &mut E,
     games: usize,

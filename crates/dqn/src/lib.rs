@@ -5,7 +5,7 @@
 //! - [`ReplayMemory`]: each frame stored once, stacks rebuilt exactly as the environment
 //!   produced them.
 //! - [`Trainer`]: the loop of Mnih et al. (2015) as CleanRL's `dqn_atari.py` writes it, over
-//!   any [`Environment`]: the Atari vector env ([`AtariVector`]) or the small [`Catch`] game;
+//!   any [`TrainingEnv`]: the Atari vector env ([`AtariVector`]) or the small [`Catch`] game;
 //!   with its run directory (config, `metrics.csv`, TensorBoard events, checkpoints, best
 //!   model) and exact resume.
 //! - [`tensorboard`]: event files written and read without a protobuf library.
@@ -50,7 +50,7 @@ pub use catch::{Catch, CatchBatch, CATCH_ACTIONS};
 pub use config::{
     Config, EnvPreset, LossKind, NetworkKind, OptimizerKind, DEFAULT_PRESET, PRESETS,
 };
-pub use env::{AtariVector, Environment, GameEnd, Outcome};
+pub use env::{AtariVector, GameEnd, Outcome, TrainingEnv};
 pub use error::DqnError;
 pub use progress::{ProgressBar, Status};
 pub use replay::{ObsLayout, ReplayMemory, SampleBuffers};

@@ -6,7 +6,7 @@ use std::path::Path;
 use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use atari_env::{Preset, RomImage};
+use atari_env::{EnvPreset, RomImage};
 use dqn::eval::{
     evaluate_agent, load_network, locate_model, EpisodeResult, EvalConfig, Recording, ScoreStats,
     VideoFormat, MAX_EPISODES,
@@ -313,7 +313,7 @@ fn run_directories_give_their_best_model_else_the_last_one() {
     let mut catch = Config::preset("report-run1").unwrap();
     catch.apply_overrides(&["env_preset=catch", "network=tiny", "fire_starts=0"]).unwrap();
     assert!(EvalConfig::for_training(&catch).unwrap_err().to_string().contains("catch"));
-    let c = EvalConfig { env_preset: Preset::Sb3, ..config(1, 0) };
+    let c = EvalConfig { env_preset: EnvPreset::Sb3, ..config(1, 0) };
     let msg = c.pipeline(&rom()).err().unwrap().to_string();
     assert!(msg.contains("need the report preset"), "{msg}");
     let c = EvalConfig { epsilon: 1.5, ..config(1, 0) };

@@ -5,8 +5,8 @@
 
 use std::collections::VecDeque;
 
-use atari_env::{Preset, RomImage};
-use dqn::{AtariVector, Environment, ObsLayout, ReplayMemory, Rng, SampleBuffers};
+use atari_env::{EnvPreset, RomImage};
+use dqn::{AtariVector, ObsLayout, ReplayMemory, Rng, SampleBuffers, TrainingEnv};
 
 fn rom() -> RomImage {
     let rom = atari_roms::RomDir::default_location()
@@ -42,7 +42,13 @@ fn check_all(mem: &ReplayMemory, shadows: &[VecDeque<Returned>], layout: ObsLayo
     }
 }
 
-fn run(preset: Preset, num_envs: usize, fire_starts: u32, capacity: usize, steps: usize) -> Seen {
+fn run(
+    preset: EnvPreset,
+    num_envs: usize,
+    fire_starts: u32,
+    capacity: usize,
+    steps: usize,
+) -> Seen {
     let mut env = AtariVector::new(&rom(), preset, num_envs, num_envs, fire_starts).unwrap();
     let layout = env.layout();
     let len = layout.obs_len();
@@ -95,7 +101,7 @@ fn run(preset: Preset, num_envs: usize, fire_starts: u32, capacity: usize, steps
 
 #[test]
 fn cleanrl_pipeline_stacks_are_rebuilt_exactly_from_single_frames() {
-    let seen = run(Preset::CleanRl, 2, 0, 300, 1_500);
+    let seen = run(EnvPreset::CleanRl, 2, 0, 300, 1_500);
     // Random play loses a life every ~40 steps: many pseudo-resets and a few whole games, and
     // the 150-transition rings wrap many times.
     assert!(
@@ -111,7 +117,7 @@ fn cleanrl_pipeline_stacks_are_rebuilt_exactly_from_single_frames() {
 
 #[test]
 fn report_pipeline_stacks_are_stored_whole_and_rebuilt_exactly() {
-    let seen = run(Preset::Report, 1, 30, 100, 500);
+    let seen = run(EnvPreset::Report, 1, 30, 100, 500);
     assert!(seen.game_ends >= 1, "{} games", seen.game_ends);
     // Max-pooled stacks share no frames: about four planes per step.
     assert!(

@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use dqn::tensorboard::read_events;
 use dqn::{
-    Catch, CatchBatch, Config, DqnError, Environment, Finish, ObsLayout, ProgressBar, Trainer,
+    Catch, CatchBatch, Config, DqnError, Finish, ObsLayout, ProgressBar, Trainer, TrainingEnv,
 };
 
 fn catch_config(extra: &[&str]) -> Config {
@@ -253,7 +253,7 @@ struct FailingCatch {
     armed: bool,
 }
 
-impl Environment for FailingCatch {
+impl TrainingEnv for FailingCatch {
     type Outcome<'a> = &'a CatchBatch;
     fn num_envs(&self) -> usize {
         self.inner.num_envs()
@@ -484,7 +484,7 @@ fn a_breakout_run_stopped_and_resumed_equals_the_uninterrupted_run_bit_for_bit()
 /// Catch that cannot save its state.
 struct Stateless(Catch);
 
-impl Environment for Stateless {
+impl TrainingEnv for Stateless {
     type Outcome<'a> = &'a CatchBatch;
     fn num_envs(&self) -> usize {
         self.0.num_envs()
@@ -607,7 +607,7 @@ impl dqn::Outcome for LivesOutcome<'_> {
     }
 }
 
-impl Environment for LivesCatch {
+impl TrainingEnv for LivesCatch {
     type Outcome<'a> = LivesOutcome<'a>;
     fn num_envs(&self) -> usize {
         1

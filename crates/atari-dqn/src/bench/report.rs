@@ -2,7 +2,7 @@
 //! Estimates") measured on this machine, ours beside the Python stack the report used.
 //!
 //! Two rows, as in the report. **Environment only**: the report's micro-benchmark, 10,000
-//! random actions through its pipeline with every wrapper on (`Preset::Report`:
+//! random actions through its pipeline with every wrapper on (`EnvPreset::Report`:
 //! ALE/Breakout-v5, Resize, Grayscale, FrameStack(4), MaxAndSkip(4); the reference is
 //! `tools/report_bench_env.py`, Gymnasium + ale-py + SB3's MaxAndSkipEnv). **Full DQN**: the
 //! report's first run (`report-run1`: Adam 1.25e-4, Huber loss, ε to 0.1, C = 1,000, batch 32,
@@ -17,7 +17,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use atari_env::{bench, Preset, RomImage};
+use atari_env::{bench, EnvPreset, RomImage};
 use clap::Args;
 
 use super::train::{training_rate, BUFFER};
@@ -86,7 +86,7 @@ pub fn run(args: ReportArgs) -> Result<()> {
     }
 
     say!("environment only: {} random steps through the report's pipeline", args.env_steps);
-    let mut pipeline = Preset::Report.pipeline(&rom)?;
+    let mut pipeline = EnvPreset::Report.pipeline(&rom)?;
     let env_ours = bench::random_steps(&mut pipeline, args.env_steps, 0)?.per_second();
     let mut versions = String::new();
     let env_reference = if with_reference {

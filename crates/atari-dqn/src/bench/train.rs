@@ -10,7 +10,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use atari_env::{Preset, RomImage};
+use atari_env::{EnvPreset, RomImage};
 use clap::Args;
 use dqn::{AtariVector, Config, ProgressBar, Trainer};
 
@@ -70,7 +70,7 @@ pub(super) fn training_rate(
     ];
     settings.extend(overrides.iter().map(|s| s.to_string()));
     config.apply_overrides(&settings)?;
-    let env_preset: Preset = config
+    let env_preset: EnvPreset = config
         .env_preset
         .atari()
         .with_context(|| format!("preset {preset} does not train on an Atari game"))?;

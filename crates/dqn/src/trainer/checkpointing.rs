@@ -97,7 +97,7 @@ pub(super) fn state_err(path: &Path, message: impl Into<String>) -> DqnError {
     DqnError::Checkpoint { path: path.to_path_buf(), message: message.into() }
 }
 
-impl<E: Environment> Trainer<E> {
+impl<E: TrainingEnv> Trainer<E> {
     /// Continues the run in `dir` from its newest checkpoint that verifies, with `overrides`
     /// applied to its config (e.g. `total_steps=N` to extend it). `make_env` builds the
     /// environments from the resolved config; `note` hears what will not be exact and which

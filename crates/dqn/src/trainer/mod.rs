@@ -85,7 +85,7 @@ use durable::DirLock;
 
 use crate::checkpoint::{self, FileDigest, Manifest};
 use crate::config::{Config, LossKind, NetworkKind, FIXED_ON_RESUME};
-use crate::env::{Environment, Outcome};
+use crate::env::{Outcome, TrainingEnv};
 use crate::files::{sync_dir, write_atomic, write_bytes_atomic};
 use crate::metrics::Metrics;
 use crate::progress::{ProgressBar, Status};
@@ -153,7 +153,7 @@ impl Stats {
 }
 
 /// A DQN agent training on `E` (see the module docs).
-pub struct Trainer<E: Environment> {
+pub struct Trainer<E: TrainingEnv> {
     config: Config,
     env: E,
     learner: Learner,
@@ -218,7 +218,7 @@ pub fn network_spec(config: &Config, layout: ObsLayout) -> Result<NetSpec, DqnEr
 }
 
 /// The training videos of a run with `capture_video` on `env`, which must play an Atari game.
-fn video_capture<E: Environment>(
+fn video_capture<E: TrainingEnv>(
     config: &Config,
     env: &E,
     dir: &Path,
@@ -233,7 +233,7 @@ fn video_capture<E: Environment>(
     VideoCapture::new(config, rom, dir)
 }
 
-impl<E: Environment> Trainer<E> {
+impl<E: TrainingEnv> Trainer<E> {
     /// Builds everything but the run directory's files.
     fn build(
         config: Config,
