@@ -5,13 +5,12 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{bail, Result};
-use atari_env::{AtariConfig, EnvPreset, RomImage};
+use atari_env::{AtariConfig, RomImage};
 use clap::Args;
 use dqn::eval::{
-    evaluate_agent, load_network, locate_model, EpisodeResult, EvalConfig, Recording, VideoFormat,
-    WindowConfig, MAX_EPISODE_FRAMES,
+    evaluate_agent, load_network, locate_model, reconcile, training_config, EpisodeResult,
+    EvalOverrides, Recording, VideoFormat, WindowConfig, MAX_EPISODE_FRAMES,
 };
-use dqn::Config;
 
 use crate::game::{require_rules, GameArgs, ModeArgs};
 use crate::output::emit;
@@ -101,30 +100,20 @@ pub fn run(args: EvalArgs) -> Result<ExitCode> {
     if let Some(note) = &source.note {
         say!("note: {note}");
     }
-    let config = match (&source.run_config, &args.preset) {
-        (Some(_), Some(_)) => bail!(
-            "{} comes with its run directory's config.toml, which says how the agent was \
-             trained; leave out --preset (--env-preset overrides the environment)",
-            args.model.display()
-        ),
-        (Some(c), None) => c.clone(),
-        (None, preset) => {
-            let name = preset.as_deref().unwrap_or(dqn::DEFAULT_PRESET);
-            let c = Config::preset(name)?;
-            if preset.is_none() && args.env_preset.is_none() {
-                say!(
-                    "note: {} is a model file without its run directory; playing on the {} \
-                     preset's environment (env_preset {}, fire_starts {}); pass --preset or \
-                     --env-preset if it was trained on another",
-                    args.model.display(),
-                    name,
-                    c.env_preset,
-                    c.fire_starts
-                );
-            }
-            c
-        }
+    let mut overrides = EvalOverrides {
+        preset: args.preset.clone(),
+        env_preset: args.env_preset.clone(),
+        fire_starts: args.fire_starts,
+        registered: None,
+        mode: args.mode.mode,
+        difficulty: args.mode.difficulty,
     };
+    let mut notes = Vec::new();
+    let config = training_config(&args.model, source.run_config.as_ref(), &overrides, &mut notes);
+    for note in notes.drain(..) {
+        say!("{note}");
+    }
+    let config = config?;
     let game_id = args.game.game_id()?;
     let rom = match &source.run_config {
         Some(run) => {
@@ -147,49 +136,15 @@ pub fn run(args: EvalArgs) -> Result<ExitCode> {
         None => rom.path.file_stem().map_or("game".into(), |s| s.to_string_lossy().into_owned()),
     };
 
-    let mut eval = EvalConfig::for_training(&config)?;
-    if let Some(name) = &args.env_preset {
-        let preset: EnvPreset = name.parse()?;
-        if preset != eval.env_preset && source.run_config.is_some() {
-            say!("note: the run trained on the {} preset; playing on {preset}", eval.env_preset);
-        }
-        if !preset.is_report() {
-            eval.fire_starts = 0;
-        }
-        eval.env_preset = preset;
+    overrides.registered =
+        game_id.as_ref().and_then(|id| Some((id.canonical(), AtariConfig::registered(id)?)));
+    let reconciled = reconcile(&config, source.run_config.is_some(), &overrides, &mut notes);
+    for note in &notes {
+        say!("{note}");
     }
-    if let Some(n) = args.fire_starts {
-        eval.fire_starts = n;
-    }
-    // A Gymnasium id plays on its settings (those the run trained on, unless the id says
-    // otherwise: a v5-trained agent evaluated on `-v4`, without sticky actions).
-    if let Some(registered) = game_id.as_ref().and_then(AtariConfig::registered) {
-        let id = game_id.as_ref().map(|i| i.canonical()).unwrap_or_default();
-        let trained = eval.base_env();
-        if source.run_config.is_some()
-            && (trained.frameskip != registered.frameskip
-                || trained.repeat_action_probability != registered.repeat_action_probability)
-        {
-            say!(
-                "note: the run trained with frameskip {} and sticky actions {}; playing on {id}'s \
-                 frameskip {} and sticky actions {}",
-                trained.frameskip,
-                trained.repeat_action_probability,
-                registered.frameskip,
-                registered.repeat_action_probability
-            );
-        }
-        eval.frameskip = Some(registered.frameskip);
-        eval.repeat_action_probability = Some(registered.repeat_action_probability);
-        if let Some(line) = game_id.as_ref().and_then(AtariConfig::describe_id) {
-            say!("{line}");
-        }
-    }
-    if args.mode.mode.is_some() {
-        eval.mode = args.mode.mode;
-    }
-    if args.mode.difficulty.is_some() {
-        eval.difficulty = args.mode.difficulty;
+    let mut eval = reconciled?;
+    if let Some(line) = game_id.as_ref().and_then(AtariConfig::describe_id) {
+        say!("{line}");
     }
     eval.episodes = args.episodes;
     eval.epsilon = args.epsilon;

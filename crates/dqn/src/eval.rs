@@ -680,6 +680,116 @@ pub fn evaluate_agent(
     })
 }
 
+/// What a user may change about how a model is evaluated (`atari-dqn eval`'s options), beside
+/// the model itself.
+#[derive(Clone, Debug, Default)]
+pub struct EvalOverrides {
+    /// For a model file without its run directory: the training preset whose environment it
+    /// was trained on (default [`crate::DEFAULT_PRESET`]). Refused for a run's model, whose
+    /// `config.toml` says how it was trained.
+    pub preset: Option<String>,
+    /// The preprocessing to play on instead of the training's.
+    pub env_preset: Option<String>,
+    /// The report's FIRE presses at each game start instead of the training's.
+    pub fire_starts: Option<u32>,
+    /// A Gymnasium id (`ALE/Breakout-v5`, `BreakoutNoFrameskip-v4`, ...) and the base env
+    /// ale-py registers for it: its frameskip and sticky actions replace the training's.
+    pub registered: Option<(String, AtariConfig)>,
+    pub mode: Option<u32>,
+    pub difficulty: Option<u32>,
+}
+
+/// The training configuration of a model: its run directory's (`run`), or, for a bare model
+/// file, the preset `overrides.preset` names (a note says which was assumed when the user
+/// named none). `model` names the file in messages.
+pub fn training_config(
+    model: &Path,
+    run: Option<&Config>,
+    overrides: &EvalOverrides,
+    notes: &mut Vec<String>,
+) -> Result<Config, DqnError> {
+    match (run, &overrides.preset) {
+        (Some(_), Some(_)) => Err(DqnError::Config(format!(
+            "{} comes with its run directory's config.toml, which says how the agent was \
+             trained; leave out --preset (--env-preset overrides the environment)",
+            model.display()
+        ))),
+        (Some(c), None) => Ok(c.clone()),
+        (None, preset) => {
+            let name = preset.as_deref().unwrap_or(crate::DEFAULT_PRESET);
+            let c = Config::preset(name)?;
+            if preset.is_none() && overrides.env_preset.is_none() {
+                notes.push(format!(
+                    "note: {} is a model file without its run directory; playing on the {} \
+                     preset's environment (env_preset {}, fire_starts {}); pass --preset or \
+                     --env-preset if it was trained on another",
+                    model.display(),
+                    name,
+                    c.env_preset,
+                    c.fire_starts
+                ));
+            }
+            Ok(c)
+        }
+    }
+}
+
+/// The evaluation environment of training configuration `config` with `overrides` applied
+/// (10 episodes, ε 0.05, seed 0 as [`EvalConfig::for_training`] gives them). Where it departs
+/// from how a run (`from_run`) trained, `notes` says so: a user comparing an evaluation with
+/// the training curve must know that the games differ.
+pub fn reconcile(
+    config: &Config,
+    from_run: bool,
+    overrides: &EvalOverrides,
+    notes: &mut Vec<String>,
+) -> Result<EvalConfig, DqnError> {
+    let mut eval = EvalConfig::for_training(config)?;
+    if let Some(name) = &overrides.env_preset {
+        let preset: EnvPreset = name.parse()?;
+        if preset != eval.env_preset && from_run {
+            notes.push(format!(
+                "note: the run trained on the {} preset; playing on {preset}",
+                eval.env_preset
+            ));
+        }
+        if !preset.is_report() {
+            eval.fire_starts = 0;
+        }
+        eval.env_preset = preset;
+    }
+    if let Some(n) = overrides.fire_starts {
+        eval.fire_starts = n;
+    }
+    // A Gymnasium id plays on its settings (those the run trained on, unless the id says
+    // otherwise: a v5-trained agent evaluated on `-v4`, without sticky actions).
+    if let Some((id, registered)) = &overrides.registered {
+        let trained = eval.base_env();
+        if from_run
+            && (trained.frameskip != registered.frameskip
+                || trained.repeat_action_probability != registered.repeat_action_probability)
+        {
+            notes.push(format!(
+                "note: the run trained with frameskip {} and sticky actions {}; playing on {id}'s \
+                 frameskip {} and sticky actions {}",
+                trained.frameskip,
+                trained.repeat_action_probability,
+                registered.frameskip,
+                registered.repeat_action_probability
+            ));
+        }
+        eval.frameskip = Some(registered.frameskip);
+        eval.repeat_action_probability = Some(registered.repeat_action_probability);
+    }
+    if overrides.mode.is_some() {
+        eval.mode = overrides.mode;
+    }
+    if overrides.difficulty.is_some() {
+        eval.difficulty = overrides.difficulty;
+    }
+    Ok(eval)
+}
+
 /// Mean raw score of the first `games` games that `net` finishes on the vector environment
 /// `env` (ε-greedy with `epsilon`): a quick measure for tests and experiments, without the
 /// whole-game protocol, videos and table of [`evaluate_agent`].

@@ -462,3 +462,63 @@ fn a_runs_base_env_keys_reach_its_evaluation() {
     let msg = bad.pipeline(&rom()).err().unwrap().to_string();
     assert!(msg.contains("breakout has no mode 3; its modes are 0, 4, 8"), "{msg}");
 }
+
+#[test]
+fn the_evaluation_follows_the_training_unless_told_otherwise_and_says_where_it_departs() {
+    use atari_env::{AtariConfig, Frameskip};
+    use dqn::eval::{reconcile, training_config, EvalOverrides};
+    let model = Path::new("runs/x/best.safetensors");
+    let run = Config::preset("report-run1").unwrap();
+    let none = EvalOverrides::default();
+
+    // A run's model plays on the run's environment, silently.
+    let mut notes = Vec::new();
+    let c = training_config(model, Some(&run), &none, &mut notes).unwrap();
+    let e = reconcile(&c, true, &none, &mut notes).unwrap();
+    assert_eq!(e, EvalConfig::for_training(&run).unwrap());
+    assert!(notes.is_empty(), "{notes:?}");
+
+    // --preset beside a run directory is refused: its config.toml says how it trained.
+    let preset = EvalOverrides { preset: Some("cleanrl".into()), ..Default::default() };
+    let err = training_config(model, Some(&run), &preset, &mut notes).unwrap_err();
+    assert!(err.to_string().contains("leave out --preset"), "{err}");
+
+    // A bare model file plays on the default preset's environment, and says so.
+    let c = training_config(model, None, &none, &mut notes).unwrap();
+    assert_eq!(c.env_preset, run.env_preset);
+    assert!(notes.len() == 1 && notes[0].contains("without its run directory"), "{notes:?}");
+
+    // Another preprocessing: noted for a run; only the report's presets keep FIRE starts.
+    notes.clear();
+    let sb3 = EvalOverrides { env_preset: Some("sb3".into()), ..Default::default() };
+    let mut fire = run.clone();
+    fire.fire_starts = 3;
+    let e = reconcile(&fire, true, &sb3, &mut notes).unwrap();
+    assert_eq!((e.env_preset, e.fire_starts), (EnvPreset::Sb3, 0));
+    assert!(notes.len() == 1 && notes[0].contains("playing on sb3"), "{notes:?}");
+    let bad = EvalOverrides { env_preset: Some("sb4".into()), ..Default::default() };
+    assert!(reconcile(&run, true, &bad, &mut notes).is_err());
+
+    // A Gymnasium id's base env replaces the run's frameskip and sticky actions, noted when
+    // they differ; mode and difficulty pass through.
+    notes.clear();
+    let v4 = AtariConfig {
+        frameskip: Frameskip::Uniform { low: 2, high: 5 },
+        repeat_action_probability: 0.0,
+        ..Default::default()
+    };
+    let id = EvalOverrides {
+        registered: Some(("Breakout-v4".into(), v4.clone())),
+        mode: Some(4),
+        difficulty: Some(1),
+        ..Default::default()
+    };
+    let e = reconcile(&run, true, &id, &mut notes).unwrap();
+    assert_eq!(e.frameskip, Some(v4.frameskip));
+    assert_eq!(e.repeat_action_probability, Some(0.0));
+    assert_eq!((e.mode, e.difficulty), (Some(4), Some(1)));
+    assert!(notes.len() == 1 && notes[0].contains("Breakout-v4's"), "{notes:?}");
+    notes.clear();
+    reconcile(&run, false, &id, &mut notes).unwrap();
+    assert!(notes.is_empty(), "a bare model has no training run to depart from: {notes:?}");
+}
