@@ -24,6 +24,8 @@ mod reference;
 mod roms;
 mod saliency;
 mod signals;
+mod summarize;
+mod sweep;
 mod train;
 
 use std::process::ExitCode;
@@ -55,6 +57,12 @@ enum Command {
     Saliency(saliency::SaliencyArgs),
     /// Draw the report's training figures (PNG) from one run directory or several.
     Plot(plot::PlotArgs),
+    /// Scores over seeds and games: per-game tables, human-normalised IQM, median, mean and
+    /// optimality gap with bootstrap CIs, performance profiles (Markdown, CSV, JSON, PNG).
+    Summarize(summarize::SummarizeArgs),
+    /// Run a spec's games x seeds x presets x key grid, locally N at a time or as a Slurm job
+    /// array; each run is trained, then evaluated (rerun to resume; --status to see where).
+    Sweep(sweep::SweepArgs),
     /// Measure throughput (emulator, ...) beside the Python references when installed.
     Bench(bench::BenchArgs),
 }
@@ -71,6 +79,8 @@ fn main() -> ExitCode {
         Command::Export(args) => export::run(args),
         Command::Saliency(args) => saliency::run(args),
         Command::Plot(args) => done(plot::run(args)),
+        Command::Summarize(args) => done(summarize::run(args)),
+        Command::Sweep(args) => sweep::run(args),
         Command::Bench(args) => done(bench::run(args)),
     };
     result.unwrap_or_else(|e| {

@@ -17,7 +17,8 @@ const ALE_BENCH: &str = include_str!("../../../../tools/ale_bench.py");
 #[derive(Args)]
 pub struct EmulatorArgs {
     /// Games to measure: ALE ids and named sets (`dqn7`, the seven games of the DQN paper;
-    /// `atari57`; `all`, every game ALE registers), comma-separated.
+    /// `atari57`; `dqn49`, the 49 of the Nature DQN; `atari100k`, the 26 of Atari 100k; `all`,
+    /// every game ALE registers), comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "dqn7")]
     games: Vec<String>,
     /// Seconds of emulation per game and per measurement (above 0, at most a day).
