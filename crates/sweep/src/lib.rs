@@ -373,6 +373,12 @@ pub fn failure_file(spec: &Spec, run: &Run) -> PathBuf {
     spec.records().join(format!("{}.failed", run.name))
 }
 
+/// The file that names the Slurm job (`<array job>_<task>`) a run's task last ran under, so
+/// that `--status` on another node can ask Slurm whether it is running there.
+pub fn slurm_file(spec: &Spec, run: &Run) -> PathBuf {
+    spec.records().join(format!("{}.slurm", run.name))
+}
+
 /// The file that holds a run's output (train's and eval's standard error).
 pub fn log_file(spec: &Spec, run: &Run) -> PathBuf {
     spec.records().join(format!("{}.log", run.name))
@@ -391,7 +397,7 @@ pub fn state_of(spec: &Spec, run: &Run) -> State {
     if run.dir.join(stats::summary::EVAL_FILE).is_file() {
         return State::Finished;
     }
-    if held(&run.dir) {
+    if held(&run.dir) || running_under_slurm(spec, run, Path::new("squeue")) {
         return State::Running;
     }
     if let Ok(text) = std::fs::read_to_string(failure_file(spec, run)) {
@@ -411,6 +417,30 @@ fn held(dir: &Path) -> bool {
     // A PID the kernel reused for another program is not our run.
     std::fs::read(format!("/proc/{pid}/cmdline"))
         .is_ok_and(|c| String::from_utf8_lossy(&c).contains("atari-dqn"))
+}
+
+/// Whether Slurm (asked with `squeue`) says the job that last ran `run`'s task is running:
+/// the run may be training on another node, where its lock's PID means nothing here. False
+/// when the run never ran under Slurm or `squeue` cannot be asked.
+fn running_under_slurm(spec: &Spec, run: &Run, squeue: &Path) -> bool {
+    let Ok(job) = std::fs::read_to_string(slurm_file(spec, run)) else {
+        return false;
+    };
+    let job = job.trim();
+    if job.is_empty() {
+        return false;
+    }
+    let Ok(out) = std::process::Command::new(squeue).args(["-h", "-j", job, "-o", "%T"]).output()
+    else {
+        return false;
+    };
+    out.status.success()
+        && String::from_utf8_lossy(&out.stdout).lines().next().is_some_and(is_running_state)
+}
+
+/// Slurm's job states (`squeue -o %T`) in which the job's processes exist.
+fn is_running_state(state: &str) -> bool {
+    matches!(state.trim(), "RUNNING" | "COMPLETING" | "CONFIGURING" | "STAGE_OUT" | "SIGNALING")
 }
 
 /// `--status`: one line per run and a count of each state.
@@ -446,6 +476,38 @@ mod tests {
 
     fn spec(text: &str) -> Result<Spec, SweepError> {
         Spec::parse(Path::new("/sweeps/spec.toml"), text)
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_run_of_a_running_slurm_job_is_running_wherever_status_is_asked() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let spec_path = dir.path().join("s.toml");
+        let spec = Spec::parse(
+            &spec_path,
+            "root = \"runs\"\ngames = [\"pong\"]\nseeds = [1]\npresets = [\"report-run1\"]\neval_episodes = 1\n",
+        )
+        .unwrap();
+        let run = &spec.runs()[0];
+        // A stand-in for squeue that answers for job 41_0 only, as the real one does.
+        let squeue = dir.path().join("squeue");
+        std::fs::write(
+            &squeue,
+            "#!/bin/sh\n[ \"$3\" = 41_0 ] && echo \"$STATE\" || exit 1\n"
+                .replace("$STATE", "RUNNING"),
+        )
+        .unwrap();
+        std::fs::set_permissions(&squeue, std::fs::Permissions::from_mode(0o755)).unwrap();
+        assert!(!running_under_slurm(&spec, run, &squeue), "no Slurm job recorded");
+        std::fs::create_dir_all(spec.records()).unwrap();
+        std::fs::write(slurm_file(&spec, run), "41_0\n").unwrap();
+        assert!(running_under_slurm(&spec, run, &squeue));
+        std::fs::write(slurm_file(&spec, run), "41_1\n").unwrap();
+        assert!(!running_under_slurm(&spec, run, &squeue), "a job Slurm does not know");
+        assert!(!running_under_slurm(&spec, run, &dir.path().join("missing")), "no squeue");
+        assert!(is_running_state("RUNNING\n") && is_running_state("COMPLETING"));
+        assert!(!is_running_state("PENDING") && !is_running_state("REQUEUED"));
     }
 
     #[test]

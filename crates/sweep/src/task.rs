@@ -13,7 +13,7 @@ use std::time::Duration;
 use dqn::Config;
 use stats::summary::{EvalRecord, EVAL_FILE};
 
-use crate::{checkpoint_step, failure_file, log_file, Run, Spec, SweepError};
+use crate::{checkpoint_step, failure_file, log_file, slurm_file, Run, Spec, SweepError};
 
 /// How a run's attempt ended.
 #[derive(Clone, Debug, PartialEq)]
@@ -123,6 +123,14 @@ pub fn run_task(
         return Ok(Outcome::Finished(mean));
     }
     remove_if_unstarted(&run.dir)?;
+    // Under Slurm, name the job, for `--status` on other nodes (see `slurm_file`).
+    if let (Ok(job), Ok(task)) =
+        (std::env::var("SLURM_ARRAY_JOB_ID"), std::env::var("SLURM_ARRAY_TASK_ID"))
+    {
+        let path = slurm_file(spec, run);
+        durable::write(&path, format!("{job}_{task}\n").as_bytes())
+            .map_err(SweepError::io(&path))?;
+    }
     let log_path = log_file(spec, run);
     let log = OpenOptions::new()
         .create(true)
