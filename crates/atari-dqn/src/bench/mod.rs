@@ -89,15 +89,10 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
 }
 
-/// The median of a set of rates (the middle one, or the mean of the middle two).
+/// The median of a set of rates (the middle one, or the mean of the middle two): numpy's, as
+/// `summarize` computes it.
 pub(crate) fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
-    }
+    stats::aggregate::median(&mut v)
 }
 
 #[cfg(test)]
