@@ -295,14 +295,36 @@ impl Card<'_> {
                 "the network of Data-Efficient Rainbow (van Hasselt et al. 2019)"
             }
         };
+        // A C51 head has `atoms` outputs per action, so "one Q-value per action" would misread
+        // its output tensor.
+        let outputs = if c.distributional {
+            format!(
+                "a distribution over {} returns from {} to {} for each of the {} actions ({}; \
+                 C51, Bellemare et al. 2017), whose mean is the action's Q-value",
+                c.atoms,
+                c.v_min,
+                c.v_max,
+                self.actions.len(),
+                self.actions.join(", ")
+            )
+        } else {
+            format!(
+                "{} outputs (one Q-value per action: {})",
+                self.actions.len(),
+                self.actions.join(", ")
+            )
+        };
+        let noisy = if c.noisy {
+            ", with noisy linear layers (Fortunato et al. 2018) whose mean weights play here"
+        } else {
+            ""
+        };
         let _ = writeln!(
             b,
-            "A Deep Q-Network agent that plays **{display}** from pixels: {network}, {} \
-             outputs (one Q-value per action: {}), trained with \
+            "A Deep Q-Network agent that plays **{display}** from pixels: {network}{noisy}, \
+             {outputs}, trained with \
              [atari-dqn]({}), a pure-Rust DQN trainer whose emulator, preprocessing and network \
              are checked against ALE, Gymnasium and PyTorch.{}\n",
-            self.actions.len(),
-            self.actions.join(", "),
             env!("CARGO_PKG_REPOSITORY"),
             if c.double_dqn { " Targets are Double DQN's." } else { "" }
         );
@@ -636,6 +658,48 @@ mod tests {
         std::fs::write(root.path().join("file"), b"").unwrap();
         let err = check_destination(&root.path().join("file")).unwrap_err().to_string();
         assert!(err.contains("not a folder"), "{err}");
+    }
+
+    /// The card's first paragraph for a preset's configuration.
+    fn card_body(preset: &str) -> String {
+        let config = Config::preset(preset).unwrap();
+        let eval = EvalConfig::for_training(&config).unwrap();
+        let stats = ScoreStats::of(&[1.0, 3.0]).unwrap();
+        let replay =
+            EpisodeResult { score: 3.0, steps: 10, frames: 40, truncated: false, video: None };
+        let actions = ["NOOP", "FIRE", "RIGHT", "LEFT"];
+        let card = Card {
+            config: &config,
+            game: "breakout",
+            env_id: "ALE/Breakout-v5",
+            env_id_exact: true,
+            eval: &eval,
+            stats: &stats,
+            replay: &replay,
+            model_file: "model.safetensors",
+            best: None,
+            last: None,
+            actions: &actions,
+            run_name: "breakout-run",
+        };
+        card.body()
+    }
+
+    #[test]
+    fn the_card_says_what_the_network_outputs() {
+        let dqn = card_body("report-run1");
+        assert!(dqn.contains("4 outputs (one Q-value per action: NOOP, FIRE, RIGHT, LEFT)"));
+        assert!(!dqn.contains("noisy"), "{dqn}");
+        let der = card_body("der");
+        assert!(
+            der.contains(
+                "a distribution over 51 returns from -10 to 10 for each of the 4 actions \
+                 (NOOP, FIRE, RIGHT, LEFT; C51"
+            ),
+            "{der}"
+        );
+        assert!(der.contains("with noisy linear layers"), "{der}");
+        assert!(!der.contains("one Q-value per action"), "{der}");
     }
 
     #[test]
