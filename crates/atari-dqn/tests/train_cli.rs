@@ -388,3 +388,23 @@ fn the_reports_million_transition_presets_fit_with_compressed_frames() {
         );
     }
 }
+
+/// `train --help` lists the presets by hand (clap's help is a fixed string): every file of
+/// configs/ must be named there, so that a new preset is not hidden from `--help`.
+#[test]
+fn train_help_names_every_preset_file() {
+    let out = atari_dqn(&["train", "--help"]).output().expect("the binary runs");
+    assert!(out.status.success());
+    let help =
+        String::from_utf8_lossy(&out.stdout).split_whitespace().collect::<Vec<_>>().join(" ");
+    let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    let mut presets = 0;
+    for entry in std::fs::read_dir(&configs).unwrap() {
+        let name = entry.unwrap().file_name().into_string().unwrap();
+        let Some(preset) = name.strip_suffix(".toml") else { continue };
+        presets += 1;
+        let listed = [format!(" {preset},"), format!(" {preset})"), format!("({preset},")];
+        assert!(listed.iter().any(|l| help.contains(l.as_str())), "--help omits {preset}: {help}");
+    }
+    assert!(presets >= 14, "{presets} presets in {}", configs.display());
+}
