@@ -8,7 +8,7 @@ use anyhow::{bail, Result};
 use atari_env::{AtariConfig, RomImage};
 use clap::Args;
 use dqn::eval::{
-    evaluate_agent, load_network, locate_model, reconcile, training_config, EpisodeResult,
+    evaluate_agent, load_trained_network, locate_model, reconcile, training_config, EpisodeResult,
     EvalOverrides, Recording, VideoFormat, WindowConfig, MAX_EPISODE_FRAMES,
 };
 
@@ -164,7 +164,8 @@ pub fn run(args: EvalArgs) -> Result<ExitCode> {
             env.obs_shape().iter().map(usize::to_string).collect::<Vec<_>>().join("x")
         );
     };
-    let mut net = load_network(&source.model, [c, h, w], &game, &env.action_meanings())?;
+    let actions = env.action_meanings();
+    let mut net = load_trained_network(&source.model, [c, h, w], &game, &actions, Some(&config))?;
     drop(env);
 
     if let Some(dir) = &args.video {

@@ -30,8 +30,8 @@ use atari_env::{AtariConfig, RomImage};
 use atari_roms::Flavour;
 use clap::Args;
 use dqn::eval::{
-    evaluate_agent, load_network, locate_model, EpisodeResult, EvalConfig, Recording, ScoreStats,
-    VideoFormat, MAX_EPISODE_FRAMES,
+    evaluate_agent, load_trained_network, locate_model, EpisodeResult, EvalConfig, Recording,
+    ScoreStats, VideoFormat, MAX_EPISODE_FRAMES,
 };
 use dqn::{Config, NetworkKind};
 
@@ -499,7 +499,7 @@ pub fn run(args: ExportArgs) -> Result<ExitCode> {
         bail!("the {} preset gives observations that are not image stacks", eval.env_preset);
     };
     let actions = env.action_meanings();
-    let mut net = load_network(&source.model, [c, h, w], &game, &actions)?;
+    let mut net = load_trained_network(&source.model, [c, h, w], &game, &actions, Some(&config))?;
     drop(env);
     let (env_id, env_id_exact) = gymnasium_id(&config.game, &eval.base_env());
 

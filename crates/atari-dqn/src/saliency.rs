@@ -4,7 +4,7 @@
 use anyhow::{bail, Result};
 use atari_env::RomImage;
 use clap::Args;
-use dqn::eval::{load_network, locate_model, EvalConfig};
+use dqn::eval::{load_trained_network, locate_model, EvalConfig};
 use dqn::saliency::record_saliency;
 use dqn::Config;
 use qnet::SaliencyConfig;
@@ -77,7 +77,8 @@ pub fn run(args: SaliencyArgs) -> Result<ExitCode> {
     let (&[c, h, w] | &[c, h, w, 1]) = env.obs_shape() else {
         bail!("the {} preset does not give image-stack observations", eval.env_preset);
     };
-    let mut net = load_network(&source.model, [c, h, w], &game, &env.action_meanings())?;
+    let actions = env.action_meanings();
+    let mut net = load_trained_network(&source.model, [c, h, w], &game, &actions, Some(&config))?;
     drop(env);
     say!(
         "saliency: perturbation maps (Greydanus et al. 2018: Gaussian blur σ=3 under a σ=5 mask \

@@ -153,6 +153,48 @@ fn a_run_directory_gives_its_game_settings_and_best_model() {
     assert!(ok && err.contains("playing on sb3") && out.contains("env preset sb3"), "{out}{err}");
 }
 
+/// Rainbow's networks (noisy layers, a C51 head, the data-efficient torso) cannot be told
+/// from their tensors alone (a C51 support is in no tensor): `eval` reads them through the
+/// run's config.toml, as a run directory and as a model file inside one, and a bare file names
+/// what would load it.
+#[test]
+fn rainbow_networks_evaluate_through_their_runs_config() {
+    for preset in ["der", "rainbow", "c51"] {
+        let dir = tempfile::tempdir().unwrap();
+        let run_dir = dir.path().join("run");
+        std::fs::create_dir(&run_dir).unwrap();
+        let config = dqn::Config::preset(preset).unwrap();
+        std::fs::write(run_dir.join("config.toml"), config.to_toml()).unwrap();
+        let layout = dqn::ObsLayout { stack: 4, height: 84, width: 84, planes_per_step: 1 };
+        let spec = dqn::network_spec(&config, layout).unwrap();
+        let model = run_dir.join("model.safetensors");
+        QNet::new(&spec, 4, 5).unwrap().save(&model).unwrap();
+        let args = ["--episodes", "1", "--epsilon", "0.5", "--max-episode-frames", "2000"];
+        let args = [&args[..], &["--json"]].concat();
+        for target in [&run_dir, &model] {
+            let (ok, out, err) = eval(target, &args);
+            assert!(ok, "{preset}, {}: {out}{err}", target.display());
+            assert_eq!(json_of_last_line(&out)["episodes"], 1, "{preset}");
+        }
+        // The same file away from its run: its tensors do not say what it is (C51 alone has
+        // the plain network's tensor names, with 51 outputs per action), and the error says
+        // how to load it.
+        let bare = dir.path().join("bare.safetensors");
+        std::fs::copy(&model, &bare).unwrap();
+        let args = [&args[..], &["--game", "breakout"]].concat();
+        let (ok, _, err) = eval(&bare, &args);
+        let hint = if preset == "c51" {
+            "a C51 network with 51 atoms per action, which loads from its run directory"
+        } else {
+            "loads only from its run directory"
+        };
+        assert!(!ok && err.contains(hint), "{preset}: {err}");
+        // With the preset it was trained with, it loads.
+        let (ok, out, err) = eval(&bare, &[&args[..], &["--preset", preset]].concat());
+        assert!(ok, "{preset} --preset: {out}{err}");
+    }
+}
+
 #[test]
 fn eval_refuses_bad_input_with_what_to_do() {
     let dir = tempfile::tempdir().unwrap();

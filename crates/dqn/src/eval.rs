@@ -27,6 +27,7 @@ pub use video::{VideoFormat, VideoSummary, WindowConfig};
 
 use crate::config::Config;
 use crate::env::{Outcome, TrainingEnv};
+use crate::replay::ObsLayout;
 use crate::rng::Rng;
 use crate::DqnError;
 
@@ -290,46 +291,92 @@ pub fn load_network(
     game: &str,
     actions: &[&str],
 ) -> Result<QNet, DqnError> {
+    load_trained_network(path, input, game, actions, None)
+}
+
+/// [`load_network`] for a file whose training configuration is known (its run's
+/// `config.toml`, or the preset named): the network that configuration describes is tried
+/// first. The tensors alone cannot say everything: a C51 head's support (`v_min`, `v_max`) is
+/// in no tensor, so noisy, distributional and Data-Efficient networks load only this way.
+pub fn load_trained_network(
+    path: &Path,
+    input: [usize; 3],
+    game: &str,
+    actions: &[&str],
+    trained: Option<&Config>,
+) -> Result<QNet, DqnError> {
     let tensors = qnet::inspect(path)?;
     let names: BTreeSet<&str> = tensors.iter().map(|(n, _, _)| n.as_str()).collect();
-    let candidates = [
+    let [stack, height, width] = input;
+    let layout = ObsLayout { stack, height, width, planes_per_step: 1 };
+    // A configuration whose network cannot read this input names no candidate; the checks
+    // below then say what the file holds.
+    let trained = trained.and_then(|config| crate::network_spec(config, layout).ok());
+    let candidates = trained.into_iter().chain([
         NetSpec::nature(Head::Standard),
         NetSpec::nature(Head::Dueling),
         NetSpec::tiny(input, Head::Standard),
         NetSpec::tiny(input, Head::Dueling),
-    ];
+    ]);
     for spec in candidates {
-        let Ok(wanted) = spec.tensors(1) else { continue };
-        if wanted.len() != names.len() || !wanted.iter().all(|t| names.contains(t.name.as_str())) {
+        let Ok(mut wanted) = spec.tensors(1) else { continue };
+        // The noisy layers' noise buffers are in the file too (PyTorch's state_dict keeps them).
+        let buffers = spec.noise_buffers(1).unwrap_or_default();
+        if wanted.len() + buffers.len() != names.len()
+            || !wanted.iter().chain(&buffers).all(|t| names.contains(t.name.as_str()))
+        {
             continue;
         }
         let fail = |message: String| Err(DqnError::Checkpoint { path: path.into(), message });
         if spec.input != input {
             return fail(format!(
-                "the file is a Nature CNN, which reads 4x84x84 stacks, but this environment gives \
-                 {}",
+                "the file's network reads {} stacks, but this environment gives {}",
+                dims(&spec.input),
                 dims(&input)
             ));
         }
-        // The last tensor is the output layer's bias, one value per action.
-        let output = &wanted[wanted.len() - 1].name;
+        // The last bias is the output layer's (the advantage stream's in a dueling head): one
+        // value per action, or one per atom of each action's distribution.
+        wanted.retain(|t| t.name.ends_with("bias") || t.name.ends_with("bias_mu"));
+        let Some(output) = wanted.last().map(|t| &t.name) else { continue };
+        let per_action = spec.distribution.map_or(1, |support| support.atoms);
         let shape = tensors.iter().find(|(n, _, _)| n == output).map(|(_, _, s)| s.as_slice());
         let n = match shape {
-            Some([n]) if *n > 0 => *n,
+            Some([n]) if *n > 0 && n % per_action == 0 => n / per_action,
             Some(other) => {
                 return fail(format!(
-                    "the output layer's bias `{output}` has shape {}, but it must hold one value \
-                     per action; the file is damaged or not a DQN network",
-                    dims(other)
+                    "the output layer's bias `{output}` has shape {}, but it must hold {} per \
+                     action; the file is damaged or not the network its run's config.toml \
+                     describes",
+                    dims(other),
+                    if per_action == 1 {
+                        "one value".to_string()
+                    } else {
+                        format!("{per_action} atoms")
+                    }
                 ))
             }
             None => return fail(format!("the file has no output layer bias `{output}`")),
         };
         if n != actions.len() {
+            let outputs = if per_action == 1 {
+                format!("{n} outputs (one Q-value per action)")
+            } else {
+                format!("{} outputs ({per_action} atoms for each of {n} actions)", n * per_action)
+            };
+            // A C51 head without noisy layers has the plain network's tensor names.
+            let c51 = if per_action == 1 && n > actions.len() && n % actions.len() == 0 {
+                format!(
+                    " (or it is a C51 network with {} atoms per action, which loads from its \
+                     run directory or with the --preset it was trained with)",
+                    n / actions.len()
+                )
+            } else {
+                String::new()
+            };
             return fail(format!(
-                "the network has {n} outputs (one Q-value per action), but {game} has {} \
-                 actions ({}): it was trained on another game; evaluate it with the --game it \
-                 was trained on",
+                "the network has {outputs}, but {game} has {} actions ({}): it was trained on \
+                 another game; evaluate it with the --game it was trained on{c51}",
                 actions.len(),
                 actions.join(", ")
             ));
@@ -344,7 +391,9 @@ pub fn load_network(
         message: format!(
             "not a DQN network this program knows (the Nature CNN `network.0.weight` ... \
              `network.9.bias`, its dueling form `torso.*`, `value.*`, `advantage.*`, or the tiny \
-             test network); the file holds: {}",
+             test network; a noisy, distributional or data_efficient network loads only from \
+             its run directory, whose config.toml describes it, or with the --preset it was \
+             trained with); the file holds: {}",
             if present.is_empty() { "no tensors".to_string() } else { present.join(", ") }
         ),
     })
