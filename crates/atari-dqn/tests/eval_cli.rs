@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 use qnet::{Head, NetSpec, QNet};
 use x11rb::connection::Connection;
 use x11rb::protocol::xproto::{
-    AtomEnum, ClientMessageEvent, ConnectionExt as _, EventMask, ImageFormat,
+    AtomEnum, ClientMessageEvent, ConnectionExt as _, EventMask, ImageFormat, MapState,
 };
 use x11rb::rust_connection::RustConnection;
 
@@ -272,14 +272,23 @@ impl Drop for Xvfb {
     }
 }
 
-/// Our window, once it is on the screen.
+/// Our window, once it is on the screen. It exists before its title is set and it is mapped
+/// after, so waiting for it to be viewable (the X server handles a client's requests in order)
+/// is what makes the title readable.
 fn wait_for_window(conn: &RustConnection) -> u32 {
     let root = conn.setup().roots[0].root;
     let deadline = Instant::now() + Duration::from_secs(20);
     loop {
         let children = conn.query_tree(root).unwrap().reply().unwrap().children;
         if let [w] = children[..] {
-            return w;
+            let viewable = conn
+                .get_window_attributes(w)
+                .ok()
+                .and_then(|c| c.reply().ok())
+                .is_some_and(|a| a.map_state == MapState::VIEWABLE);
+            if viewable {
+                return w;
+            }
         }
         assert!(Instant::now() < deadline, "no window appeared");
         std::thread::sleep(Duration::from_millis(20));

@@ -105,25 +105,49 @@ impl cpu::Bus for SystemBus {
         period: u32,
         max: u32,
     ) -> Option<IdleLoop> {
-        // The code must be plain ROM reading `LDA/LDX/LDY $0284/$0286 (or a mirror); BNE *-3`.
+        // The code must be plain ROM: `LDA/LDX/LDY/BIT addr; BNE/BPL/BMI *-3`, with `addr` the
+        // RIOT timer (INTIM) or its interrupt flag (TIMINT), or a mirror.
         let byte = |i: u16| self.cart.rom_byte(pc.wrapping_add(i));
         let load = byte(0)?;
-        // LDY abs (0xAC), LDA abs (0xAD), LDX abs (0xAE).
-        if !(0xac..=0xae).contains(&load) || byte(3)? != 0xd0 || byte(4)? != 0xfb {
+        // BIT abs (0x2C), LDY abs (0xAC), LDA abs (0xAD), LDX abs (0xAE).
+        let branch = byte(3)?;
+        if !matches!(load, 0x2c | 0xac..=0xae) || byte(4)? != 0xfb {
             return None;
         }
         let addr = u16::from_le_bytes([byte(1)?, byte(2)?]) & 0x1fff;
-        let is_timer = addr & 0x1280 == 0x0280 && matches!(addr & 0x07, 0x04 | 0x06);
-        if !is_timer {
+        if addr & 0x1280 != 0x0280 || addr & 0x04 == 0 {
             return None;
         }
-        let (iterations, last) =
-            self.riot.steady_reads(self.cycles.wrapping_add(first_read), period, max)?;
-        Some(IdleLoop { iterations, last, load })
+        // The values each loop goes round again on (BIT's N flag is the value's bit 7; BIT with
+        // BNE tests A too, which is not skipped). Reads of 0 or 1 from the timer are left to the
+        // CPU: they are next to the timer's expiry.
+        let accept = match (branch, load) {
+            (0xd0, 0x2c) => return None,
+            (0xd0, _) => 2..=255,
+            (0x10, _) => 2..=127,
+            (0x30, _) => 128..=255,
+            _ => return None,
+        };
+        let accept = if addr & 0x01 == 0 {
+            accept
+        } else {
+            // The flag reads only 0 or 0x80.
+            match branch {
+                0xd0 | 0x30 => 0x80..=0x80,
+                _ => 0..=0,
+            }
+        };
+        let first = self.cycles.wrapping_add(first_read);
+        let (iterations, last) = self.riot.steady_reads(first, period, max, addr, accept)?;
+        Some(IdleLoop { iterations, last, load, branch })
     }
 
     fn set_data_bus(&mut self, value: u8) {
         self.data_bus = value;
+    }
+
+    fn rom_byte(&self, addr: u16) -> Option<u8> {
+        self.cart.rom_byte(addr)
     }
 }
 
@@ -135,16 +159,19 @@ mod tests {
     use crate::console::Console;
     use crate::cpu::Bus;
 
-    /// The system bus with the idle-loop shortcut on (counting the iterations it skips) or off
-    /// (every iteration is executed).
+    /// The system bus with the idle-loop shortcuts on (counting the polling iterations it
+    /// skips) or off (every iteration is executed).
     struct Probe<'a> {
         bus: &'a mut SystemBus,
         skip: bool,
         skipped: u32,
+        /// Bus reads made.
+        reads: u32,
     }
 
     impl Bus for Probe<'_> {
         fn peek(&mut self, addr: u16) -> u8 {
+            self.reads += 1;
             self.bus.peek(addr)
         }
         fn poke(&mut self, addr: u16, value: u8, last_access_was_read: bool) {
@@ -173,12 +200,15 @@ mod tests {
         fn set_data_bus(&mut self, value: u8) {
             self.bus.set_data_bus(value)
         }
+        fn rom_byte(&self, addr: u16) -> Option<u8> {
+            self.bus.rom_byte(addr).filter(|_| self.skip)
+        }
     }
 
-    /// A 4 KiB ROM that sets the 64-cycle timer and polls it with `load` until it expires,
-    /// then stores the register and starts over.
-    fn polling_rom(load: u8, timer_addr: u16) -> Vec<u8> {
-        let [lo, hi] = timer_addr.to_le_bytes();
+    /// A 4 KiB ROM that sets the 64-cycle timer to `start` and polls `register` with `load`
+    /// and `branch` until the loop ends, then stores the register and starts over.
+    fn polling_rom(load: u8, branch: u8, register: u16, start: u8) -> Vec<u8> {
+        let [lo, hi] = register.to_le_bytes();
         let store = match load {
             0xae => 0x86, // STX zp
             0xac => 0x84, // STY zp
@@ -186,10 +216,10 @@ mod tests {
         };
         #[rustfmt::skip]
         let code = [
-            0xa9, 0x64,             // LDA #100
+            0xa9, start,            // LDA #start
             0x8d, 0x96, 0x02,       // STA TIM64T
-            load, lo, hi,           // LDx INTIM
-            0xd0, 0xfb,             // BNE *-3
+            load, lo, hi,           // LDx/BIT INTIM or TIMINT
+            branch, 0xfb,           // Bxx *-3
             store, 0x80,            // STx $80
             0x4c, 0x00, 0xf0,       // JMP $F000
         ];
@@ -202,30 +232,117 @@ mod tests {
 
     #[test]
     fn skipping_timer_polling_loops_leaves_the_machine_as_running_them_does() {
+        const INTIM: [u16; 3] = [0x0284, 0x0286, 0x02a4];
+        const TIMINT: [u16; 3] = [0x0285, 0x0287, 0x02a5];
+        let (bne, bpl, bmi, bit) = (0xd0, 0x10, 0x30, 0x2c);
+        let mut loops = Vec::new();
         for load in [0xad, 0xae, 0xac] {
-            for timer in [0x0284u16, 0x0286, 0x02a4] {
-                let rom = polling_rom(load, timer);
-                let mut skipped = Console::new(&rom, "not an ALE ROM").unwrap();
-                let mut executed = skipped.clone();
-                let mut skips = 0;
-                for round in 0..200 {
-                    // 50 instructions at a time, so that skips are cut short by the count too.
-                    let mut probe = Probe { bus: &mut skipped.bus, skip: true, skipped: 0 };
-                    skipped.cpu.execute(&mut probe, 50);
-                    skips += probe.skipped;
-                    let mut probe = Probe { bus: &mut executed.bus, skip: false, skipped: 0 };
-                    executed.cpu.execute(&mut probe, 50);
-                    let what = format!("load {load:#x}, timer {timer:#x}, round {round}");
-                    assert_eq!(skipped.cpu, executed.cpu, "{what}");
-                    assert_eq!(skipped.bus.cycles, executed.bus.cycles, "{what}");
-                    assert_eq!(skipped.bus.data_bus, executed.bus.data_bus, "{what}");
-                    assert_eq!(skipped.bus.riot.ram, executed.bus.riot.ram, "{what}");
+            // Until INTIM reads zero, until it wraps past zero, while it reads 128 or more.
+            loops.extend(INTIM.map(|r| (load, bne, r, 100)));
+            loops.extend(INTIM.map(|r| (load, bpl, r, 100)));
+            loops.extend(INTIM.map(|r| (load, bmi, r, 200)));
+        }
+        // Until the interrupt flag is set.
+        loops.extend(TIMINT.map(|r| (bit, bpl, r, 100)));
+        loops.extend(TIMINT.map(|r| (0xad, bpl, r, 100)));
+        loops.extend(INTIM.map(|r| (bit, bmi, r, 200)));
+        for (load, branch, register, start) in loops {
+            let rom = polling_rom(load, branch, register, start);
+            let mut skipped = Console::new(&rom, "not an ALE ROM").unwrap();
+            let mut executed = skipped.clone();
+            let mut skips = 0;
+            for round in 0..200 {
+                // 50 instructions at a time, so that skips are cut short by the count too.
+                let mut probe = Probe { bus: &mut skipped.bus, skip: true, skipped: 0, reads: 0 };
+                skipped.cpu.execute(&mut probe, 50);
+                skips += probe.skipped;
+                let mut probe = Probe { bus: &mut executed.bus, skip: false, skipped: 0, reads: 0 };
+                executed.cpu.execute(&mut probe, 50);
+                let what =
+                    format!("load {load:#x}, branch {branch:#x}, {register:#x}, round {round}");
+                assert_eq!(skipped.cpu, executed.cpu, "{what}");
+                assert_eq!(skipped.bus.cycles, executed.bus.cycles, "{what}");
+                assert_eq!(skipped.bus.data_bus, executed.bus.data_bus, "{what}");
+                assert_eq!(skipped.bus.riot, executed.bus.riot, "{what}");
+            }
+            assert!(
+                skips > 1000,
+                "load {load:#x}, branch {branch:#x}, {register:#x}: {skips} iterations skipped"
+            );
+        }
+    }
+
+    #[test]
+    fn loops_that_test_more_than_the_timer_are_not_skipped() {
+        // `BIT INTIM; BNE` also tests A, and `BVS` is no polling branch: both run in full.
+        for (load, branch) in [(0x2c, 0xd0), (0xad, 0x70)] {
+            let rom = polling_rom(load, branch, 0x0284, 100);
+            let mut console = Console::new(&rom, "not an ALE ROM").unwrap();
+            let mut probe = Probe { bus: &mut console.bus, skip: true, skipped: 0, reads: 0 };
+            console.cpu.execute(&mut probe, 5000);
+            assert_eq!(probe.skipped, 0, "load {load:#x}, branch {branch:#x}");
+        }
+    }
+
+    #[test]
+    fn skipping_delay_loops_leaves_the_machine_as_running_them_does() {
+        // `LDx #start; count; Bxx *-1; STx $80; JMP $F000`, each count with each branch, from
+        // starts on either side of the sign.
+        let mut cases = 0;
+        for (count, load, store) in
+            [(0xca, 0xa2, 0x86), (0x88, 0xa0, 0x84), (0xe8, 0xa2, 0x86), (0xc8, 0xa0, 0x84)]
+        {
+            for branch in [0xd0u8, 0x10, 0x30] {
+                for start in [0u8, 1, 5, 100, 127, 128, 200, 255] {
+                    #[rustfmt::skip]
+                    let code = [
+                        load, start,
+                        count,
+                        branch, 0xfd,
+                        store, 0x80,
+                        0x4c, 0x00, 0xf0,
+                    ];
+                    let mut rom = vec![0xea; 4096];
+                    rom[..code.len()].copy_from_slice(&code);
+                    rom[0xffc] = 0x00;
+                    rom[0xffd] = 0xf0;
+                    let mut skipped = Console::new(&rom, "not an ALE ROM").unwrap();
+                    let mut executed = skipped.clone();
+                    for round in 0..40 {
+                        let mut probe =
+                            Probe { bus: &mut skipped.bus, skip: true, skipped: 0, reads: 0 };
+                        skipped.cpu.execute(&mut probe, 37);
+                        let mut probe =
+                            Probe { bus: &mut executed.bus, skip: false, skipped: 0, reads: 0 };
+                        executed.cpu.execute(&mut probe, 37);
+                        let what = format!("{count:#x} {branch:#x} from {start}, round {round}");
+                        assert_eq!(skipped.cpu, executed.cpu, "{what}");
+                        assert_eq!(skipped.bus.cycles, executed.bus.cycles, "{what}");
+                        assert_eq!(skipped.bus.data_bus, executed.bus.data_bus, "{what}");
+                        assert_eq!(skipped.bus.riot.ram, executed.bus.riot.ram, "{what}");
+                    }
+                    cases += 1;
                 }
-                assert!(
-                    skips > 1000,
-                    "load {load:#x}, timer {timer:#x}: {skips} iterations skipped"
-                );
             }
         }
+        assert_eq!(cases, 96);
+        // And the shortcut does skip: `LDX #100; DEX; BPL *-1; JMP` over and over, with and
+        // without it, ends in the same state after far fewer bus reads.
+        let code = [0xa2, 100, 0xca, 0x10, 0xfd, 0x4c, 0x00, 0xf0];
+        let mut rom = vec![0xea; 4096];
+        rom[..code.len()].copy_from_slice(&code);
+        rom[0xffc] = 0x00;
+        rom[0xffd] = 0xf0;
+        let mut reads = [0; 2];
+        let mut ends = Vec::new();
+        for (skip, reads) in [true, false].into_iter().zip(&mut reads) {
+            let mut console = Console::new(&rom, "not an ALE ROM").unwrap();
+            let mut probe = Probe { bus: &mut console.bus, skip, skipped: 0, reads: 0 };
+            console.cpu.execute(&mut probe, 10_000);
+            *reads = probe.reads;
+            ends.push((console.cpu.clone(), console.bus.cycles));
+        }
+        assert_eq!(ends[0], ends[1]);
+        assert!(reads[0] * 10 < reads[1], "{reads:?} reads with and without skipping");
     }
 }

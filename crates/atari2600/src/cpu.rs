@@ -20,8 +20,11 @@ pub enum Stepped {
     Done,
     /// A JAM opcode: the CPU halts.
     Jam,
-    /// A BNE taken back by 5 bytes: possibly a timer-polling loop (see `Cpu::skip_idle_loop`).
+    /// A BNE, BPL or BMI taken back by 5 bytes: possibly a timer-polling loop (see
+    /// `Cpu::skip_idle_loop`).
     BackBy5,
+    /// The same taken back by 3 bytes: possibly a delay loop (see `Cpu::skip_delay_loop`).
+    BackBy3,
 }
 
 /// A timer-polling loop the bus found at the CPU's program counter (see
@@ -30,10 +33,13 @@ pub enum Stepped {
 pub struct IdleLoop {
     /// Iterations that certainly go round again.
     pub iterations: u32,
-    /// The value the last of them loads.
+    /// The value the last of them reads.
     pub last: u8,
-    /// The loop's load: `LDA abs` (0xAD), `LDX abs` (0xAE) or `LDY abs` (0xAC).
+    /// The loop's read: `LDA abs` (0xAD), `LDX abs` (0xAE), `LDY abs` (0xAC) or `BIT abs`
+    /// (0x2C).
     pub load: u8,
+    /// The loop's branch: `BNE` (0xD0), `BPL` (0x10) or `BMI` (0x30).
+    pub branch: u8,
 }
 
 /// What the CPU sees of the machine: the system bus plus the clock.
@@ -48,11 +54,11 @@ pub trait Bus {
     fn stop_requested(&self) -> bool;
     /// Clears a stop request before a new run.
     fn clear_stop(&mut self);
-    /// For the timer-polling loop `LDA/LDX/LDY addr; BNE *-3` at `pc`, whose next read of
-    /// `addr` would happen at the current cycle plus `first_read`: how many iterations (at most
-    /// `max`), `period` cycles apart, would read a value of 2 or more without side effects, so
-    /// that the loop certainly goes round again. `None` (the default) when `pc` or `addr` are
-    /// not such a loop.
+    /// For the timer-polling loop `LDA/LDX/LDY/BIT addr; BNE/BPL/BMI *-3` at `pc`, whose next
+    /// read of `addr` would happen at the current cycle plus `first_read`: how many iterations
+    /// (at most `max`), `period` cycles apart, would read without side effects a value on which
+    /// the loop certainly goes round again. `None` (the default) when `pc` or `addr` are not
+    /// such a loop.
     fn idle_iterations(
         &mut self,
         _pc: u16,
@@ -64,6 +70,11 @@ pub trait Bus {
     }
     /// Sets the data bus as a skipped stretch of execution would have left it.
     fn set_data_bus(&mut self, _value: u8) {}
+    /// The byte at `addr` when reading it is a plain ROM read, without side effect; `None`
+    /// (the default) otherwise or when the bus cannot tell.
+    fn rom_byte(&self, _addr: u16) -> Option<u8> {
+        None
+    }
 }
 
 /// Base cycle counts per opcode (Stella's `ourInstructionProcessorCycleTable`).
@@ -165,6 +176,7 @@ impl Cpu {
     }
 
     /// The status register as pushed on the stack (B always set on the 6507).
+    #[inline(always)]
     pub fn ps(&self) -> u8 {
         let mut ps = 0x20;
         if self.n {
@@ -191,6 +203,7 @@ impl Cpu {
         ps
     }
 
+    #[inline(always)]
     pub fn set_ps(&mut self, ps: u8) {
         self.n = ps & 0x80 != 0;
         self.v = ps & 0x40 != 0;
@@ -305,6 +318,7 @@ impl Cpu {
         self.sp = self.sp.wrapping_sub(1);
     }
 
+    #[inline(always)]
     fn adc(&mut self, operand: u8) {
         let carry = self.c as i32;
         if !self.d {
@@ -324,6 +338,7 @@ impl Cpu {
         }
     }
 
+    #[inline(always)]
     fn sbc(&mut self, operand: u8) {
         let old_a = self.a;
         if !self.d {
@@ -348,6 +363,7 @@ impl Cpu {
         }
     }
 
+    #[inline(always)]
     fn compare(&mut self, reg: u8, operand: u8) {
         let value = (reg as u16).wrapping_sub(operand as u16);
         self.not_z = value != 0;
@@ -355,18 +371,21 @@ impl Cpu {
         self.c = value & 0x0100 == 0;
     }
 
+    #[inline(always)]
     fn asl(&mut self, v: u8) -> u8 {
         self.c = v & 0x80 != 0;
         let r = v << 1;
         self.set_nz(r);
         r
     }
+    #[inline(always)]
     fn lsr(&mut self, v: u8) -> u8 {
         self.c = v & 0x01 != 0;
         let r = v >> 1;
         self.set_nz(r);
         r
     }
+    #[inline(always)]
     fn rol(&mut self, v: u8) -> u8 {
         let old_c = self.c as u8;
         self.c = v & 0x80 != 0;
@@ -374,6 +393,7 @@ impl Cpu {
         self.set_nz(r);
         r
     }
+    #[inline(always)]
     fn ror(&mut self, v: u8) -> u8 {
         let old_c = if self.c { 0x80 } else { 0 };
         self.c = v & 0x01 != 0;
@@ -382,6 +402,7 @@ impl Cpu {
         r
     }
 
+    #[inline(always)]
     fn arr(&mut self, operand: u8) {
         if !self.d {
             let t = self.a & operand;
@@ -407,22 +428,48 @@ impl Cpu {
         }
     }
 
-    /// A branch; returns whether it was taken back by 5 bytes (to the start of a possible
-    /// `LDA abs; BNE` polling loop).
+    /// A branch.
     #[inline(always)]
-    fn branch<B: Bus>(&mut self, bus: &mut B, taken: bool) -> bool {
+    fn branch<B: Bus>(&mut self, bus: &mut B, taken: bool) {
+        self.loop_branch(bus, taken);
+    }
+
+    /// A branch that can close a loop worth skipping: BNE, BPL or BMI taken back by 5 bytes
+    /// (to the start of a possible `LDA abs; BNE` polling loop, or one of its kin) or by 3 (a
+    /// delay loop such as `DEX; BPL`).
+    #[inline(always)]
+    fn loop_branch<B: Bus>(&mut self, bus: &mut B, taken: bool) -> Stepped {
         let offset = self.fetch(bus);
-        if taken {
-            let target = self.pc.wrapping_add(offset as i8 as u16);
-            bus.add_cycles(if (self.pc ^ target) & 0xff00 != 0 { 2 } else { 1 });
-            self.pc = target;
+        if !taken {
+            return Stepped::Done;
         }
-        taken && offset == 0xfb
+        let target = self.pc.wrapping_add(offset as i8 as u16);
+        bus.add_cycles(if (self.pc ^ target) & 0xff00 != 0 { 2 } else { 1 });
+        self.pc = target;
+        match offset {
+            0xfb => Stepped::BackBy5,
+            0xfd => Stepped::BackBy3,
+            _ => Stepped::Done,
+        }
     }
 
     /// Runs up to `count` instructions, or until a device requests a stop (the TIA does at the
     /// end of a frame). Returns false when the CPU is jammed.
     pub fn execute<B: Bus>(&mut self, bus: &mut B, count: u32) -> bool {
+        // The registers are copied into a local for the run: nothing outside this call can see
+        // a local, so the compiler keeps them in host registers instead of storing and
+        // reloading them through `self` around every access. (Measured: 3-9% less time per
+        // frame on CPU-bound games.)
+        let mut cpu = self.clone();
+        let running = cpu.run(bus, count);
+        *self = cpu;
+        running
+    }
+
+    /// `execute` on the local copy. Every method it calls on `self` must be inlined, or the
+    /// copy's address escapes and it stays in memory.
+    #[inline(always)]
+    fn run<B: Bus>(&mut self, bus: &mut B, count: u32) -> bool {
         if self.jammed {
             return false;
         }
@@ -436,11 +483,17 @@ impl Cpu {
                     self.jammed = true;
                     return false;
                 }
-                // A taken `BNE *-3` may close a loop that polls the RIOT timer; its iterations
-                // until the timer is about to reach zero are skipped at once.
+                // A taken `BNE/BPL/BMI *-3` may close a loop that polls the RIOT timer; its
+                // iterations until the timer is about to change the outcome are skipped at once.
                 Stepped::BackBy5 => {
                     if left >= 2 {
                         left -= self.skip_idle_loop(bus, left / 2) * 2;
+                    }
+                }
+                // A taken `BNE/BPL/BMI *-1` may close a delay loop counting X or Y.
+                Stepped::BackBy3 => {
+                    if left >= 2 {
+                        left -= self.skip_delay_loop(bus, left / 2) * 2;
                     }
                 }
             }
@@ -452,13 +505,16 @@ impl Cpu {
     }
 
     /// `LDA abs; BNE *-3` (or the same with LDX or LDY, as Venture waits) waiting for INTIM to
-    /// reach zero is a large share of what Atari games execute. While the value read is 2 or
-    /// more, each iteration only reads the timer (which has no side effect before it expires)
-    /// and branches back: skipping them all at once, with the cycles, registers, flags and data
-    /// bus they would have left, is exact. Returns the iterations skipped (at most `max`).
+    /// reach zero is a large share of what Atari games execute; others wait with BPL or BMI
+    /// (Wizard of Wor and Tutankham, on the timer's sign) or test the interrupt flag with `BIT
+    /// TIMINT; BPL` (Atlantis). While the outcome cannot change, each iteration only reads the
+    /// timer or its flag (no side effect before the timer expires) and branches back: skipping
+    /// them all at once, with the cycles, registers, flags and data bus they would have left, is
+    /// exact. Returns the iterations skipped (at most `max`).
+    #[inline(always)]
     fn skip_idle_loop<B: Bus>(&mut self, bus: &mut B, max: u32) -> u32 {
         let pc = self.pc;
-        // Branch back by 5 bytes, from PC + 5 (the BNE's end) to the LDA at PC.
+        // Branch back by 5 bytes, from PC + 5 (the branch's end) to the load at PC.
         let period = if (pc ^ pc.wrapping_add(5)) & 0xff00 != 0 { 8 } else { 7 };
         let Some(idle) = bus.idle_iterations(pc, 4, period, max) else {
             return 0;
@@ -468,14 +524,77 @@ impl Cpu {
             return 0;
         }
         bus.add_cycles(n * period);
-        bus.set_data_bus(0xfb); // the BNE's operand, the last byte each iteration fetches
+        bus.set_data_bus(0xfb); // the branch's operand, the last byte each iteration fetches
+        let v = idle.last;
         match idle.load {
-            0xae => self.x = idle.last,
-            0xac => self.y = idle.last,
-            _ => self.a = idle.last,
+            0x2c => {
+                self.n = v & 0x80 != 0;
+                self.v = v & 0x40 != 0;
+                self.not_z = self.a & v != 0;
+            }
+            0xae => {
+                self.x = v;
+                self.set_nz(v);
+            }
+            0xac => {
+                self.y = v;
+                self.set_nz(v);
+            }
+            _ => {
+                self.a = v;
+                self.set_nz(v);
+            }
         }
-        self.set_nz(idle.last);
-        self.ir = 0xd0;
+        self.ir = idle.branch;
+        n
+    }
+
+    /// `DEX; BPL *-1` and its kin (DEY, INX or INY; BNE, BPL or BMI) wait a number of cycles
+    /// by counting a register. Each iteration touches only that register, the flags and the
+    /// clock, and fetches two bytes of code, so when those are plain ROM (no side effect)
+    /// skipping every iteration that branches back again, with the register, flags, cycles and
+    /// data bus they would have left, is exact. Returns the iterations skipped (at most `max`).
+    #[inline(always)]
+    fn skip_delay_loop<B: Bus>(&mut self, bus: &mut B, max: u32) -> u32 {
+        let pc = self.pc;
+        let (Some(count), Some(branch), Some(0xfd)) =
+            (bus.rom_byte(pc), bus.rom_byte(pc.wrapping_add(1)), bus.rom_byte(pc.wrapping_add(2)))
+        else {
+            return 0;
+        };
+        let (start, step) = match count {
+            0xca => (self.x, 0xff), // DEX
+            0x88 => (self.y, 0xff), // DEY
+            0xe8 => (self.x, 0x01), // INX
+            0xc8 => (self.y, 0x01), // INY
+            _ => return 0,
+        };
+        let again = |v: u8| match branch {
+            0xd0 => v != 0,
+            0x10 => v & 0x80 == 0,
+            0x30 => v & 0x80 != 0,
+            _ => false,
+        };
+        // Each branch fails on some value, so this stops within 255 iterations.
+        let mut v = start;
+        let mut n = 0;
+        while n < max && again(v.wrapping_add(step)) {
+            v = v.wrapping_add(step);
+            n += 1;
+        }
+        if n == 0 {
+            return 0;
+        }
+        // The count (2 cycles) and the taken branch (3, or 4 across a page).
+        let period = if (pc ^ pc.wrapping_add(3)) & 0xff00 != 0 { 6 } else { 5 };
+        bus.add_cycles(n * period);
+        bus.set_data_bus(0xfd); // the branch's operand, the last byte each iteration fetches
+        match count {
+            0xca | 0xe8 => self.x = v,
+            _ => self.y = v,
+        }
+        self.set_nz(v);
+        self.ir = branch;
         n
     }
 
@@ -724,12 +843,8 @@ impl Cpu {
             0xb8 => self.v = false,
 
             // ---- branches
-            0x10 => {
-                self.branch(bus, !self.n);
-            }
-            0x30 => {
-                self.branch(bus, self.n);
-            }
+            0x10 => return self.loop_branch(bus, !self.n),
+            0x30 => return self.loop_branch(bus, self.n),
             0x50 => {
                 self.branch(bus, !self.v);
             }
@@ -742,11 +857,7 @@ impl Cpu {
             0xb0 => {
                 self.branch(bus, self.c);
             }
-            0xd0 => {
-                if self.branch(bus, self.not_z) {
-                    return Stepped::BackBy5;
-                }
-            }
+            0xd0 => return self.loop_branch(bus, self.not_z),
             0xf0 => {
                 self.branch(bus, !self.not_z);
             }
@@ -968,50 +1079,61 @@ impl Cpu {
         a
     }
 
+    #[inline(always)]
     fn lda(&mut self, v: u8) {
         self.a = v;
         self.set_nz(v);
     }
+    #[inline(always)]
     fn ldx(&mut self, v: u8) {
         self.x = v;
         self.set_nz(v);
     }
+    #[inline(always)]
     fn ldy(&mut self, v: u8) {
         self.y = v;
         self.set_nz(v);
     }
+    #[inline(always)]
     fn lax(&mut self, v: u8) {
         self.a = v;
         self.x = v;
         self.set_nz(v);
     }
+    #[inline(always)]
     fn ora(&mut self, v: u8) {
         self.a |= v;
         self.set_nz(self.a);
     }
+    #[inline(always)]
     fn and(&mut self, v: u8) {
         self.a &= v;
         self.set_nz(self.a);
     }
+    #[inline(always)]
     fn eor(&mut self, v: u8) {
         self.a ^= v;
         self.set_nz(self.a);
     }
+    #[inline(always)]
     fn bit(&mut self, v: u8) {
         self.not_z = self.a & v != 0;
         self.n = v & 0x80 != 0;
         self.v = v & 0x40 != 0;
     }
+    #[inline(always)]
     fn inc(&mut self, v: u8) -> u8 {
         let r = v.wrapping_add(1);
         self.set_nz(r);
         r
     }
+    #[inline(always)]
     fn dec(&mut self, v: u8) -> u8 {
         let r = v.wrapping_sub(1);
         self.set_nz(r);
         r
     }
+    #[inline(always)]
     fn slo(&mut self, v: u8) -> u8 {
         self.c = v & 0x80 != 0;
         let r = v << 1;
@@ -1019,6 +1141,7 @@ impl Cpu {
         self.set_nz(self.a);
         r
     }
+    #[inline(always)]
     fn rla(&mut self, v: u8) -> u8 {
         let r = (v << 1) | self.c as u8;
         self.a &= r;
@@ -1026,6 +1149,7 @@ impl Cpu {
         self.set_nz(self.a);
         r
     }
+    #[inline(always)]
     fn sre(&mut self, v: u8) -> u8 {
         self.c = v & 0x01 != 0;
         let r = v >> 1;
@@ -1033,6 +1157,7 @@ impl Cpu {
         self.set_nz(self.a);
         r
     }
+    #[inline(always)]
     fn rra(&mut self, v: u8) -> u8 {
         let old_c = if self.c { 0x80 } else { 0 };
         self.c = v & 0x01 != 0;
@@ -1040,6 +1165,7 @@ impl Cpu {
         self.adc(r);
         r
     }
+    #[inline(always)]
     fn dcp(&mut self, v: u8) -> u8 {
         let r = v.wrapping_sub(1);
         self.compare(self.a, r);
@@ -1047,6 +1173,7 @@ impl Cpu {
     }
 
     /// ISB (INC then SBC). Stella writes the incremented value before the subtraction.
+    #[inline(always)]
     fn isb_at<B: Bus>(&mut self, bus: &mut B, addr: impl FnOnce(&mut Cpu, &mut B) -> u16) {
         let a = addr(self, bus);
         let v = self.peek(bus, a).wrapping_add(1);

@@ -78,34 +78,72 @@ impl Riot {
         }
     }
 
-    /// How many timer reads at `first`, `first + period`, ... return 2 or more (at most `max`
-    /// of them), and the value of the last of those. Such reads have no side effect (the timer
-    /// has not expired), which is what lets the CPU skip a polling loop exactly. Only for
-    /// intervals of 8 cycles or more, where consecutive reads cannot jump over a value.
-    pub fn steady_reads(&self, first: u32, period: u32, max: u32) -> Option<(u32, u8)> {
-        if self.interval_shift < 3 || period == 0 {
+    /// How many reads at `first`, `first + period`, ... (at most `max` of them) of the timer
+    /// (`register` 4 or 6, INTIM) or of the interrupt flag (5 or 7, TIMINT) would all return a
+    /// value in `accept` without side effect, and the value of the last of those. That is what
+    /// lets the CPU skip a loop polling the register exactly. `None` when this cannot be told
+    /// (the timer reads of intervals under 8 cycles, which can jump over a value between two
+    /// reads, or a clock too far from the timer's write).
+    ///
+    /// Before it expires the timer reads `timer - (d >> shift) - 1` (`d` cycles after its
+    /// write, less one), a value that only falls, and reading it has no side effect; after, a
+    /// read latches the interrupt, so no read at or past the expiry is counted. The flag reads
+    /// 0 until the timer expires (always, once a timer read has latched the interrupt) and 0x80
+    /// after, and reading it never has a side effect.
+    pub fn steady_reads(
+        &self,
+        first: u32,
+        period: u32,
+        max: u32,
+        register: u16,
+        accept: std::ops::RangeInclusive<u8>,
+    ) -> Option<(u32, u8)> {
+        if period == 0 {
             return None;
         }
         let d0 = first.wrapping_sub(1).wrapping_sub(self.cycles_when_timer_set);
         if d0 >= 1 << 30 {
             return None;
         }
-        // value(d) = timer - (d >> shift) - 1 >= 2  <=>  d <= ((timer - 2) << shift) - 1
-        let timer = self.timer as i64;
-        if timer < 3 {
-            return Some((0, 0));
-        }
-        let max_d = ((timer - 2) << self.interval_shift) - 1;
-        if (d0 as i64) > max_d {
-            return Some((0, 0));
-        }
-        let n = ((max_d - d0 as i64) / period as i64 + 1).min(max as i64) as u32;
-        if n == 0 {
-            return Some((0, 0));
-        }
-        let last_d = d0 as i64 + (n as i64 - 1) * period as i64;
-        let last = (timer - (last_d >> self.interval_shift) - 1) as u8;
-        Some((n, last))
+        let (d0, period, shift, timer) =
+            (d0 as i64, period as i64, self.interval_shift, self.timer as i64);
+        // Reads at d0, d0 + period, ... up to d0 + (n - 1) * period are counted.
+        let count_until = |last_d: i64| -> u32 {
+            if last_d < d0 {
+                0
+            } else {
+                ((last_d - d0) / period + 1).min(max as i64) as u32
+            }
+        };
+        let (n, last) = match register & 0x07 {
+            0x04 | 0x06 => {
+                if shift < 3 {
+                    return None;
+                }
+                let value = |d: i64| timer - (d >> shift) - 1;
+                let (lo, hi) = (*accept.start() as i64, *accept.end() as i64);
+                // Not expired (value >= 0) and in range; the value only falls, so the reads
+                // that count are a prefix, once the first is at most `hi`.
+                if value(d0) > hi || value(d0) < lo.max(0) {
+                    return Some((0, 0));
+                }
+                // value(d) >= lo  <=>  d >> shift <= timer - 1 - lo  <=>  d < (timer - lo) << shift
+                let n = count_until(((timer - lo.max(0)) << shift) - 1);
+                (n, value(d0 + (n as i64 - 1).max(0) * period) as u8)
+            }
+            _ => {
+                let zero_until =
+                    if self.timer_read_after_interrupt { i64::MAX } else { (timer << shift) - 1 };
+                if accept.contains(&0) && d0 <= zero_until {
+                    (count_until(zero_until.min(d0 + max as i64 * period)), 0)
+                } else if accept.contains(&0x80) && d0 > zero_until {
+                    (max, 0x80)
+                } else {
+                    return Some((0, 0));
+                }
+            }
+        };
+        Some(if n == 0 { (0, 0) } else { (n, last) })
     }
 
     fn read_timer(&mut self, cycles: u32) -> u8 {
@@ -205,7 +243,8 @@ mod tests {
                     let mut r = riot();
                     r.poke(shift_addr, value, start);
                     let first = start + 4;
-                    let (n, last) = r.steady_reads(first, period, u32::MAX).unwrap();
+                    let (n, last) =
+                        r.steady_reads(first, period, u32::MAX, 0x284, 2..=255).unwrap();
                     let mut seen = 0;
                     let mut got_last = 0;
                     loop {
@@ -227,7 +266,7 @@ mod tests {
         // TIM1T counts too fast to skip safely.
         let mut r = riot();
         r.poke(0x294, 100, 0);
-        assert_eq!(r.steady_reads(4, 7, u32::MAX), None);
+        assert_eq!(r.steady_reads(4, 7, u32::MAX, 0x284, 2..=255), None);
     }
 
     #[test]

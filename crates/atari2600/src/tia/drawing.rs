@@ -85,8 +85,9 @@ pub(super) const BYTE_MASK: [u64; 256] = {
 #[derive(Debug, Clone)]
 pub(super) struct Pens {
     bk: u64,
-    /// The playfield where no object shows.
-    pf: u64,
+    /// A word where no object shows, by which of its two groups (bit 0: columns 0-3, bit 1:
+    /// columns 4-7) show playfield.
+    playfield_words: [u64; 4],
     layers: [u64; 3],
     /// 0xff for the layer the playfield joins, 0 for the others.
     pf_joins: [u8; 3],
@@ -102,15 +103,16 @@ impl Pens {
             ([rep(1), rep(3), rep(2)], [0xff, 0, 0])
         };
         let pf = if score { rep(2 + half) } else { rep(1) };
-        Pens { bk: rep(0), pf, layers, pf_joins }
+        let bk = rep(0);
+        let low = 0x0000_0000_ffff_ffff;
+        let playfield_words = [bk, bk & !low | pf & low, bk & low | pf & !low, pf];
+        Pens { bk, playfield_words, layers, pf_joins }
     }
 
     /// Word `w` (columns 8w..8w+8) where only the playfield may show.
     #[inline(always)]
     fn playfield(&self, w: usize, groups: u64) -> u64 {
-        const GROUP_PAIR: [u64; 4] = [0, 0x0000_0000_ffff_ffff, 0xffff_ffff_0000_0000, u64::MAX];
-        let lit = GROUP_PAIR[((groups >> (2 * w)) & 3) as usize];
-        self.bk ^ ((self.bk ^ self.pf) & lit)
+        self.playfield_words[((groups >> (2 * w)) & 3) as usize]
     }
 
     /// Word `w` where objects show; `layers` are the columns of each layer's objects.
