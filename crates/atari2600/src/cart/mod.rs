@@ -238,6 +238,11 @@ pub struct Cartridge {
     bank: usize,
     /// Window offsets whose reads have no side effect.
     fast: std::ops::Range<u16>,
+    /// `fast.end` when `fast` starts at 0, else 0: the bound of the one comparison a read
+    /// makes before it goes straight to `window` (two bounds, loaded from memory at every
+    /// opcode and operand fetch, cost the interpreter up to a quarter of its time). DPC's
+    /// window (which starts above its registers) is read through `peek_slow`.
+    fast_end: u16,
     /// The end of the SuperChip RAM ports (0 without a SuperChip).
     ports_end: u16,
     reset_bank: usize,
@@ -281,6 +286,7 @@ impl Cartridge {
             slices: [0; 4],
             kind,
             bank: initial,
+            fast_end: if fast.start == 0 { fast.end } else { 0 },
             fast,
             ports_end: if superchip { superchip::PORTS_END } else { 0 },
             reset_bank,
@@ -389,7 +395,7 @@ impl Cartridge {
     #[inline(always)]
     pub fn peek(&mut self, addr: u16, cycles: u32) -> u8 {
         let offset = addr & 0x0fff;
-        if self.fast.contains(&offset) {
+        if offset < self.fast_end {
             return self.window[offset as usize];
         }
         self.peek_slow(addr, cycles)
@@ -414,6 +420,9 @@ impl Cartridge {
     #[cold]
     fn peek_slow(&mut self, addr: u16, cycles: u32) -> u8 {
         let offset = addr & 0x0fff;
+        if self.fast.contains(&offset) {
+            return self.window[offset as usize];
+        }
         match self.kind {
             CartKind::FE => self.image[fe::image_offset(addr)],
             CartKind::DPC => {
