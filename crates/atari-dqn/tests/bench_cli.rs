@@ -22,7 +22,7 @@ fn every_duration_and_count_is_checked_before_measuring() {
             cases.push((vec!["bench", command, "--no-reference", "--seconds", v], "a day"));
         }
     }
-    for (command, flag) in [("env", "--rounds"), ("train", "--rounds")] {
+    for (command, flag) in [("emulator", "--rounds"), ("env", "--rounds"), ("train", "--rounds")] {
         cases.push((vec!["bench", command, "--no-reference", flag, "0"], "from 1 to 100"));
     }
     cases.push((vec!["bench", "learner", "--threads", "0"], "give a whole number from 1"));

@@ -3,6 +3,11 @@
 //! Two figures for ours: every frame drawn, the same work as ALE's `act` (which always draws);
 //! and no frame drawn, as a frame-skipping caller that never looks at these screens gets it
 //! (emulation, collisions and rewards unchanged; see `Ale::set_drawing`).
+//!
+//! A shared machine's speed drifts by more than the differences measured (2x within minutes
+//! on the 2-core VMs this project is built on), so each game is measured in rounds, each of
+//! them ours drawn, ours undrawn and ALE back to back: a game's ratios are the medians of
+//! the rounds' own ratios, which a drift between rounds does not bias.
 
 use std::time::Duration;
 
@@ -21,9 +26,14 @@ pub struct EmulatorArgs {
     /// every game ALE registers), comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "dqn7")]
     games: Vec<String>,
-    /// Seconds of emulation per game and per measurement (above 0, at most a day).
-    #[arg(long, default_value_t = 5.0, value_parser = super::seconds, allow_negative_numbers = true)]
+    /// Seconds of emulation per measurement: each round of a game measures ours drawn, ours
+    /// undrawn and ALE for this long each (above 0, at most a day).
+    #[arg(long, default_value_t = 2.0, value_parser = super::seconds, allow_negative_numbers = true)]
     seconds: f64,
+    /// Rounds per game; frames/s are the rounds' medians and ratios the medians of the
+    /// rounds' ratios (1 to 100).
+    #[arg(long, default_value_t = 3, value_parser = super::rounds, allow_negative_numbers = true)]
+    rounds: usize,
     /// Skip ALE even when ale-py is installed.
     #[arg(long)]
     no_reference: bool,
@@ -32,8 +42,38 @@ pub struct EmulatorArgs {
     json: bool,
 }
 
-fn ratio(ours: f64, theirs: Option<f64>) -> String {
-    theirs.map_or("-".into(), |t| format!("{:.2}x", ours / t))
+/// One round of a game: ours drawn and undrawn, and ALE's (when it ran), in frames/s.
+struct Round {
+    drawn: f64,
+    undrawn: f64,
+    theirs: Option<f64>,
+}
+
+/// A game's figures over its rounds: the medians of each rate, and the medians of the
+/// rounds' own ratios (not the ratio of the medians: a round's three measurements are taken
+/// back to back, so its ratio is the one a drifting machine speed does not move).
+#[derive(Debug, PartialEq)]
+struct Summary {
+    drawn: f64,
+    undrawn: f64,
+    theirs: Option<f64>,
+    ratio_drawn: Option<f64>,
+    ratio_undrawn: Option<f64>,
+}
+
+fn summarize(rounds: &[Round]) -> Summary {
+    let median = |f: &dyn Fn(&Round) -> f64| super::median(rounds.iter().map(f).collect());
+    let theirs = rounds.iter().all(|r| r.theirs.is_some());
+    let of_theirs = |f: &dyn Fn(&Round, f64) -> f64| {
+        theirs.then(|| median(&|r: &Round| f(r, r.theirs.expect("every round has ALE's"))))
+    };
+    Summary {
+        drawn: median(&|r| r.drawn),
+        undrawn: median(&|r| r.undrawn),
+        theirs: of_theirs(&|_, t| t),
+        ratio_drawn: of_theirs(&|r, t| r.drawn / t),
+        ratio_undrawn: of_theirs(&|r, t| r.undrawn / t),
+    }
 }
 
 pub fn run(args: EmulatorArgs) -> Result<()> {
@@ -64,39 +104,46 @@ pub fn run(args: EmulatorArgs) -> Result<()> {
                 .with_context(|| format!("cannot run {game}"))
                 .map(|t| t.per_second())
         };
-        let drawn = play(true)?;
-        let undrawn = play(false)?;
-        let theirs = if reference {
-            let line = reference::run_script(
-                "tools/ale_bench.py",
-                ALE_BENCH,
-                &["--game".into(), game.clone(), "--seconds".into(), args.seconds.to_string()],
-            )?;
-            reference::json_number(&line, "frames_per_s")
-        } else {
-            None
-        };
+        let mut rounds = Vec::with_capacity(args.rounds);
+        for _ in 0..args.rounds {
+            let drawn = play(true)?;
+            let undrawn = play(false)?;
+            let theirs = if reference {
+                let line = reference::run_script(
+                    "tools/ale_bench.py",
+                    ALE_BENCH,
+                    &["--game".into(), game.clone(), "--seconds".into(), args.seconds.to_string()],
+                )?;
+                reference::json_number(&line, "frames_per_s")
+            } else {
+                None
+            };
+            rounds.push(Round { drawn, undrawn, theirs });
+        }
+        let Summary { drawn, undrawn, theirs, ratio_drawn, ratio_undrawn } = summarize(&rounds);
         let line = if args.json {
             let num = |v: Option<f64>, digits: usize| {
                 v.map_or("null".into(), |v| format!("{v:.digits$}"))
             };
             format!(
-                "{{\"game\": \"{game}\", \"frames_per_s\": {drawn:.1}, \"frames_per_s_undrawn\": {undrawn:.1}, \"ale_frames_per_s\": {}, \"ratio\": {}, \"ratio_undrawn\": {}}}\n",
+                "{{\"game\": \"{game}\", \"rounds\": {}, \"frames_per_s\": {drawn:.1}, \"frames_per_s_undrawn\": {undrawn:.1}, \"ale_frames_per_s\": {}, \"ratio\": {}, \"ratio_undrawn\": {}}}\n",
+                rounds.len(),
                 num(theirs, 1),
-                num(theirs.map(|t| drawn / t), 3),
-                num(theirs.map(|t| undrawn / t), 3),
+                num(ratio_drawn, 3),
+                num(ratio_undrawn, 3),
             )
         } else {
+            let ratio = |r: Option<f64>| r.map_or("-".into(), |r| format!("{r:.2}x"));
             format!(
                 "{game:<16} {drawn:>10.0} {undrawn:>10.0} {:>10} {:>8} {:>8}\n",
                 theirs.map_or("-".into(), |t| format!("{t:.0}")),
-                ratio(drawn, theirs),
-                ratio(undrawn, theirs),
+                ratio(ratio_drawn),
+                ratio(ratio_undrawn),
             )
         };
         emit(&line)?;
-        if let Some(t) = theirs {
-            ratios.push(drawn / t);
+        if let Some(r) = ratio_drawn {
+            ratios.push(r);
             names.push(game.clone());
         }
     }
@@ -145,6 +192,36 @@ fn expand_sets(args: &[String]) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ratios_are_the_medians_of_each_rounds_own() {
+        let round = |drawn, undrawn, theirs| Round { drawn, undrawn, theirs };
+        // The machine slows down 2x in the second round and 4x in the third: every round
+        // says ours is 2x drawn and 3x undrawn, though the medians of the rates say 2x and 2x.
+        let rounds = [
+            round(200.0, 300.0, Some(100.0)),
+            round(100.0, 150.0, Some(50.0)),
+            round(50.0, 75.0, Some(25.0)),
+        ];
+        let s = summarize(&rounds);
+        assert_eq!((s.drawn, s.undrawn, s.theirs), (100.0, 150.0, Some(50.0)));
+        assert_eq!((s.ratio_drawn, s.ratio_undrawn), (Some(2.0), Some(3.0)));
+        let rounds = [round(10.0, 30.0, Some(20.0)), round(40.0, 20.0, Some(10.0))];
+        let s = summarize(&rounds);
+        assert_eq!((s.ratio_drawn, s.ratio_undrawn), (Some(2.25), Some(1.75)));
+        // Without ALE, no ratio.
+        let s = summarize(&[round(10.0, 20.0, None), round(30.0, 40.0, None)]);
+        assert_eq!(
+            s,
+            Summary {
+                drawn: 20.0,
+                undrawn: 30.0,
+                theirs: None,
+                ratio_drawn: None,
+                ratio_undrawn: None
+            }
+        );
+    }
 
     #[test]
     fn named_sets_expand_in_order_without_repeats() {
