@@ -7,7 +7,8 @@
 //! A shared machine's speed drifts by more than the differences measured (2x within minutes
 //! on the 2-core VMs this project is built on), so each game is measured in rounds, each of
 //! them ours drawn, ours undrawn and ALE back to back: a game's ratios are the medians of
-//! the rounds' own ratios, which a drift between rounds does not bias.
+//! the rounds' own ratios, which a drift between rounds does not bias. A first measurement,
+//! not counted, lets the machine's clock come up to speed.
 
 use std::time::Duration;
 
@@ -94,7 +95,7 @@ pub fn run(args: EmulatorArgs) -> Result<()> {
     let duration = Duration::from_secs_f64(args.seconds);
     let games = expand_sets(&args.games);
     let (mut ratios, mut names) = (Vec::new(), Vec::new());
-    for game in &games {
+    for (game_index, game) in games.iter().enumerate() {
         // Any id form names the game; the table and the reference use ALE's id (the
         // emulator benchmark plays raw frames, so an id's env settings do not apply).
         let game = &atari_roms::parse_game_id(game)?.rom.id.to_string();
@@ -104,6 +105,11 @@ pub fn run(args: EmulatorArgs) -> Result<()> {
                 .with_context(|| format!("cannot run {game}"))
                 .map(|t| t.per_second())
         };
+        if game_index == 0 {
+            // The VMs this is measured on run slower for the first second or so of load: one
+            // measurement before the first round is not counted.
+            play(true)?;
+        }
         let mut rounds = Vec::with_capacity(args.rounds);
         for _ in 0..args.rounds {
             let drawn = play(true)?;
