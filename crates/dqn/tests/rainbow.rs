@@ -1,11 +1,12 @@
 //! Rainbow's components (Hessel et al. 2018) in the trainer, on the built-in Catch game: each
 //! alone and all of them together learn it, and a run with all of them resumes bit for bit.
 
-use std::path::Path;
-use std::sync::atomic::AtomicBool;
+mod common;
+
 use std::time::Instant;
 
-use dqn::{Catch, Config, DqnError, Finish, ProgressBar, Trainer, TrainingEnv};
+use common::{catch_env, latest, never, quiet, read};
+use dqn::{Catch, Config, Finish, Trainer, TrainingEnv};
 
 /// Catch's schedule (as the DQN learning test in trainer.rs) over `base`'s components.
 fn catch_config(base: &str, extra: &[&str]) -> Config {
@@ -38,14 +39,6 @@ fn catch_config(base: &str, extra: &[&str]) -> Config {
     .unwrap();
     c.apply_overrides(extra).unwrap();
     c
-}
-
-fn never() -> AtomicBool {
-    AtomicBool::new(false)
-}
-
-fn quiet() -> ProgressBar {
-    ProgressBar::with(false)
 }
 
 /// Trains `config` on Catch and returns the greedy score of its saved model over 100 games
@@ -89,7 +82,10 @@ fn catch_is_learned_by_the_distributional_network() {
 
 #[test]
 fn catch_is_learned_with_noisy_nets_alone() {
-    let config = catch_config("report-run1", &["noisy=true"]);
+    // Noisy nets alone explore only through their noise, which takes longer to settle than
+    // epsilon's schedule: at 20,000 steps one seed of five fell short on the AVX2 kernels
+    // (0.56; the others, and the portable kernels, 1.0), while all reach 1.0 by 25,000.
+    let config = catch_config("report-run1", &["noisy=true", "total_steps=25000"]);
     assert_eq!(config.exploration(), dqn::config::Exploration::Noisy);
     assert_learns("noisy nets", config);
 }
@@ -112,19 +108,6 @@ fn catch_is_learned_with_every_component_together() {
     assert!(config.prioritized && config.distributional && config.noisy && config.n_step == 3);
     assert!(config.dueling && config.double_dqn);
     assert_learns("all of Rainbow's components", config);
-}
-
-fn catch_env(c: &Config) -> Result<Catch, DqnError> {
-    Ok(Catch::new(c.num_envs))
-}
-
-fn read(path: &Path) -> Vec<u8> {
-    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
-fn latest(dir: &Path) -> std::path::PathBuf {
-    let name = std::fs::read_to_string(dir.join("checkpoints/latest")).unwrap();
-    dir.join("checkpoints").join(name.trim())
 }
 
 /// Prioritized replay, n-step returns, the distributional head, noisy nets and LZ4-compressed

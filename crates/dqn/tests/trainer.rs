@@ -1,15 +1,16 @@
 //! The trainer end to end on the built-in Catch game (and briefly on Breakout): learning,
 //! bit-exact resume, Ctrl-C, failed writes, and the run directory's files.
 
+mod common;
+
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use common::{catch_env, latest, never, quiet, read};
 use dqn::tensorboard::read_events;
-use dqn::{
-    Catch, CatchBatch, Config, DqnError, Finish, ObsLayout, ProgressBar, Trainer, TrainingEnv,
-};
+use dqn::{Catch, CatchBatch, Config, DqnError, Finish, ObsLayout, Trainer, TrainingEnv};
 
 fn catch_config(extra: &[&str]) -> Config {
     let mut c = Config::preset("report-run1").unwrap();
@@ -33,27 +34,6 @@ fn catch_config(extra: &[&str]) -> Config {
     .unwrap();
     c.apply_overrides(extra).unwrap();
     c
-}
-
-fn quiet() -> ProgressBar {
-    ProgressBar::with(false)
-}
-
-fn never() -> AtomicBool {
-    AtomicBool::new(false)
-}
-
-fn catch_env(c: &Config) -> Result<Catch, DqnError> {
-    Ok(Catch::new(c.num_envs))
-}
-
-fn read(path: &Path) -> Vec<u8> {
-    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
-fn latest(dir: &Path) -> std::path::PathBuf {
-    let name = std::fs::read_to_string(dir.join("checkpoints/latest")).unwrap();
-    dir.join("checkpoints").join(name.trim())
 }
 
 /// The CSV without its timing columns (steps_per_s, wall_time).
