@@ -223,8 +223,13 @@ mod tests {
             store, 0x80,            // STx $80
             0x4c, 0x00, 0xf0,       // JMP $F000
         ];
+        rom_at_f000(&code)
+    }
+
+    /// A 4 KiB ROM holding `code` at $F000, where the reset vector points, and NOPs after it.
+    fn rom_at_f000(code: &[u8]) -> Vec<u8> {
         let mut rom = vec![0xea; 4096];
-        rom[..code.len()].copy_from_slice(&code);
+        rom[..code.len()].copy_from_slice(code);
         rom[0xffc] = 0x00;
         rom[0xffd] = 0xf0;
         rom
@@ -302,10 +307,7 @@ mod tests {
                         store, 0x80,
                         0x4c, 0x00, 0xf0,
                     ];
-                    let mut rom = vec![0xea; 4096];
-                    rom[..code.len()].copy_from_slice(&code);
-                    rom[0xffc] = 0x00;
-                    rom[0xffd] = 0xf0;
+                    let rom = rom_at_f000(&code);
                     let mut skipped = Console::new(&rom, "not an ALE ROM").unwrap();
                     let mut executed = skipped.clone();
                     for round in 0..40 {
@@ -329,10 +331,7 @@ mod tests {
         // And the shortcut does skip: `LDX #100; DEX; BPL *-1; JMP` over and over, with and
         // without it, ends in the same state after far fewer bus reads.
         let code = [0xa2, 100, 0xca, 0x10, 0xfd, 0x4c, 0x00, 0xf0];
-        let mut rom = vec![0xea; 4096];
-        rom[..code.len()].copy_from_slice(&code);
-        rom[0xffc] = 0x00;
-        rom[0xffd] = 0xf0;
+        let rom = rom_at_f000(&code);
         let mut reads = [0; 2];
         let mut ends = Vec::new();
         for (skip, reads) in [true, false].into_iter().zip(&mut reads) {
