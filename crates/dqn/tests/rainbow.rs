@@ -3,10 +3,8 @@
 
 mod common;
 
-use std::time::Instant;
-
-use common::{catch_env, latest, never, quiet, read};
-use dqn::{Catch, Config, Finish, Trainer, TrainingEnv};
+use common::{catch_env, latest, learned_score, never, quiet, read};
+use dqn::{Catch, Config, Finish, Trainer};
 
 /// Catch's schedule (as the DQN learning test in trainer.rs) over `base`'s components.
 fn catch_config(base: &str, extra: &[&str]) -> Config {
@@ -39,25 +37,6 @@ fn catch_config(base: &str, extra: &[&str]) -> Config {
     .unwrap();
     c.apply_overrides(extra).unwrap();
     c
-}
-
-/// Trains `config` on Catch and returns the greedy score of its saved model over 100 games
-/// (a noisy network plays with its mean weights, as `eval` does).
-fn learned_score(what: &str, config: Config) -> f64 {
-    let started = Instant::now();
-    let dir = tempfile::tempdir().unwrap();
-    let mut t = Trainer::new(config, Catch::new(1), dir.path()).unwrap();
-    let summary = t.run(&never(), &mut quiet()).unwrap();
-    assert_eq!(summary.finish, Finish::Completed);
-    let mut net = qnet::QNet::from_file(
-        &dqn::network_spec(t.config(), t.env().layout()).unwrap(),
-        dqn::CATCH_ACTIONS,
-        &dir.path().join("model.safetensors"),
-    )
-    .unwrap();
-    let score = dqn::eval::mean_score(&mut net, &mut Catch::new(4), 100, 12345, 0.0).unwrap();
-    eprintln!("catch with {what}: mean greedy score {score} after {:.1?}", started.elapsed());
-    score
 }
 
 fn assert_learns(what: &str, config: Config) {

@@ -6,9 +6,9 @@ mod common;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use common::{catch_env, latest, never, quiet, read};
+use common::{catch_env, latest, learned_score, never, quiet, read};
 use dqn::tensorboard::read_events;
 use dqn::{Catch, CatchBatch, Config, DqnError, Finish, ObsLayout, Trainer, TrainingEnv};
 
@@ -90,25 +90,13 @@ fn assert_same_run(a: &Path, b: &Path) {
 
 #[test]
 fn catch_is_learned_by_the_same_loop_that_trains_on_atari() {
-    let started = Instant::now();
-    let dir = tempfile::tempdir().unwrap();
     let config = catch_config(&[
         "total_steps=20000",
         "buffer_size=10000",
         "train_frequency=1",
         "checkpoint_every=10000",
     ]);
-    let mut t = Trainer::new(config, Catch::new(1), dir.path()).unwrap();
-    let summary = t.run(&never(), &mut quiet()).unwrap();
-    assert_eq!(summary.finish, Finish::Completed);
-    let mut net = qnet::QNet::from_file(
-        &dqn::network_spec(t.config(), t.env().layout()).unwrap(),
-        dqn::CATCH_ACTIONS,
-        &dir.path().join("model.safetensors"),
-    )
-    .unwrap();
-    let score = dqn::eval::mean_score(&mut net, &mut Catch::new(4), 100, 12345, 0.0).unwrap();
-    eprintln!("catch: mean greedy score {score} over 100 games after {:.1?}", started.elapsed());
+    let score = learned_score("DQN", config);
     assert!(score >= 0.9, "mean greedy score {score}");
 }
 
