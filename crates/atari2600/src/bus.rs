@@ -119,23 +119,17 @@ impl cpu::Bus for SystemBus {
             return None;
         }
         // The values each loop goes round again on (BIT's N flag is the value's bit 7; BIT with
-        // BNE tests A too, which is not skipped). Reads of 0 or 1 from the timer are left to the
-        // CPU: they are next to the timer's expiry.
-        let accept = match (branch, load) {
-            (0xd0, 0x2c) => return None,
-            (0xd0, _) => 2..=255,
-            (0x10, _) => 2..=127,
-            (0x30, _) => 128..=255,
+        // BNE tests A too, which is not skipped). The flag reads only 0 or 0x80; reads of 0 or
+        // 1 from the timer are left to the CPU: they are next to the timer's expiry.
+        let flag = addr & 0x01 != 0;
+        let accept = match (branch, load, flag) {
+            (0xd0, 0x2c, _) => return None,
+            (0xd0 | 0x30, _, true) => 0x80..=0x80,
+            (0x10, _, true) => 0..=0,
+            (0xd0, _, false) => 2..=255,
+            (0x10, _, false) => 2..=127,
+            (0x30, _, false) => 128..=255,
             _ => return None,
-        };
-        let accept = if addr & 0x01 == 0 {
-            accept
-        } else {
-            // The flag reads only 0 or 0x80.
-            match branch {
-                0xd0 | 0x30 => 0x80..=0x80,
-                _ => 0..=0,
-            }
         };
         let first = self.cycles.wrapping_add(first_read);
         let (iterations, last) = self.riot.steady_reads(first, period, max, addr, accept)?;

@@ -458,8 +458,8 @@ impl Cpu {
     pub fn execute<B: Bus>(&mut self, bus: &mut B, count: u32) -> bool {
         // The registers are copied into a local for the run: nothing outside this call can see
         // a local, so the compiler keeps them in host registers instead of storing and
-        // reloading them through `self` around every access. (Measured: 3-9% less time per
-        // frame on CPU-bound games.)
+        // reloading them through `self` around every access. (Measured: 2-8% less time per
+        // frame on CPU-bound games, Pong and Ms. Pac-Man.)
         let mut cpu = self.clone();
         let running = cpu.run(bus, count);
         *self = cpu;
@@ -525,25 +525,11 @@ impl Cpu {
         }
         bus.add_cycles(n * period);
         bus.set_data_bus(0xfb); // the branch's operand, the last byte each iteration fetches
-        let v = idle.last;
         match idle.load {
-            0x2c => {
-                self.n = v & 0x80 != 0;
-                self.v = v & 0x40 != 0;
-                self.not_z = self.a & v != 0;
-            }
-            0xae => {
-                self.x = v;
-                self.set_nz(v);
-            }
-            0xac => {
-                self.y = v;
-                self.set_nz(v);
-            }
-            _ => {
-                self.a = v;
-                self.set_nz(v);
-            }
+            0x2c => self.bit(idle.last),
+            0xae => self.ldx(idle.last),
+            0xac => self.ldy(idle.last),
+            _ => self.lda(idle.last),
         }
         self.ir = idle.branch;
         n
@@ -562,11 +548,11 @@ impl Cpu {
         else {
             return 0;
         };
-        let (start, step) = match count {
-            0xca => (self.x, 0xff), // DEX
-            0x88 => (self.y, 0xff), // DEY
-            0xe8 => (self.x, 0x01), // INX
-            0xc8 => (self.y, 0x01), // INY
+        let (counts_x, step) = match count {
+            0xca => (true, 0xff),  // DEX
+            0x88 => (false, 0xff), // DEY
+            0xe8 => (true, 0x01),  // INX
+            0xc8 => (false, 0x01), // INY
             _ => return 0,
         };
         let again = |v: u8| match branch {
@@ -576,7 +562,7 @@ impl Cpu {
             _ => false,
         };
         // Each branch fails on some value, so this stops within 255 iterations.
-        let mut v = start;
+        let mut v = if counts_x { self.x } else { self.y };
         let mut n = 0;
         while n < max && again(v.wrapping_add(step)) {
             v = v.wrapping_add(step);
@@ -589,11 +575,11 @@ impl Cpu {
         let period = if (pc ^ pc.wrapping_add(3)) & 0xff00 != 0 { 6 } else { 5 };
         bus.add_cycles(n * period);
         bus.set_data_bus(0xfd); // the branch's operand, the last byte each iteration fetches
-        match count {
-            0xca | 0xe8 => self.x = v,
-            _ => self.y = v,
+        if counts_x {
+            self.ldx(v);
+        } else {
+            self.ldy(v);
         }
-        self.set_nz(v);
         self.ir = branch;
         n
     }

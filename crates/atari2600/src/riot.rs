@@ -135,7 +135,7 @@ impl Riot {
                 let zero_until =
                     if self.timer_read_after_interrupt { i64::MAX } else { (timer << shift) - 1 };
                 if accept.contains(&0) && d0 <= zero_until {
-                    (count_until(zero_until.min(d0 + max as i64 * period)), 0)
+                    (count_until(zero_until), 0)
                 } else if accept.contains(&0x80) && d0 > zero_until {
                     (max, 0x80)
                 } else {

@@ -239,9 +239,9 @@ pub struct Cartridge {
     /// Window offsets whose reads have no side effect.
     fast: std::ops::Range<u16>,
     /// `fast.end` when `fast` starts at 0, else 0: the bound of the one comparison a read
-    /// makes before it goes straight to `window` (two bounds, loaded from memory at every
-    /// opcode and operand fetch, cost the interpreter up to a quarter of its time). DPC's
-    /// window (which starts above its registers) is read through `peek_slow`.
+    /// makes before it goes straight to `window` (checking both bounds of `fast`, loaded from
+    /// memory at every opcode and operand fetch, made frames 7-10% slower). DPC's window
+    /// (which starts above its registers) is read through `peek_slow`.
     fast_end: u16,
     /// The end of the SuperChip RAM ports (0 without a SuperChip).
     ports_end: u16,
