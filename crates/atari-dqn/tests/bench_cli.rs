@@ -87,6 +87,13 @@ fn emulator_takes_every_id_form_and_named_sets() {
     let (ok, _, err) =
         atari_dqn(&["bench", "emulator", "--no-reference", "--seconds", "0.05", "--games", "pogn"]);
     assert!(!ok && err.contains("did you mean pong"), "{err}");
+    // A wrong id anywhere in the list is refused before any game is measured.
+    let args = ["bench", "emulator", "--no-reference", "--seconds", "5", "--games", "pong,pogn"];
+    let start = Instant::now();
+    let (ok, out, err) = atari_dqn(&args);
+    assert!(!ok && err.contains("did you mean pong"), "{err}");
+    assert!(!out.contains("pong "), "pong was measured first: {out}");
+    assert!(start.elapsed() < Duration::from_secs(5), "something was measured");
 }
 
 /// `bench train --preset` times any training preset (Rainbow's and DER's print their own

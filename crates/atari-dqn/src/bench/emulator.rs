@@ -63,17 +63,18 @@ struct Summary {
 }
 
 fn summarize(rounds: &[Round]) -> Summary {
-    let median = |f: &dyn Fn(&Round) -> f64| super::median(rounds.iter().map(f).collect());
-    let theirs = rounds.iter().all(|r| r.theirs.is_some());
-    let of_theirs = |f: &dyn Fn(&Round, f64) -> f64| {
-        theirs.then(|| median(&|r: &Round| f(r, r.theirs.expect("every round has ALE's"))))
+    let ours = |f: fn(&Round) -> f64| super::median(rounds.iter().map(f).collect());
+    // `None` unless every round has ALE's figure.
+    let of_theirs = |f: fn(&Round, f64) -> f64| {
+        let values: Option<Vec<f64>> = rounds.iter().map(|r| r.theirs.map(|t| f(r, t))).collect();
+        values.map(super::median)
     };
     Summary {
-        drawn: median(&|r| r.drawn),
-        undrawn: median(&|r| r.undrawn),
-        theirs: of_theirs(&|_, t| t),
-        ratio_drawn: of_theirs(&|r, t| r.drawn / t),
-        ratio_undrawn: of_theirs(&|r, t| r.undrawn / t),
+        drawn: ours(|r| r.drawn),
+        undrawn: ours(|r| r.undrawn),
+        theirs: of_theirs(|_, t| t),
+        ratio_drawn: of_theirs(|r, t| r.drawn / t),
+        ratio_undrawn: of_theirs(|r, t| r.undrawn / t),
     }
 }
 
@@ -86,6 +87,13 @@ pub fn run(args: EmulatorArgs) -> Result<()> {
             reference::python().to_string_lossy()
         );
     }
+    // Any id form names the game; the table and the reference use ALE's id (the emulator
+    // benchmark plays raw frames, so an id's env settings do not apply). Every id is checked
+    // before anything is measured.
+    let games = expand_sets(&args.games)
+        .iter()
+        .map(|g| Ok(atari_roms::parse_game_id(g)?.rom.id.to_string()))
+        .collect::<Result<Vec<String>>>()?;
     if !args.json {
         emit(&format!(
             "frames/s on one core, random actions\n{:<16} {:>10} {:>10} {:>10} {:>8} {:>8}\n",
@@ -93,12 +101,8 @@ pub fn run(args: EmulatorArgs) -> Result<()> {
         ))?;
     }
     let duration = Duration::from_secs_f64(args.seconds);
-    let games = expand_sets(&args.games);
     let (mut ratios, mut names) = (Vec::new(), Vec::new());
     for (game_index, game) in games.iter().enumerate() {
-        // Any id form names the game; the table and the reference use ALE's id (the
-        // emulator benchmark plays raw frames, so an id's env settings do not apply).
-        let game = &atari_roms::parse_game_id(game)?.rom.id.to_string();
         let rom = store.load_or_install(game, |m| say!("note: {m}"))?;
         let play = |draw| {
             ale::bench::random_play(&rom.bytes, &rom.md5, duration, 0, draw)
