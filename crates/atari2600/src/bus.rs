@@ -4,7 +4,7 @@
 //! cartridge; otherwise A7 clear selects the TIA, and A7 set selects the RIOT, whose RAM
 //! answers when A9 is clear and whose registers answer when it is set.
 
-use crate::cart::Cartridge;
+use crate::cart::{CartKind, Cartridge};
 use crate::cpu::{self, IdleLoop};
 use crate::input::Input;
 use crate::random::Mt19937;
@@ -145,6 +145,60 @@ impl cpu::Bus for SystemBus {
     }
 }
 
+/// The system bus of an FE cartridge, for running the CPU: its cartridge reads, all plain,
+/// take one load each ([`Cartridge::peek_fe`]). A separate bus, not a test of the scheme in
+/// every read, so that the other schemes' reads stay as short as they are.
+pub struct AddressLine13<'a>(&'a mut SystemBus);
+
+impl<'a> AddressLine13<'a> {
+    /// `None` unless the cartridge is FE.
+    pub fn new(bus: &'a mut SystemBus) -> Option<Self> {
+        (bus.cart.kind() == CartKind::FE).then_some(AddressLine13(bus))
+    }
+}
+
+impl cpu::Bus for AddressLine13<'_> {
+    #[inline(always)]
+    fn peek(&mut self, addr: u16) -> u8 {
+        if addr & 0x1000 == 0 {
+            return self.0.peek(addr);
+        }
+        let v = self.0.cart.peek_fe(addr);
+        self.0.data_bus = v;
+        v
+    }
+    #[inline(always)]
+    fn poke(&mut self, addr: u16, value: u8, last_access_was_read: bool) {
+        self.0.poke(addr, value, last_access_was_read)
+    }
+    #[inline(always)]
+    fn add_cycles(&mut self, cycles: u32) {
+        self.0.add_cycles(cycles)
+    }
+    #[inline(always)]
+    fn stop_requested(&self) -> bool {
+        self.0.stop_requested()
+    }
+    fn clear_stop(&mut self) {
+        self.0.clear_stop()
+    }
+    fn idle_iterations(
+        &mut self,
+        pc: u16,
+        first_read: u32,
+        period: u32,
+        max: u32,
+    ) -> Option<IdleLoop> {
+        self.0.idle_iterations(pc, first_read, period, max)
+    }
+    fn set_data_bus(&mut self, value: u8) {
+        self.0.set_data_bus(value)
+    }
+    fn rom_byte(&self, addr: u16) -> Option<u8> {
+        self.0.rom_byte(addr)
+    }
+}
+
 crate::persist_fields!(SystemBus { cycles, data_bus, riot, tia, cart, input, rng, stop });
 
 #[cfg(test)]
@@ -227,6 +281,69 @@ mod tests {
         rom[0xffc] = 0x00;
         rom[0xffd] = 0xf0;
         rom
+    }
+
+    /// An 8 KiB image that detects as FE, each byte different from its neighbours and from the
+    /// byte at the same offset in the other bank.
+    fn fe_image() -> Vec<u8> {
+        let mut img: Vec<u8> = (0..8192u32).map(|i| (i * 7 + (i >> 12) * 101) as u8).collect();
+        img[100..105].copy_from_slice(&[0x20, 0x00, 0xd0, 0xc6, 0xc5]);
+        img
+    }
+
+    #[test]
+    fn fe_reads_through_address_line_13_equal_the_general_path() {
+        let mut general = Console::new(&fe_image(), "not an ALE ROM").unwrap();
+        let mut fast = general.clone();
+        assert!(AddressLine13::new(&mut Console::new(&rom_at_f000(&[]), "").unwrap().bus).is_none());
+        let mut line13 = AddressLine13::new(&mut fast.bus).unwrap();
+        for addr in 0..=u16::MAX {
+            // Only cartridge reads differ between the two buses; RIOT and TIA reads are shared
+            // code with side effects, so they are left out.
+            if addr & 0x1000 == 0 {
+                continue;
+            }
+            let want = general.bus.peek(addr);
+            assert_eq!(line13.peek(addr), want, "{addr:#06x}");
+            assert_eq!(line13.0.data_bus, want, "{addr:#06x}");
+            assert_eq!(line13.rom_byte(addr), Some(want), "{addr:#06x}");
+        }
+    }
+
+    #[test]
+    fn fe_code_runs_alike_on_both_buses() {
+        // A loop at $F000 (first bank) that calls a subroutine at $D100 (second bank), which
+        // loads from both banks and returns; the bus the CPU runs on must not matter.
+        let mut img = fe_image();
+        #[rustfmt::skip]
+        let first = [
+            0x20, 0x00, 0xd1,       // JSR $D100
+            0x85, 0x80,             // STA $80
+            0xe6, 0x81,             // INC $81
+            0x4c, 0x00, 0xf0,       // JMP $F000
+        ];
+        #[rustfmt::skip]
+        let second = [
+            0xa6, 0x81,             // LDX $81
+            0xbd, 0x00, 0xf8,       // LDA $F800,X (first bank)
+            0x7d, 0x00, 0xd8,       // ADC $D800,X (second bank)
+            0x60,                   // RTS
+        ];
+        img[..first.len()].copy_from_slice(&first);
+        img[4096 + 0x100..][..second.len()].copy_from_slice(&second);
+        img[0xffc] = 0x00;
+        img[0xffd] = 0xf0;
+        let mut general = Console::new(&img, "not an ALE ROM").unwrap();
+        assert_eq!(general.cart_kind(), CartKind::FE);
+        let mut fast = general.clone();
+        for round in 0..100 {
+            general.cpu.execute(&mut general.bus, 37);
+            fast.cpu.execute(&mut AddressLine13::new(&mut fast.bus).unwrap(), 37);
+            assert_eq!(general.cpu, fast.cpu, "round {round}");
+            assert_eq!(general.bus.cycles, fast.bus.cycles, "round {round}");
+            assert_eq!(general.bus.riot, fast.bus.riot, "round {round}");
+        }
+        assert!(general.bus.riot.ram[1] > 50, "the loop went round");
     }
 
     #[test]

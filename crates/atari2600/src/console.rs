@@ -1,6 +1,6 @@
 //! The whole console: CPU plus bus, powered on and reset the way ALE's Stella does it.
 
-use crate::bus::SystemBus;
+use crate::bus::{AddressLine13, SystemBus};
 use crate::cart::{CartError, CartKind, Cartridge};
 use crate::cpu::Cpu;
 use crate::input::Input;
@@ -148,7 +148,10 @@ impl Console {
             self.bus.tia.start_frame(clocks);
         }
         self.bus.tia.begin_update();
-        self.cpu.execute(&mut self.bus, INSTRUCTIONS_PER_UPDATE);
+        match AddressLine13::new(&mut self.bus) {
+            Some(mut fe) => self.cpu.execute(&mut fe, INSTRUCTIONS_PER_UPDATE),
+            None => self.cpu.execute(&mut self.bus, INSTRUCTIONS_PER_UPDATE),
+        };
         self.bus.tia.finish_update(self.bus.cycles);
     }
 

@@ -216,6 +216,10 @@ pub fn detect(image: &[u8]) -> Result<CartKind, CartError> {
     }
 }
 
+/// The window's length: FE's two banks sit at the offsets `addr & 0x2fff` gives (see
+/// [`fe::fill_window`]); every other scheme uses only the first 4 KiB.
+const WINDOW_LEN: usize = 0x3000;
+
 /// A cartridge plugged into the console.
 ///
 /// The CPU sees a 4 KiB window made of four 1 KiB slices of the ROM image: a 4 KiB bank is
@@ -230,7 +234,7 @@ pub struct Cartridge {
     /// What a read of each window offset returns when it has no side effect: the current
     /// slices, with the SuperChip RAM over its read port. Kept up to date at every switch and
     /// RAM write, so that such a read is one load at a fixed place.
-    window: [u8; 4096],
+    window: [u8; WINDOW_LEN],
     /// The image offset of each 1 KiB slice of the window.
     slices: [usize; 4],
     kind: CartKind,
@@ -241,7 +245,8 @@ pub struct Cartridge {
     /// `fast.end` when `fast` starts at 0, else 0: the bound of the one comparison a read
     /// makes before it goes straight to `window` (checking both bounds of `fast`, loaded from
     /// memory at every opcode and operand fetch, made frames 7-10% slower). DPC's window
-    /// (which starts above its registers) is read through `peek_slow`.
+    /// (which starts above its registers) is read through `peek_slow`, and so is FE's when
+    /// the CPU does not run through [`Cartridge::peek_fe`].
     fast_end: u16,
     /// The end of the SuperChip RAM ports (0 without a SuperChip).
     ports_end: u16,
@@ -281,7 +286,7 @@ impl Cartridge {
             _ => image.to_vec(),
         };
         let mut cart = Cartridge {
-            window: [0; 4096],
+            window: [0; WINDOW_LEN],
             image: program,
             slices: [0; 4],
             kind,
@@ -335,6 +340,10 @@ impl Cartridge {
 
     /// Rebuilds `window` from the current slices and the RAM.
     fn refresh_window(&mut self) {
+        if self.kind == CartKind::FE {
+            fe::fill_window(&self.image, &mut self.window);
+            return;
+        }
         for (segment, &offset) in self.slices.iter().enumerate() {
             self.window[segment * 1024..][..1024]
                 .copy_from_slice(&self.image[offset..offset + 1024]);
@@ -401,6 +410,15 @@ impl Cartridge {
         self.peek_slow(addr, cycles)
     }
 
+    /// [`Cartridge::peek`] for an FE cartridge (meaningless for any other), where every read is a
+    /// plain ROM read of the bank address line A13 selects: one load, which the CPU takes
+    /// when it runs through `crate::bus::AddressLine13`. (Through `peek`, every FE read took
+    /// the slow path: Robotank spent 22% of its time there.)
+    #[inline(always)]
+    pub fn peek_fe(&self, addr: u16) -> u8 {
+        self.window[(addr & fe::WINDOW_MASK) as usize]
+    }
+
     /// The byte a read of `addr` returns, if that read is a plain ROM read (no hotspot, no RAM
     /// port): for looking at code without touching the machine.
     pub fn rom_byte(&self, addr: u16) -> Option<u8> {
@@ -410,7 +428,7 @@ impl Cartridge {
         }
         if self.kind == CartKind::FE {
             // FE has no hotspot: every read is a plain ROM read, of the bank A13 selects.
-            return Some(self.image[fe::image_offset(addr)]);
+            return Some(self.window[(addr & fe::WINDOW_MASK) as usize]);
         }
         (offset >= self.ports_end && self.fast.contains(&offset))
             .then(|| self.window[offset as usize])
@@ -424,7 +442,7 @@ impl Cartridge {
             return self.window[offset as usize];
         }
         match self.kind {
-            CartKind::FE => self.image[fe::image_offset(addr)],
+            CartKind::FE => self.window[(addr & fe::WINDOW_MASK) as usize],
             CartKind::DPC => {
                 let (value, bank) = self.dpc.peek(offset, cycles);
                 if let Some(b) = bank {
