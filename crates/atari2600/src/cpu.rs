@@ -51,6 +51,7 @@ pub trait Bus {
     /// Advances the system clock by `cycles` CPU cycles.
     fn add_cycles(&mut self, cycles: u32);
     /// True once a device asked the CPU to stop after the current instruction (end of frame).
+    /// Devices ask only when written to: the CPU tests this after its writes alone.
     fn stop_requested(&self) -> bool;
     /// Clears a stop request before a new run.
     fn clear_stop(&mut self);
@@ -142,6 +143,10 @@ pub struct Cpu {
     pub c: bool,
     /// Set by a JAM opcode; the CPU then executes nothing until the next reset.
     pub jammed: bool,
+    /// Instructions left in the current `execute` (0 outside one). A write after which a
+    /// device requests a stop zeroes it, so that the run loop tests only this count (a host
+    /// register) after each instruction instead of also loading the bus's stop flag.
+    left: u32,
 }
 
 impl Default for Cpu {
@@ -161,6 +166,7 @@ impl Default for Cpu {
             not_z: true,
             c: false,
             jammed: false,
+            left: 0,
         }
     }
 }
@@ -224,6 +230,16 @@ impl Cpu {
     #[inline(always)]
     fn poke<B: Bus>(&mut self, bus: &mut B, addr: u16, value: u8) {
         bus.poke(addr, value, true);
+        self.stop_if_requested(bus);
+    }
+
+    /// Ends the run after this instruction if the write just made asked for it (see `left`).
+    /// Only writes do: the TIA requests the stop when VSYNC is written or a frame overruns.
+    #[inline(always)]
+    fn stop_if_requested<B: Bus>(&mut self, bus: &B) {
+        if bus.stop_requested() {
+            self.left = 0;
+        }
     }
 
     #[inline(always)]
@@ -315,6 +331,7 @@ impl Cpu {
     #[inline(always)]
     fn push_after_write<B: Bus>(&mut self, bus: &mut B, v: u8) {
         bus.poke(0x0100 + self.sp as u16, v, false);
+        self.stop_if_requested(bus);
         self.sp = self.sp.wrapping_sub(1);
     }
 
@@ -474,31 +491,29 @@ impl Cpu {
             return false;
         }
         bus.clear_stop();
-        let mut left = count;
-        while left > 0 {
-            left -= 1;
+        self.left = count;
+        while self.left > 0 {
+            self.left -= 1;
             match self.step(bus) {
                 Stepped::Done => {}
                 Stepped::Jam => {
                     self.jammed = true;
+                    self.left = 0;
                     return false;
                 }
                 // A taken `BNE/BPL/BMI *-3` may close a loop that polls the RIOT timer; its
                 // iterations until the timer is about to change the outcome are skipped at once.
                 Stepped::BackBy5 => {
-                    if left >= 2 {
-                        left -= self.skip_idle_loop(bus, left / 2) * 2;
+                    if self.left >= 2 {
+                        self.left -= self.skip_idle_loop(bus, self.left / 2) * 2;
                     }
                 }
                 // A taken `BNE/BPL/BMI *-1` may close a delay loop counting X or Y.
                 Stepped::BackBy3 => {
-                    if left >= 2 {
-                        left -= self.skip_delay_loop(bus, left / 2) * 2;
+                    if self.left >= 2 {
+                        self.left -= self.skip_delay_loop(bus, self.left / 2) * 2;
                     }
                 }
-            }
-            if bus.stop_requested() {
-                break;
             }
         }
         true
@@ -1184,6 +1199,9 @@ mod tests {
         mem: Vec<u8>,
         cycles: u32,
         writes: Vec<(u16, u8)>,
+        /// A write here requests a stop, as a VSYNC write does on the console.
+        stop_at: Option<u16>,
+        stop: bool,
     }
 
     impl Flat {
@@ -1192,7 +1210,7 @@ mod tests {
             mem[at as usize..at as usize + code.len()].copy_from_slice(code);
             mem[0xfffc] = at as u8;
             mem[0xfffd] = (at >> 8) as u8;
-            Flat { mem, cycles: 0, writes: Vec::new() }
+            Flat { mem, cycles: 0, writes: Vec::new(), stop_at: None, stop: false }
         }
     }
 
@@ -1203,14 +1221,46 @@ mod tests {
         fn poke(&mut self, addr: u16, value: u8, _: bool) {
             self.mem[addr as usize] = value;
             self.writes.push((addr, value));
+            self.stop |= self.stop_at == Some(addr);
         }
         fn add_cycles(&mut self, cycles: u32) {
             self.cycles += cycles;
         }
         fn stop_requested(&self) -> bool {
-            false
+            self.stop
         }
-        fn clear_stop(&mut self) {}
+        fn clear_stop(&mut self) {
+            self.stop = false;
+        }
+    }
+
+    #[test]
+    fn a_stop_requested_by_a_write_ends_the_run_after_that_instruction() {
+        // Through a store, a read-modify-write, a plain push and JSR's second push (made right
+        // after a write): each ends the run of 1,000 instructions right after itself.
+        #[rustfmt::skip]
+        let cases: [(&[u8], u16, u16); 4] = [
+            (&[0xea, 0xa9, 0x01, 0x85, 0x20, 0xea], 0x0020, 0x1005), // NOP; LDA #1; STA $20
+            (&[0xea, 0xe6, 0x21, 0xea], 0x0021, 0x1003),             // NOP; INC $21
+            (&[0xa2, 0x30, 0x9a, 0x48, 0xea], 0x0130, 0x1004),       // LDX #$30; TXS; PHA
+            (&[0xa2, 0x30, 0x9a, 0x20, 0x00, 0x20], 0x012f, 0x2000), // ...; JSR $2000
+        ];
+        for (code, stop_at, pc) in cases {
+            let mut bus = Flat::with_program(0x1000, code);
+            bus.mem[0x1000 + code.len()..0x2000].fill(0xea);
+            bus.mem[0x2000..0x3000].fill(0xea);
+            bus.stop_at = Some(stop_at);
+            let mut cpu = Cpu::default();
+            cpu.reset(&mut bus);
+            assert!(cpu.execute(&mut bus, 1000));
+            assert_eq!(cpu.pc, pc, "stop at {stop_at:#06x}");
+            assert_eq!(cpu.left, 0, "no count is left over outside a run");
+            // The next run starts afresh and goes its full length.
+            bus.stop_at = None;
+            let before = bus.cycles;
+            assert!(cpu.execute(&mut bus, 10));
+            assert_eq!(bus.cycles - before, 20, "ten NOPs");
+        }
     }
 
     fn run(code: &[u8], steps: usize) -> (Cpu, Flat) {
