@@ -136,8 +136,14 @@ impl cpu::Bus for SystemBus {
         Some(IdleLoop { iterations, last, load, branch })
     }
 
+    #[inline(always)]
     fn set_data_bus(&mut self, value: u8) {
         self.data_bus = value;
+    }
+
+    #[inline(always)]
+    fn code_word(&self, pc: u16) -> Option<u32> {
+        self.cart.code_word(pc)
     }
 
     fn rom_byte(&self, addr: u16) -> Option<u8> {
@@ -191,8 +197,13 @@ impl cpu::Bus for AddressLine13<'_> {
     ) -> Option<IdleLoop> {
         self.0.idle_iterations(pc, first_read, period, max)
     }
+    #[inline(always)]
     fn set_data_bus(&mut self, value: u8) {
         self.0.set_data_bus(value)
+    }
+    #[inline(always)]
+    fn code_word(&self, pc: u16) -> Option<u32> {
+        self.0.cart.code_word_fe(pc)
     }
     fn rom_byte(&self, addr: u16) -> Option<u8> {
         self.0.rom_byte(addr)
@@ -281,6 +292,86 @@ mod tests {
         rom[0xffc] = 0x00;
         rom[0xffd] = 0xf0;
         rom
+    }
+
+    /// The system bus with every instruction's code read byte by byte through it: what the
+    /// CPU does when [`cpu::Bus::code_word`] says `None`.
+    struct ByteByByte<'a>(&'a mut SystemBus);
+
+    impl Bus for ByteByByte<'_> {
+        fn peek(&mut self, addr: u16) -> u8 {
+            self.0.peek(addr)
+        }
+        fn poke(&mut self, addr: u16, value: u8, last_access_was_read: bool) {
+            self.0.poke(addr, value, last_access_was_read)
+        }
+        fn add_cycles(&mut self, cycles: u32) {
+            self.0.add_cycles(cycles)
+        }
+        fn stop_requested(&self) -> bool {
+            self.0.stop_requested()
+        }
+        fn clear_stop(&mut self) {
+            self.0.clear_stop()
+        }
+        fn idle_iterations(
+            &mut self,
+            pc: u16,
+            first_read: u32,
+            period: u32,
+            max: u32,
+        ) -> Option<IdleLoop> {
+            self.0.idle_iterations(pc, first_read, period, max)
+        }
+        fn set_data_bus(&mut self, value: u8) {
+            self.0.set_data_bus(value)
+        }
+        fn rom_byte(&self, addr: u16) -> Option<u8> {
+            self.0.rom_byte(addr)
+        }
+    }
+
+    #[test]
+    fn instructions_run_from_code_words_as_from_bytes_read_through_the_bus() {
+        // Random code (JAMs made NOPs so that runs go on) in a 4K cartridge, in an F8 one
+        // whose hotspots it hits at random, and in a SuperChip one whose RAM it may run.
+        for (seed, size) in [(1, 4096), (2, 4096), (3, 8192), (4, 8192), (5, 16384)] {
+            let mut rng = Mt19937::new(seed);
+            let mut rom: Vec<u8> = (0..size).map(|_| rng.next_u32() as u8).collect();
+            for b in rom.iter_mut() {
+                if *b & 0x0f == 0x02 && *b & 0x90 != 0x80 {
+                    *b = 0xea;
+                }
+            }
+            if seed == 5 {
+                // F6 with a SuperChip: the RAM window holds one repeated byte in every bank.
+                for bank in rom.chunks_mut(4096) {
+                    bank[..256].fill(0x00);
+                }
+            }
+            for bank in rom.chunks_mut(4096) {
+                bank[0xffc..].copy_from_slice(&[0x00, 0xf1, 0x00, 0xf1]);
+            }
+            let mut words = Console::new(&rom, "not an ALE ROM").unwrap();
+            let mut bytes = words.clone();
+            for round in 0..3000 {
+                let n = 1 + round % 9;
+                let a = words.cpu.execute(&mut words.bus, n);
+                let b = bytes.cpu.execute(&mut ByteByByte(&mut bytes.bus), n);
+                let what = format!("seed {seed}, round {round}");
+                assert_eq!(a, b, "{what}");
+                assert_eq!(words.cpu, bytes.cpu, "{what}");
+                assert_eq!(words.bus.cycles, bytes.bus.cycles, "{what}");
+                assert_eq!(words.bus.data_bus, bytes.bus.data_bus, "{what}");
+                assert_eq!(words.bus.riot, bytes.bus.riot, "{what}");
+                assert_eq!(words.bus.cart.bank(), bytes.bus.cart.bank(), "{what}");
+                assert_eq!(words.bus.cart.ram(), bytes.bus.cart.ram(), "{what}");
+                if words.cpu.jammed || words.bus.stop_requested() {
+                    words.bus.clear_stop();
+                    bytes.bus.clear_stop();
+                }
+            }
+        }
     }
 
     /// An 8 KiB image that detects as FE, each byte different from its neighbours and from the

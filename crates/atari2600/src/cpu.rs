@@ -18,6 +18,8 @@
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stepped {
     Done,
+    /// A write of the instruction made a device request a stop (see [`Bus::stop_requested`]).
+    Stop,
     /// A JAM opcode: the CPU halts.
     Jam,
     /// A BNE, BPL or BMI taken back by 5 bytes: possibly a timer-polling loop (see
@@ -71,11 +73,77 @@ pub trait Bus {
     }
     /// Sets the data bus as a skipped stretch of execution would have left it.
     fn set_data_bus(&mut self, _value: u8) {}
+    /// The instruction bytes at `pc`, `pc + 1` and `pc + 2` (in the low three bytes, the first
+    /// lowest) when reading them is three plain ROM reads; `None` (the default) otherwise or
+    /// when the bus cannot tell.
+    fn code_word(&self, _pc: u16) -> Option<u32> {
+        None
+    }
     /// The byte at `addr` when reading it is a plain ROM read, without side effect; `None`
     /// (the default) otherwise or when the bus cannot tell.
     fn rom_byte(&self, _addr: u16) -> Option<u8> {
         None
     }
+}
+
+/// One opcode's instruction run from its code word (see `Cpu::execute`).
+type Handler<B> = fn(&mut Cpu, &mut B, u32) -> Stepped;
+
+/// The instruction of opcode `OP`, whose code bytes are `code` (the opcode in the low byte):
+/// the instruction set's one `match` with the opcode fixed, which the compiler folds to that
+/// opcode's arm, and its opcode fetch with the opcode known.
+fn handler<const OP: u8, B: Bus>(cpu: &mut Cpu, bus: &mut B, code: u32) -> Stepped {
+    cpu.pc = cpu.pc.wrapping_add(1);
+    bus.set_data_bus(OP);
+    cpu.ir = OP;
+    bus.add_cycles(CYCLES[OP as usize] as u32);
+    cpu.operate::<true, B>(OP, bus, &mut (code >> 8))
+}
+
+/// `[handler::<16 * HI + 0, B>, ..., handler::<16 * HI + 15, B>]`.
+macro_rules! handler_row {
+    ($hi:literal) => {
+        handler_row!(@ $hi; 0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15)
+    };
+    (@ $hi:literal; $($lo:literal)*) => {
+        [$(handler::<{ $hi * 16 + $lo }, B> as Handler<B>),*]
+    };
+}
+
+/// The handlers for a bus type.
+struct Handlers<B>(std::marker::PhantomData<B>);
+
+impl<B: Bus> Handlers<B> {
+    /// By opcode: `ROWS` flattened.
+    const FROM_CODE: [Handler<B>; 256] = {
+        let rows = Self::ROWS;
+        let mut flat = [rows[0][0]; 256];
+        let mut op = 0;
+        while op < 256 {
+            flat[op] = rows[op / 16][op % 16];
+            op += 1;
+        }
+        flat
+    };
+    /// By the opcode's high nibble, then its low one.
+    const ROWS: [[Handler<B>; 16]; 16] = [
+        handler_row!(0),
+        handler_row!(1),
+        handler_row!(2),
+        handler_row!(3),
+        handler_row!(4),
+        handler_row!(5),
+        handler_row!(6),
+        handler_row!(7),
+        handler_row!(8),
+        handler_row!(9),
+        handler_row!(10),
+        handler_row!(11),
+        handler_row!(12),
+        handler_row!(13),
+        handler_row!(14),
+        handler_row!(15),
+    ];
 }
 
 /// Base cycle counts per opcode (Stella's `ourInstructionProcessorCycleTable`).
@@ -143,10 +211,10 @@ pub struct Cpu {
     pub c: bool,
     /// Set by a JAM opcode; the CPU then executes nothing until the next reset.
     pub jammed: bool,
-    /// Instructions left in the current `execute` (0 outside one). A write after which a
-    /// device requests a stop zeroes it, so that the run loop tests only this count (a host
-    /// register) after each instruction instead of also loading the bus's stop flag.
-    left: u32,
+    /// Set by a write of the current instruction after which a device requested a stop; the
+    /// instruction then ends with `Stepped::Stop`. The stop request is tested after writes
+    /// only, and instructions that make none never test it.
+    stopping: bool,
 }
 
 impl Default for Cpu {
@@ -166,7 +234,7 @@ impl Default for Cpu {
             not_z: true,
             c: false,
             jammed: false,
-            left: 0,
+            stopping: false,
         }
     }
 }
@@ -233,29 +301,35 @@ impl Cpu {
         self.stop_if_requested(bus);
     }
 
-    /// Ends the run after this instruction if the write just made asked for it (see `left`).
-    /// Only writes do: the TIA requests the stop when VSYNC is written or a frame overruns.
+    /// Ends the run after this instruction if the write just made asked for it (see
+    /// `stopping`). Only writes do: the TIA requests the stop when VSYNC is written or a frame
+    /// overruns.
     #[inline(always)]
     fn stop_if_requested<B: Bus>(&mut self, bus: &B) {
-        if bus.stop_requested() {
-            self.left = 0;
+        self.stopping |= bus.stop_requested();
+    }
+
+    #[inline(always)]
+    fn fetch<const ROM: bool, B: Bus>(&mut self, bus: &mut B, code: &mut u32) -> u8 {
+        // PC moves on before the read, so that it need not be reloaded after the bus access.
+        let pc = self.pc;
+        self.pc = pc.wrapping_add(1);
+        if ROM {
+            // The next byte of the instruction's code word (see `execute`): the read it stands for
+            // has no side effect but leaving the byte on the data bus.
+            let b = *code as u8;
+            *code >>= 8;
+            bus.set_data_bus(b);
+            b
+        } else {
+            self.peek(bus, pc)
         }
     }
 
     #[inline(always)]
-    fn fetch<B: Bus>(&mut self, bus: &mut B) -> u8 {
-        // PC moves on before the read, so that it need not be reloaded after the bus access.
-        let pc = self.pc;
-        self.pc = pc.wrapping_add(1);
-        self.peek(bus, pc)
-    }
-
-    #[inline(always)]
-    fn fetch16<B: Bus>(&mut self, bus: &mut B) -> u16 {
-        let pc = self.pc;
-        self.pc = pc.wrapping_add(2);
-        let lo = self.peek(bus, pc) as u16;
-        let hi = self.peek(bus, pc.wrapping_add(1)) as u16;
+    fn fetch16<const ROM: bool, B: Bus>(&mut self, bus: &mut B, code: &mut u32) -> u16 {
+        let lo = self.fetch::<ROM, _>(bus, code) as u16;
+        let hi = self.fetch::<ROM, _>(bus, code) as u16;
         lo | (hi << 8)
     }
 
@@ -269,20 +343,20 @@ impl Cpu {
 
     // Effective addresses. `penalty` adds the page-crossing cycle of the read forms.
     #[inline(always)]
-    fn zp<B: Bus>(&mut self, bus: &mut B) -> u16 {
-        self.fetch(bus) as u16
+    fn zp<const ROM: bool, B: Bus>(&mut self, bus: &mut B, code: &mut u32) -> u16 {
+        self.fetch::<ROM, _>(bus, code) as u16
     }
     #[inline(always)]
-    fn zpx<B: Bus>(&mut self, bus: &mut B) -> u16 {
-        self.fetch(bus).wrapping_add(self.x) as u16
+    fn zpx<const ROM: bool, B: Bus>(&mut self, bus: &mut B, code: &mut u32) -> u16 {
+        self.fetch::<ROM, _>(bus, code).wrapping_add(self.x) as u16
     }
     #[inline(always)]
-    fn zpy<B: Bus>(&mut self, bus: &mut B) -> u16 {
-        self.fetch(bus).wrapping_add(self.y) as u16
+    fn zpy<const ROM: bool, B: Bus>(&mut self, bus: &mut B, code: &mut u32) -> u16 {
+        self.fetch::<ROM, _>(bus, code).wrapping_add(self.y) as u16
     }
     #[inline(always)]
-    fn abs<B: Bus>(&mut self, bus: &mut B) -> u16 {
-        self.fetch16(bus)
+    fn abs<const ROM: bool, B: Bus>(&mut self, bus: &mut B, code: &mut u32) -> u16 {
+        self.fetch16::<ROM, _>(bus, code)
     }
     #[inline(always)]
     fn indexed<B: Bus>(&mut self, bus: &mut B, base: u16, index: u8, penalty: bool) -> u16 {
@@ -293,23 +367,23 @@ impl Cpu {
         addr
     }
     #[inline(always)]
-    fn absx<B: Bus>(&mut self, bus: &mut B, penalty: bool) -> u16 {
-        let base = self.fetch16(bus);
+    fn absx<const ROM: bool, B: Bus>(&mut self, bus: &mut B, code: &mut u32, penalty: bool) -> u16 {
+        let base = self.fetch16::<ROM, _>(bus, code);
         self.indexed(bus, base, self.x, penalty)
     }
     #[inline(always)]
-    fn absy<B: Bus>(&mut self, bus: &mut B, penalty: bool) -> u16 {
-        let base = self.fetch16(bus);
+    fn absy<const ROM: bool, B: Bus>(&mut self, bus: &mut B, code: &mut u32, penalty: bool) -> u16 {
+        let base = self.fetch16::<ROM, _>(bus, code);
         self.indexed(bus, base, self.y, penalty)
     }
     #[inline(always)]
-    fn indx<B: Bus>(&mut self, bus: &mut B) -> u16 {
-        let ptr = self.fetch(bus).wrapping_add(self.x);
+    fn indx<const ROM: bool, B: Bus>(&mut self, bus: &mut B, code: &mut u32) -> u16 {
+        let ptr = self.fetch::<ROM, _>(bus, code).wrapping_add(self.x);
         self.pointer(bus, ptr)
     }
     #[inline(always)]
-    fn indy<B: Bus>(&mut self, bus: &mut B, penalty: bool) -> u16 {
-        let ptr = self.fetch(bus);
+    fn indy<const ROM: bool, B: Bus>(&mut self, bus: &mut B, code: &mut u32, penalty: bool) -> u16 {
+        let ptr = self.fetch::<ROM, _>(bus, code);
         let base = self.pointer(bus, ptr);
         self.indexed(bus, base, self.y, penalty)
     }
@@ -447,16 +521,21 @@ impl Cpu {
 
     /// A branch.
     #[inline(always)]
-    fn branch<B: Bus>(&mut self, bus: &mut B, taken: bool) {
-        self.loop_branch(bus, taken);
+    fn branch<const ROM: bool, B: Bus>(&mut self, bus: &mut B, code: &mut u32, taken: bool) {
+        self.loop_branch::<ROM, _>(bus, code, taken);
     }
 
     /// A branch that can close a loop worth skipping: BNE, BPL or BMI taken back by 5 bytes
     /// (to the start of a possible `LDA abs; BNE` polling loop, or one of its kin) or by 3 (a
     /// delay loop such as `DEX; BPL`).
     #[inline(always)]
-    fn loop_branch<B: Bus>(&mut self, bus: &mut B, taken: bool) -> Stepped {
-        let offset = self.fetch(bus);
+    fn loop_branch<const ROM: bool, B: Bus>(
+        &mut self,
+        bus: &mut B,
+        code: &mut u32,
+        taken: bool,
+    ) -> Stepped {
+        let offset = self.fetch::<ROM, _>(bus, code);
         if !taken {
             return Stepped::Done;
         }
@@ -473,45 +552,44 @@ impl Cpu {
     /// Runs up to `count` instructions, or until a device requests a stop (the TIA does at the
     /// end of a frame). Returns false when the CPU is jammed.
     pub fn execute<B: Bus>(&mut self, bus: &mut B, count: u32) -> bool {
-        // The registers are copied into a local for the run: nothing outside this call can see
-        // a local, so the compiler keeps them in host registers instead of storing and
-        // reloading them through `self` around every access. (Measured: 2-8% less time per
-        // frame on CPU-bound games, Pong and Ms. Pac-Man.)
-        let mut cpu = self.clone();
-        let running = cpu.run(bus, count);
-        *self = cpu;
-        running
-    }
-
-    /// `execute` on the local copy. Every method it calls on `self` must be inlined, or the
-    /// copy's address escapes and it stays in memory.
-    #[inline(always)]
-    fn run<B: Bus>(&mut self, bus: &mut B, count: u32) -> bool {
         if self.jammed {
             return false;
         }
         bus.clear_stop();
-        self.left = count;
-        while self.left > 0 {
-            self.left -= 1;
-            match self.step(bus) {
+        let mut left = count;
+        while left > 0 {
+            left -= 1;
+            // When the whole instruction lies in plain ROM (almost always), its code bytes are
+            // read at once and the instruction runs in its opcode's own small function, from
+            // them instead of reading each byte through the bus. (One `match` over all
+            // opcodes inlined into this loop, as before, left the compiler spilling and
+            // reloading the bus's fields around every instruction: 9% more host instructions
+            // per frame on Ms. Pac-Man, and no faster.)
+            let stepped = match bus.code_word(self.pc) {
+                Some(word) => Handlers::<B>::FROM_CODE[(word & 0xff) as usize](self, bus, word),
+                None => self.step_through_bus(bus),
+            };
+            if stepped == Stepped::Done {
+                continue;
+            }
+            match stepped {
                 Stepped::Done => {}
+                Stepped::Stop => break,
                 Stepped::Jam => {
                     self.jammed = true;
-                    self.left = 0;
                     return false;
                 }
                 // A taken `BNE/BPL/BMI *-3` may close a loop that polls the RIOT timer; its
                 // iterations until the timer is about to change the outcome are skipped at once.
                 Stepped::BackBy5 => {
-                    if self.left >= 2 {
-                        self.left -= self.skip_idle_loop(bus, self.left / 2) * 2;
+                    if left >= 2 {
+                        left -= self.skip_idle_loop(bus, left / 2) * 2;
                     }
                 }
                 // A taken `BNE/BPL/BMI *-1` may close a delay loop counting X or Y.
                 Stepped::BackBy3 => {
-                    if self.left >= 2 {
-                        self.left -= self.skip_delay_loop(bus, self.left / 2) * 2;
+                    if left >= 2 {
+                        left -= self.skip_delay_loop(bus, left / 2) * 2;
                     }
                 }
             }
@@ -599,12 +677,35 @@ impl Cpu {
         n
     }
 
-    /// Executes one instruction.
-    #[inline(always)]
+    /// Executes one instruction, every access through the bus.
     pub fn step<B: Bus>(&mut self, bus: &mut B) -> Stepped {
-        let op = self.fetch(bus);
+        self.step_with(bus)
+    }
+
+    /// `step`, for `execute`'s rare instructions whose code is not all plain ROM, kept out of the
+    /// run loop.
+    #[inline(never)]
+    fn step_through_bus<B: Bus>(&mut self, bus: &mut B) -> Stepped {
+        self.step_with(bus)
+    }
+
+    /// Executes one instruction, every access through the bus.
+    #[inline(always)]
+    fn step_with<B: Bus>(&mut self, bus: &mut B) -> Stepped {
+        let code = &mut 0;
+        let op = self.fetch::<false, _>(bus, code);
         self.ir = op;
         bus.add_cycles(CYCLES[op as usize] as u32);
+        self.operate::<false, B>(op, bus, code)
+    }
+
+    /// The instruction of opcode `op`, after its opcode fetch. With `ROM`, its remaining code
+    /// bytes are `code` (the next one lowest) instead of reads through the bus.
+    #[inline(always)]
+    fn operate<const ROM: bool, B: Bus>(&mut self, op: u8, bus: &mut B, code: &mut u32) -> Stepped {
+        // Cleared here and tested at the end: in an instruction without writes the compiler
+        // sees it still clear and drops the test.
+        self.stopping = false;
 
         // Read-modify-write through an effective address.
         macro_rules! rmw {
@@ -614,6 +715,14 @@ impl Cpu {
                 #[allow(clippy::redundant_closure_call)]
                 let r = ($f)(&mut *self, v);
                 self.poke(bus, addr, r);
+            }};
+        }
+        // Read the immediate operand (the next code byte) and apply it.
+        macro_rules! imm {
+            ($f:expr) => {{
+                let v = self.fetch::<ROM, _>(bus, code);
+                #[allow(clippy::redundant_closure_call)]
+                ($f)(&mut *self, v);
             }};
         }
         // Read an operand through an effective address and apply it.
@@ -628,77 +737,77 @@ impl Cpu {
 
         match op {
             // ---- loads, stores, transfers
-            0xa9 => read!(self.imm_addr(), |c: &mut Cpu, v| c.lda(v)),
-            0xa5 => read!(self.zp(bus), |c: &mut Cpu, v| c.lda(v)),
-            0xb5 => read!(self.zpx(bus), |c: &mut Cpu, v| c.lda(v)),
-            0xad => read!(self.abs(bus), |c: &mut Cpu, v| c.lda(v)),
-            0xbd => read!(self.absx(bus, true), |c: &mut Cpu, v| c.lda(v)),
-            0xb9 => read!(self.absy(bus, true), |c: &mut Cpu, v| c.lda(v)),
-            0xa1 => read!(self.indx(bus), |c: &mut Cpu, v| c.lda(v)),
-            0xb1 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.lda(v)),
+            0xa9 => imm!(|c: &mut Cpu, v| c.lda(v)),
+            0xa5 => read!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.lda(v)),
+            0xb5 => read!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.lda(v)),
+            0xad => read!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.lda(v)),
+            0xbd => read!(self.absx::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.lda(v)),
+            0xb9 => read!(self.absy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.lda(v)),
+            0xa1 => read!(self.indx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.lda(v)),
+            0xb1 => read!(self.indy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.lda(v)),
 
-            0xa2 => read!(self.imm_addr(), |c: &mut Cpu, v| c.ldx(v)),
-            0xa6 => read!(self.zp(bus), |c: &mut Cpu, v| c.ldx(v)),
-            0xb6 => read!(self.zpy(bus), |c: &mut Cpu, v| c.ldx(v)),
-            0xae => read!(self.abs(bus), |c: &mut Cpu, v| c.ldx(v)),
-            0xbe => read!(self.absy(bus, true), |c: &mut Cpu, v| c.ldx(v)),
+            0xa2 => imm!(|c: &mut Cpu, v| c.ldx(v)),
+            0xa6 => read!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.ldx(v)),
+            0xb6 => read!(self.zpy::<ROM, _>(bus, code), |c: &mut Cpu, v| c.ldx(v)),
+            0xae => read!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.ldx(v)),
+            0xbe => read!(self.absy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.ldx(v)),
 
-            0xa0 => read!(self.imm_addr(), |c: &mut Cpu, v| c.ldy(v)),
-            0xa4 => read!(self.zp(bus), |c: &mut Cpu, v| c.ldy(v)),
-            0xb4 => read!(self.zpx(bus), |c: &mut Cpu, v| c.ldy(v)),
-            0xac => read!(self.abs(bus), |c: &mut Cpu, v| c.ldy(v)),
-            0xbc => read!(self.absx(bus, true), |c: &mut Cpu, v| c.ldy(v)),
+            0xa0 => imm!(|c: &mut Cpu, v| c.ldy(v)),
+            0xa4 => read!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.ldy(v)),
+            0xb4 => read!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.ldy(v)),
+            0xac => read!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.ldy(v)),
+            0xbc => read!(self.absx::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.ldy(v)),
 
             0x85 => {
-                let a = self.zp(bus);
+                let a = self.zp::<ROM, _>(bus, code);
                 self.poke(bus, a, self.a)
             }
             0x95 => {
-                let a = self.zpx(bus);
+                let a = self.zpx::<ROM, _>(bus, code);
                 self.poke(bus, a, self.a)
             }
             0x8d => {
-                let a = self.abs(bus);
+                let a = self.abs::<ROM, _>(bus, code);
                 self.poke(bus, a, self.a)
             }
             0x9d => {
-                let a = self.absx(bus, false);
+                let a = self.absx::<ROM, _>(bus, code, false);
                 self.poke(bus, a, self.a)
             }
             0x99 => {
-                let a = self.absy(bus, false);
+                let a = self.absy::<ROM, _>(bus, code, false);
                 self.poke(bus, a, self.a)
             }
             0x81 => {
-                let a = self.indx(bus);
+                let a = self.indx::<ROM, _>(bus, code);
                 self.poke(bus, a, self.a)
             }
             0x91 => {
-                let a = self.indy(bus, false);
+                let a = self.indy::<ROM, _>(bus, code, false);
                 self.poke(bus, a, self.a)
             }
             0x86 => {
-                let a = self.zp(bus);
+                let a = self.zp::<ROM, _>(bus, code);
                 self.poke(bus, a, self.x)
             }
             0x96 => {
-                let a = self.zpy(bus);
+                let a = self.zpy::<ROM, _>(bus, code);
                 self.poke(bus, a, self.x)
             }
             0x8e => {
-                let a = self.abs(bus);
+                let a = self.abs::<ROM, _>(bus, code);
                 self.poke(bus, a, self.x)
             }
             0x84 => {
-                let a = self.zp(bus);
+                let a = self.zp::<ROM, _>(bus, code);
                 self.poke(bus, a, self.y)
             }
             0x94 => {
-                let a = self.zpx(bus);
+                let a = self.zpx::<ROM, _>(bus, code);
                 self.poke(bus, a, self.y)
             }
             0x8c => {
-                let a = self.abs(bus);
+                let a = self.abs::<ROM, _>(bus, code);
                 self.poke(bus, a, self.y)
             }
 
@@ -725,98 +834,98 @@ impl Cpu {
             }
 
             // ---- logic and arithmetic
-            0x09 => read!(self.imm_addr(), |c: &mut Cpu, v| c.ora(v)),
-            0x05 => read!(self.zp(bus), |c: &mut Cpu, v| c.ora(v)),
-            0x15 => read!(self.zpx(bus), |c: &mut Cpu, v| c.ora(v)),
-            0x0d => read!(self.abs(bus), |c: &mut Cpu, v| c.ora(v)),
-            0x1d => read!(self.absx(bus, true), |c: &mut Cpu, v| c.ora(v)),
-            0x19 => read!(self.absy(bus, true), |c: &mut Cpu, v| c.ora(v)),
-            0x01 => read!(self.indx(bus), |c: &mut Cpu, v| c.ora(v)),
-            0x11 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.ora(v)),
+            0x09 => imm!(|c: &mut Cpu, v| c.ora(v)),
+            0x05 => read!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.ora(v)),
+            0x15 => read!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.ora(v)),
+            0x0d => read!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.ora(v)),
+            0x1d => read!(self.absx::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.ora(v)),
+            0x19 => read!(self.absy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.ora(v)),
+            0x01 => read!(self.indx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.ora(v)),
+            0x11 => read!(self.indy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.ora(v)),
 
-            0x29 => read!(self.imm_addr(), |c: &mut Cpu, v| c.and(v)),
-            0x25 => read!(self.zp(bus), |c: &mut Cpu, v| c.and(v)),
-            0x35 => read!(self.zpx(bus), |c: &mut Cpu, v| c.and(v)),
-            0x2d => read!(self.abs(bus), |c: &mut Cpu, v| c.and(v)),
-            0x3d => read!(self.absx(bus, true), |c: &mut Cpu, v| c.and(v)),
-            0x39 => read!(self.absy(bus, true), |c: &mut Cpu, v| c.and(v)),
-            0x21 => read!(self.indx(bus), |c: &mut Cpu, v| c.and(v)),
-            0x31 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.and(v)),
+            0x29 => imm!(|c: &mut Cpu, v| c.and(v)),
+            0x25 => read!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.and(v)),
+            0x35 => read!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.and(v)),
+            0x2d => read!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.and(v)),
+            0x3d => read!(self.absx::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.and(v)),
+            0x39 => read!(self.absy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.and(v)),
+            0x21 => read!(self.indx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.and(v)),
+            0x31 => read!(self.indy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.and(v)),
 
-            0x49 => read!(self.imm_addr(), |c: &mut Cpu, v| c.eor(v)),
-            0x45 => read!(self.zp(bus), |c: &mut Cpu, v| c.eor(v)),
-            0x55 => read!(self.zpx(bus), |c: &mut Cpu, v| c.eor(v)),
-            0x4d => read!(self.abs(bus), |c: &mut Cpu, v| c.eor(v)),
-            0x5d => read!(self.absx(bus, true), |c: &mut Cpu, v| c.eor(v)),
-            0x59 => read!(self.absy(bus, true), |c: &mut Cpu, v| c.eor(v)),
-            0x41 => read!(self.indx(bus), |c: &mut Cpu, v| c.eor(v)),
-            0x51 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.eor(v)),
+            0x49 => imm!(|c: &mut Cpu, v| c.eor(v)),
+            0x45 => read!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.eor(v)),
+            0x55 => read!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.eor(v)),
+            0x4d => read!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.eor(v)),
+            0x5d => read!(self.absx::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.eor(v)),
+            0x59 => read!(self.absy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.eor(v)),
+            0x41 => read!(self.indx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.eor(v)),
+            0x51 => read!(self.indy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.eor(v)),
 
-            0x69 => read!(self.imm_addr(), |c: &mut Cpu, v| c.adc(v)),
-            0x65 => read!(self.zp(bus), |c: &mut Cpu, v| c.adc(v)),
-            0x75 => read!(self.zpx(bus), |c: &mut Cpu, v| c.adc(v)),
-            0x6d => read!(self.abs(bus), |c: &mut Cpu, v| c.adc(v)),
-            0x7d => read!(self.absx(bus, true), |c: &mut Cpu, v| c.adc(v)),
-            0x79 => read!(self.absy(bus, true), |c: &mut Cpu, v| c.adc(v)),
-            0x61 => read!(self.indx(bus), |c: &mut Cpu, v| c.adc(v)),
-            0x71 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.adc(v)),
+            0x69 => imm!(|c: &mut Cpu, v| c.adc(v)),
+            0x65 => read!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.adc(v)),
+            0x75 => read!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.adc(v)),
+            0x6d => read!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.adc(v)),
+            0x7d => read!(self.absx::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.adc(v)),
+            0x79 => read!(self.absy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.adc(v)),
+            0x61 => read!(self.indx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.adc(v)),
+            0x71 => read!(self.indy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.adc(v)),
 
-            0xe9 | 0xeb => read!(self.imm_addr(), |c: &mut Cpu, v| c.sbc(v)),
-            0xe5 => read!(self.zp(bus), |c: &mut Cpu, v| c.sbc(v)),
-            0xf5 => read!(self.zpx(bus), |c: &mut Cpu, v| c.sbc(v)),
-            0xed => read!(self.abs(bus), |c: &mut Cpu, v| c.sbc(v)),
-            0xfd => read!(self.absx(bus, true), |c: &mut Cpu, v| c.sbc(v)),
-            0xf9 => read!(self.absy(bus, true), |c: &mut Cpu, v| c.sbc(v)),
-            0xe1 => read!(self.indx(bus), |c: &mut Cpu, v| c.sbc(v)),
-            0xf1 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.sbc(v)),
+            0xe9 | 0xeb => imm!(|c: &mut Cpu, v| c.sbc(v)),
+            0xe5 => read!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.sbc(v)),
+            0xf5 => read!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.sbc(v)),
+            0xed => read!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.sbc(v)),
+            0xfd => read!(self.absx::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.sbc(v)),
+            0xf9 => read!(self.absy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.sbc(v)),
+            0xe1 => read!(self.indx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.sbc(v)),
+            0xf1 => read!(self.indy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.sbc(v)),
 
-            0xc9 => read!(self.imm_addr(), |c: &mut Cpu, v| c.compare(c.a, v)),
-            0xc5 => read!(self.zp(bus), |c: &mut Cpu, v| c.compare(c.a, v)),
-            0xd5 => read!(self.zpx(bus), |c: &mut Cpu, v| c.compare(c.a, v)),
-            0xcd => read!(self.abs(bus), |c: &mut Cpu, v| c.compare(c.a, v)),
-            0xdd => read!(self.absx(bus, true), |c: &mut Cpu, v| c.compare(c.a, v)),
-            0xd9 => read!(self.absy(bus, true), |c: &mut Cpu, v| c.compare(c.a, v)),
-            0xc1 => read!(self.indx(bus), |c: &mut Cpu, v| c.compare(c.a, v)),
-            0xd1 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.compare(c.a, v)),
-            0xe0 => read!(self.imm_addr(), |c: &mut Cpu, v| c.compare(c.x, v)),
-            0xe4 => read!(self.zp(bus), |c: &mut Cpu, v| c.compare(c.x, v)),
-            0xec => read!(self.abs(bus), |c: &mut Cpu, v| c.compare(c.x, v)),
-            0xc0 => read!(self.imm_addr(), |c: &mut Cpu, v| c.compare(c.y, v)),
-            0xc4 => read!(self.zp(bus), |c: &mut Cpu, v| c.compare(c.y, v)),
-            0xcc => read!(self.abs(bus), |c: &mut Cpu, v| c.compare(c.y, v)),
+            0xc9 => imm!(|c: &mut Cpu, v| c.compare(c.a, v)),
+            0xc5 => read!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.compare(c.a, v)),
+            0xd5 => read!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.compare(c.a, v)),
+            0xcd => read!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.compare(c.a, v)),
+            0xdd => read!(self.absx::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.compare(c.a, v)),
+            0xd9 => read!(self.absy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.compare(c.a, v)),
+            0xc1 => read!(self.indx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.compare(c.a, v)),
+            0xd1 => read!(self.indy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.compare(c.a, v)),
+            0xe0 => imm!(|c: &mut Cpu, v| c.compare(c.x, v)),
+            0xe4 => read!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.compare(c.x, v)),
+            0xec => read!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.compare(c.x, v)),
+            0xc0 => imm!(|c: &mut Cpu, v| c.compare(c.y, v)),
+            0xc4 => read!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.compare(c.y, v)),
+            0xcc => read!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.compare(c.y, v)),
 
-            0x24 => read!(self.zp(bus), |c: &mut Cpu, v| c.bit(v)),
-            0x2c => read!(self.abs(bus), |c: &mut Cpu, v| c.bit(v)),
+            0x24 => read!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.bit(v)),
+            0x2c => read!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.bit(v)),
 
             // ---- shifts and increments (read-modify-write, and the accumulator forms)
             0x0a => self.a = self.asl(self.a),
-            0x06 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.asl(v)),
-            0x16 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.asl(v)),
-            0x0e => rmw!(self.abs(bus), |c: &mut Cpu, v| c.asl(v)),
-            0x1e => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.asl(v)),
+            0x06 => rmw!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.asl(v)),
+            0x16 => rmw!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.asl(v)),
+            0x0e => rmw!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.asl(v)),
+            0x1e => rmw!(self.absx::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.asl(v)),
             0x4a => self.a = self.lsr(self.a),
-            0x46 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.lsr(v)),
-            0x56 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.lsr(v)),
-            0x4e => rmw!(self.abs(bus), |c: &mut Cpu, v| c.lsr(v)),
-            0x5e => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.lsr(v)),
+            0x46 => rmw!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.lsr(v)),
+            0x56 => rmw!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.lsr(v)),
+            0x4e => rmw!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.lsr(v)),
+            0x5e => rmw!(self.absx::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.lsr(v)),
             0x2a => self.a = self.rol(self.a),
-            0x26 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.rol(v)),
-            0x36 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.rol(v)),
-            0x2e => rmw!(self.abs(bus), |c: &mut Cpu, v| c.rol(v)),
-            0x3e => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.rol(v)),
+            0x26 => rmw!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.rol(v)),
+            0x36 => rmw!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.rol(v)),
+            0x2e => rmw!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.rol(v)),
+            0x3e => rmw!(self.absx::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.rol(v)),
             0x6a => self.a = self.ror(self.a),
-            0x66 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.ror(v)),
-            0x76 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.ror(v)),
-            0x6e => rmw!(self.abs(bus), |c: &mut Cpu, v| c.ror(v)),
-            0x7e => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.ror(v)),
-            0xe6 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.inc(v)),
-            0xf6 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.inc(v)),
-            0xee => rmw!(self.abs(bus), |c: &mut Cpu, v| c.inc(v)),
-            0xfe => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.inc(v)),
-            0xc6 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.dec(v)),
-            0xd6 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.dec(v)),
-            0xce => rmw!(self.abs(bus), |c: &mut Cpu, v| c.dec(v)),
-            0xde => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.dec(v)),
+            0x66 => rmw!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.ror(v)),
+            0x76 => rmw!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.ror(v)),
+            0x6e => rmw!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.ror(v)),
+            0x7e => rmw!(self.absx::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.ror(v)),
+            0xe6 => rmw!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.inc(v)),
+            0xf6 => rmw!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.inc(v)),
+            0xee => rmw!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.inc(v)),
+            0xfe => rmw!(self.absx::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.inc(v)),
+            0xc6 => rmw!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.dec(v)),
+            0xd6 => rmw!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.dec(v)),
+            0xce => rmw!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.dec(v)),
+            0xde => rmw!(self.absx::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.dec(v)),
             0xe8 => {
                 self.x = self.x.wrapping_add(1);
                 self.set_nz(self.x)
@@ -844,29 +953,29 @@ impl Cpu {
             0xb8 => self.v = false,
 
             // ---- branches
-            0x10 => return self.loop_branch(bus, !self.n),
-            0x30 => return self.loop_branch(bus, self.n),
+            0x10 => return self.loop_branch::<ROM, _>(bus, code, !self.n),
+            0x30 => return self.loop_branch::<ROM, _>(bus, code, self.n),
             0x50 => {
-                self.branch(bus, !self.v);
+                self.branch::<ROM, _>(bus, code, !self.v);
             }
             0x70 => {
-                self.branch(bus, self.v);
+                self.branch::<ROM, _>(bus, code, self.v);
             }
             0x90 => {
-                self.branch(bus, !self.c);
+                self.branch::<ROM, _>(bus, code, !self.c);
             }
             0xb0 => {
-                self.branch(bus, self.c);
+                self.branch::<ROM, _>(bus, code, self.c);
             }
-            0xd0 => return self.loop_branch(bus, self.not_z),
+            0xd0 => return self.loop_branch::<ROM, _>(bus, code, self.not_z),
             0xf0 => {
-                self.branch(bus, !self.not_z);
+                self.branch::<ROM, _>(bus, code, !self.not_z);
             }
 
             // ---- jumps, subroutines, stack
-            0x4c => self.pc = self.abs(bus),
+            0x4c => self.pc = self.abs::<ROM, _>(bus, code),
             0x6c => {
-                let addr = self.fetch16(bus);
+                let addr = self.fetch16::<ROM, _>(bus, code);
                 // The 6502's indirect JMP does not carry into the high byte of the pointer.
                 let high = if (addr ^ addr.wrapping_add(1)) & 0xff00 != 0 {
                     addr & 0xff00
@@ -878,7 +987,7 @@ impl Cpu {
                 self.pc = lo | (hi << 8);
             }
             0x20 => {
-                let low = self.fetch(bus) as u16;
+                let low = self.fetch::<ROM, _>(bus, code) as u16;
                 self.peek(bus, 0x0100 + self.sp as u16);
                 self.push(bus, (self.pc >> 8) as u8);
                 self.push_after_write(bus, self.pc as u8);
@@ -892,7 +1001,8 @@ impl Cpu {
                 self.sp = self.sp.wrapping_add(1);
                 let hi = self.peek(bus, 0x0100 + self.sp as u16) as u16;
                 self.pc = lo | (hi << 8);
-                self.fetch(bus);
+                // A read at the return address (not part of this instruction's code word).
+                self.fetch::<false, _>(bus, code);
             }
             0x40 => {
                 self.peek(bus, 0x0100 + self.sp as u16);
@@ -906,7 +1016,7 @@ impl Cpu {
                 self.pc = lo | (hi << 8);
             }
             0x00 => {
-                self.fetch(bus);
+                self.fetch::<ROM, _>(bus, code);
                 self.b = true;
                 self.push(bus, (self.pc >> 8) as u8);
                 self.push_after_write(bus, self.pc as u8);
@@ -933,151 +1043,149 @@ impl Cpu {
 
             // ---- NOPs, documented and not (the read forms do read their operand)
             0xea | 0x1a | 0x3a | 0x5a | 0x7a | 0xda | 0xfa => {}
-            0x80 | 0x82 | 0x89 | 0xc2 | 0xe2 => read!(self.imm_addr(), |_: &mut Cpu, _| ()),
-            0x04 | 0x44 | 0x64 => read!(self.zp(bus), |_: &mut Cpu, _| ()),
-            0x14 | 0x34 | 0x54 | 0x74 | 0xd4 | 0xf4 => read!(self.zpx(bus), |_: &mut Cpu, _| ()),
-            0x0c => read!(self.abs(bus), |_: &mut Cpu, _| ()),
+            0x80 | 0x82 | 0x89 | 0xc2 | 0xe2 => imm!(|_: &mut Cpu, _| ()),
+            0x04 | 0x44 | 0x64 => read!(self.zp::<ROM, _>(bus, code), |_: &mut Cpu, _| ()),
+            0x14 | 0x34 | 0x54 | 0x74 | 0xd4 | 0xf4 => {
+                read!(self.zpx::<ROM, _>(bus, code), |_: &mut Cpu, _| ())
+            }
+            0x0c => read!(self.abs::<ROM, _>(bus, code), |_: &mut Cpu, _| ()),
             0x1c | 0x3c | 0x5c | 0x7c | 0xdc | 0xfc => {
-                read!(self.absx(bus, true), |_: &mut Cpu, _| ())
+                read!(self.absx::<ROM, _>(bus, code, true), |_: &mut Cpu, _| ())
             }
 
             // ---- undocumented combinations
-            0x0b | 0x2b => read!(self.imm_addr(), |c: &mut Cpu, v| {
+            0x0b | 0x2b => imm!(|c: &mut Cpu, v| {
                 c.and(v);
                 c.c = c.n;
             }),
-            0x4b => read!(self.imm_addr(), |c: &mut Cpu, v: u8| {
+            0x4b => imm!(|c: &mut Cpu, v: u8| {
                 let t = c.a & v;
                 c.a = c.lsr(t);
             }),
-            0x6b => read!(self.imm_addr(), |c: &mut Cpu, v| c.arr(v)),
-            0x8b => read!(self.imm_addr(), |c: &mut Cpu, v: u8| {
+            0x6b => imm!(|c: &mut Cpu, v| c.arr(v)),
+            0x8b => imm!(|c: &mut Cpu, v: u8| {
                 c.a = (c.a | 0xee) & c.x & v;
                 c.set_nz(c.a);
             }),
-            0xab => read!(self.imm_addr(), |c: &mut Cpu, v: u8| {
+            0xab => imm!(|c: &mut Cpu, v: u8| {
                 c.a = (c.a | 0xee) & v;
                 c.x = c.a;
                 c.set_nz(c.a);
             }),
-            0xcb => read!(self.imm_addr(), |c: &mut Cpu, v: u8| {
+            0xcb => imm!(|c: &mut Cpu, v: u8| {
                 let value = ((c.x & c.a) as u16).wrapping_sub(v as u16);
                 c.x = value as u8;
                 c.set_nz(c.x);
                 c.c = value & 0x0100 == 0;
             }),
-            0xbb => read!(self.absy(bus, true), |c: &mut Cpu, v: u8| {
+            0xbb => read!(self.absy::<ROM, _>(bus, code, true), |c: &mut Cpu, v: u8| {
                 c.sp &= v;
                 c.a = c.sp;
                 c.x = c.sp;
                 c.set_nz(c.a);
             }),
 
-            0xa7 => read!(self.zp(bus), |c: &mut Cpu, v| c.lax(v)),
-            0xb7 => read!(self.zpy(bus), |c: &mut Cpu, v| c.lax(v)),
-            0xaf => read!(self.abs(bus), |c: &mut Cpu, v| c.lax(v)),
-            0xbf => read!(self.absy(bus, true), |c: &mut Cpu, v| c.lax(v)),
-            0xa3 => read!(self.indx(bus), |c: &mut Cpu, v| c.lax(v)),
-            0xb3 => read!(self.indy(bus, true), |c: &mut Cpu, v| c.lax(v)),
+            0xa7 => read!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.lax(v)),
+            0xb7 => read!(self.zpy::<ROM, _>(bus, code), |c: &mut Cpu, v| c.lax(v)),
+            0xaf => read!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.lax(v)),
+            0xbf => read!(self.absy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.lax(v)),
+            0xa3 => read!(self.indx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.lax(v)),
+            0xb3 => read!(self.indy::<ROM, _>(bus, code, true), |c: &mut Cpu, v| c.lax(v)),
 
             0x87 => {
-                let a = self.zp(bus);
+                let a = self.zp::<ROM, _>(bus, code);
                 self.poke(bus, a, self.a & self.x)
             }
             0x97 => {
-                let a = self.zpy(bus);
+                let a = self.zpy::<ROM, _>(bus, code);
                 self.poke(bus, a, self.a & self.x)
             }
             0x8f => {
-                let a = self.abs(bus);
+                let a = self.abs::<ROM, _>(bus, code);
                 self.poke(bus, a, self.a & self.x)
             }
             0x83 => {
-                let a = self.indx(bus);
+                let a = self.indx::<ROM, _>(bus, code);
                 self.poke(bus, a, self.a & self.x)
             }
             0x93 => {
-                let a = self.indy(bus, false);
+                let a = self.indy::<ROM, _>(bus, code, false);
                 self.poke(bus, a, self.a & self.x & high_plus_one(a))
             }
             0x9f => {
-                let a = self.absy(bus, false);
+                let a = self.absy::<ROM, _>(bus, code, false);
                 self.poke(bus, a, self.a & self.x & high_plus_one(a))
             }
             0x9b => {
-                let a = self.absy(bus, false);
+                let a = self.absy::<ROM, _>(bus, code, false);
                 self.sp = self.a & self.x;
                 self.poke(bus, a, self.a & self.x & high_plus_one(a))
             }
             0x9e => {
-                let a = self.absy(bus, false);
+                let a = self.absy::<ROM, _>(bus, code, false);
                 self.poke(bus, a, self.x & high_plus_one(a))
             }
             0x9c => {
-                let a = self.absx(bus, false);
+                let a = self.absx::<ROM, _>(bus, code, false);
                 self.poke(bus, a, self.y & high_plus_one(a))
             }
 
-            0x07 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.slo(v)),
-            0x17 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.slo(v)),
-            0x0f => rmw!(self.abs(bus), |c: &mut Cpu, v| c.slo(v)),
-            0x1f => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.slo(v)),
-            0x1b => rmw!(self.absy(bus, false), |c: &mut Cpu, v| c.slo(v)),
-            0x03 => rmw!(self.indx(bus), |c: &mut Cpu, v| c.slo(v)),
-            0x13 => rmw!(self.indy(bus, false), |c: &mut Cpu, v| c.slo(v)),
+            0x07 => rmw!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.slo(v)),
+            0x17 => rmw!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.slo(v)),
+            0x0f => rmw!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.slo(v)),
+            0x1f => rmw!(self.absx::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.slo(v)),
+            0x1b => rmw!(self.absy::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.slo(v)),
+            0x03 => rmw!(self.indx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.slo(v)),
+            0x13 => rmw!(self.indy::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.slo(v)),
 
-            0x27 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.rla(v)),
-            0x37 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.rla(v)),
-            0x2f => rmw!(self.abs(bus), |c: &mut Cpu, v| c.rla(v)),
-            0x3f => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.rla(v)),
-            0x3b => rmw!(self.absy(bus, false), |c: &mut Cpu, v| c.rla(v)),
-            0x23 => rmw!(self.indx(bus), |c: &mut Cpu, v| c.rla(v)),
-            0x33 => rmw!(self.indy(bus, false), |c: &mut Cpu, v| c.rla(v)),
+            0x27 => rmw!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.rla(v)),
+            0x37 => rmw!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.rla(v)),
+            0x2f => rmw!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.rla(v)),
+            0x3f => rmw!(self.absx::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.rla(v)),
+            0x3b => rmw!(self.absy::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.rla(v)),
+            0x23 => rmw!(self.indx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.rla(v)),
+            0x33 => rmw!(self.indy::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.rla(v)),
 
-            0x47 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.sre(v)),
-            0x57 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.sre(v)),
-            0x4f => rmw!(self.abs(bus), |c: &mut Cpu, v| c.sre(v)),
-            0x5f => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.sre(v)),
-            0x5b => rmw!(self.absy(bus, false), |c: &mut Cpu, v| c.sre(v)),
-            0x43 => rmw!(self.indx(bus), |c: &mut Cpu, v| c.sre(v)),
-            0x53 => rmw!(self.indy(bus, false), |c: &mut Cpu, v| c.sre(v)),
+            0x47 => rmw!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.sre(v)),
+            0x57 => rmw!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.sre(v)),
+            0x4f => rmw!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.sre(v)),
+            0x5f => rmw!(self.absx::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.sre(v)),
+            0x5b => rmw!(self.absy::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.sre(v)),
+            0x43 => rmw!(self.indx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.sre(v)),
+            0x53 => rmw!(self.indy::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.sre(v)),
 
-            0x67 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.rra(v)),
-            0x77 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.rra(v)),
-            0x6f => rmw!(self.abs(bus), |c: &mut Cpu, v| c.rra(v)),
-            0x7f => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.rra(v)),
-            0x7b => rmw!(self.absy(bus, false), |c: &mut Cpu, v| c.rra(v)),
-            0x63 => rmw!(self.indx(bus), |c: &mut Cpu, v| c.rra(v)),
-            0x73 => rmw!(self.indy(bus, false), |c: &mut Cpu, v| c.rra(v)),
+            0x67 => rmw!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.rra(v)),
+            0x77 => rmw!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.rra(v)),
+            0x6f => rmw!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.rra(v)),
+            0x7f => rmw!(self.absx::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.rra(v)),
+            0x7b => rmw!(self.absy::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.rra(v)),
+            0x63 => rmw!(self.indx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.rra(v)),
+            0x73 => rmw!(self.indy::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.rra(v)),
 
-            0xc7 => rmw!(self.zp(bus), |c: &mut Cpu, v| c.dcp(v)),
-            0xd7 => rmw!(self.zpx(bus), |c: &mut Cpu, v| c.dcp(v)),
-            0xcf => rmw!(self.abs(bus), |c: &mut Cpu, v| c.dcp(v)),
-            0xdf => rmw!(self.absx(bus, false), |c: &mut Cpu, v| c.dcp(v)),
-            0xdb => rmw!(self.absy(bus, false), |c: &mut Cpu, v| c.dcp(v)),
-            0xc3 => rmw!(self.indx(bus), |c: &mut Cpu, v| c.dcp(v)),
-            0xd3 => rmw!(self.indy(bus, false), |c: &mut Cpu, v| c.dcp(v)),
+            0xc7 => rmw!(self.zp::<ROM, _>(bus, code), |c: &mut Cpu, v| c.dcp(v)),
+            0xd7 => rmw!(self.zpx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.dcp(v)),
+            0xcf => rmw!(self.abs::<ROM, _>(bus, code), |c: &mut Cpu, v| c.dcp(v)),
+            0xdf => rmw!(self.absx::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.dcp(v)),
+            0xdb => rmw!(self.absy::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.dcp(v)),
+            0xc3 => rmw!(self.indx::<ROM, _>(bus, code), |c: &mut Cpu, v| c.dcp(v)),
+            0xd3 => rmw!(self.indy::<ROM, _>(bus, code, false), |c: &mut Cpu, v| c.dcp(v)),
 
-            0xe7 => self.isb_at(bus, |c, b| c.zp(b)),
-            0xf7 => self.isb_at(bus, |c, b| c.zpx(b)),
-            0xef => self.isb_at(bus, |c, b| c.abs(b)),
-            0xff => self.isb_at(bus, |c, b| c.absx(b, false)),
-            0xfb => self.isb_at(bus, |c, b| c.absy(b, false)),
-            0xe3 => self.isb_at(bus, |c, b| c.indx(b)),
-            0xf3 => self.isb_at(bus, |c, b| c.indy(b, false)),
+            0xe7 => self.isb_at(bus, |c, b| c.zp::<ROM, _>(b, code)),
+            0xf7 => self.isb_at(bus, |c, b| c.zpx::<ROM, _>(b, code)),
+            0xef => self.isb_at(bus, |c, b| c.abs::<ROM, _>(b, code)),
+            0xff => self.isb_at(bus, |c, b| c.absx::<ROM, _>(b, code, false)),
+            0xfb => self.isb_at(bus, |c, b| c.absy::<ROM, _>(b, code, false)),
+            0xe3 => self.isb_at(bus, |c, b| c.indx::<ROM, _>(b, code)),
+            0xf3 => self.isb_at(bus, |c, b| c.indy::<ROM, _>(b, code, false)),
 
             // JAM (KIL): 02 12 22 32 42 52 62 72 92 B2 D2 F2.
             _ => return Stepped::Jam,
         }
+        if self.stopping {
+            self.stopping = false;
+            return Stepped::Stop;
+        }
         Stepped::Done
-    }
-
-    /// The immediate operand's address (`operandAddress = PC++`).
-    #[inline(always)]
-    fn imm_addr(&mut self) -> u16 {
-        let a = self.pc;
-        self.pc = self.pc.wrapping_add(1);
-        a
     }
 
     #[inline(always)]
@@ -1254,7 +1362,7 @@ mod tests {
             cpu.reset(&mut bus);
             assert!(cpu.execute(&mut bus, 1000));
             assert_eq!(cpu.pc, pc, "stop at {stop_at:#06x}");
-            assert_eq!(cpu.left, 0, "no count is left over outside a run");
+            assert!(!cpu.stopping, "no stop is left over outside a run");
             // The next run starts afresh and goes its full length.
             bus.stop_at = None;
             let before = bus.cycles;

@@ -217,8 +217,9 @@ pub fn detect(image: &[u8]) -> Result<CartKind, CartError> {
 }
 
 /// The window's length: FE's two banks sit at the offsets `addr & 0x2fff` gives (see
-/// [`fe::fill_window`]); every other scheme uses only the first 4 KiB.
-const WINDOW_LEN: usize = 0x3000;
+/// [`fe::fill_window`]); every other scheme uses only the first 4 KiB. One byte more, so that
+/// a 4-byte load of code at FE's last offset stays inside (see [`Cartridge::window_word`]).
+const WINDOW_LEN: usize = 0x3000 + 1;
 
 /// A cartridge plugged into the console.
 ///
@@ -248,6 +249,9 @@ pub struct Cartridge {
     /// (which starts above its registers) is read through `peek_slow`, and so is FE's when
     /// the CPU does not run through [`Cartridge::peek_fe`].
     fast_end: u16,
+    /// `fast_end - 2` (or 0): an instruction starting below it has all three code bytes in
+    /// `fast` (see [`Cartridge::code_word`]).
+    code_end: u16,
     /// The end of the SuperChip RAM ports (0 without a SuperChip).
     ports_end: u16,
     reset_bank: usize,
@@ -292,6 +296,7 @@ impl Cartridge {
             kind,
             bank: initial,
             fast_end: if fast.start == 0 { fast.end } else { 0 },
+            code_end: if fast.start == 0 { fast.end.saturating_sub(2) } else { 0 },
             fast,
             ports_end: if superchip { superchip::PORTS_END } else { 0 },
             reset_bank,
@@ -417,6 +422,37 @@ impl Cartridge {
     #[inline(always)]
     pub fn peek_fe(&self, addr: u16) -> u8 {
         self.window[(addr & fe::WINDOW_MASK) as usize]
+    }
+
+    /// The code bytes at `pc`, `pc + 1` and `pc + 2` (the low three bytes of the word; the top
+    /// byte is whatever follows), when reading them is three plain reads: one bound check and
+    /// one load for a whole instruction.
+    #[inline(always)]
+    pub fn code_word(&self, pc: u16) -> Option<u32> {
+        // Below the cartridge the subtraction wraps far above `code_end`.
+        let offset = (pc & 0x1fff).wrapping_sub(0x1000);
+        if offset >= self.code_end {
+            return None;
+        }
+        self.window_word((offset & 0x0fff) as usize)
+    }
+
+    /// [`Cartridge::code_word`] for an FE cartridge (meaningless for any other): any three
+    /// bytes within one bank.
+    #[inline(always)]
+    pub fn code_word_fe(&self, pc: u16) -> Option<u32> {
+        if pc & 0x1000 == 0 || pc & 0x0fff > 0x0ffd {
+            return None;
+        }
+        self.window_word((pc & fe::WINDOW_MASK) as usize)
+    }
+
+    /// The four window bytes from `i` (`None` only past the window's end, which the callers'
+    /// masks rule out).
+    #[inline(always)]
+    fn window_word(&self, i: usize) -> Option<u32> {
+        let bytes: [u8; 4] = self.window.get(i..i + 4)?.try_into().ok()?;
+        Some(u32::from_le_bytes(bytes))
     }
 
     /// The byte a read of `addr` returns, if that read is a plain ROM read (no hotspot, no RAM
