@@ -569,32 +569,36 @@ impl Cpu {
                 Some(word) => Handlers::<B>::FROM_CODE[(word & 0xff) as usize](self, bus, word),
                 None => self.step_through_bus(bus),
             };
-            if stepped == Stepped::Done {
-                continue;
-            }
-            match stepped {
-                Stepped::Done => {}
-                Stepped::Stop => break,
-                Stepped::Jam => {
-                    self.jammed = true;
-                    return false;
-                }
-                // A taken `BNE/BPL/BMI *-3` may close a loop that polls the RIOT timer; its
-                // iterations until the timer is about to change the outcome are skipped at once.
-                Stepped::BackBy5 => {
-                    if left >= 2 {
-                        left -= self.skip_idle_loop(bus, left / 2) * 2;
-                    }
-                }
-                // A taken `BNE/BPL/BMI *-1` may close a delay loop counting X or Y.
-                Stepped::BackBy3 => {
-                    if left >= 2 {
-                        left -= self.skip_delay_loop(bus, left / 2) * 2;
-                    }
+            if stepped != Stepped::Done {
+                match self.after_step(stepped, bus, left) {
+                    Some(l) => left = l,
+                    None => break,
                 }
             }
         }
-        true
+        !self.jammed
+    }
+
+    /// What `execute` does after an instruction that did more than `Done`: how many
+    /// instructions are left to run, or `None` to end the run. Out of line, so that the run
+    /// loop tests one value after each instruction.
+    #[cold]
+    #[inline(never)]
+    fn after_step<B: Bus>(&mut self, stepped: Stepped, bus: &mut B, left: u32) -> Option<u32> {
+        match stepped {
+            Stepped::Done => Some(left),
+            Stepped::Stop => None,
+            Stepped::Jam => {
+                self.jammed = true;
+                None
+            }
+            // A taken `BNE/BPL/BMI *-3` may close a loop that polls the RIOT timer; its
+            // iterations until the timer is about to change the outcome are skipped at once.
+            Stepped::BackBy5 if left >= 2 => Some(left - self.skip_idle_loop(bus, left / 2) * 2),
+            // A taken `BNE/BPL/BMI *-1` may close a delay loop counting X or Y.
+            Stepped::BackBy3 if left >= 2 => Some(left - self.skip_delay_loop(bus, left / 2) * 2),
+            Stepped::BackBy5 | Stepped::BackBy3 => Some(left),
+        }
     }
 
     /// `LDA abs; BNE *-3` (or the same with LDX or LDY, as Venture waits) waiting for INTIM to
