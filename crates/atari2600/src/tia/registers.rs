@@ -78,6 +78,16 @@ mod read {
 pub(super) fn color_slot(addr: usize) -> usize {
     [2, 3, 1, 0][addr - write::COLUP0]
 }
+/// The delay of a playfield write `x` colour clocks into the frame: Stella's
+/// `D[((x % 228) / 3) & 3]`. A line is 76 cycles, a multiple of 4, so for `x >= 0` that is
+/// `D[(x / 3) & 3]`, without the division by 228 (the playfield registers, which take this
+/// path, are among the most written).
+fn playfield_delay(x: i32) -> i32 {
+    const D: [i32; 4] = [4, 5, 2, 3];
+    let cycle = if x >= 0 { x as u32 / 3 } else { (x.rem_euclid(228) / 3) as u32 };
+    D[(cycle & 3) as usize]
+}
+
 /// Whether writing TIA register `addr` can change pixels or collisions from now on. WSYNC,
 /// RSYNC, the audio registers, the motion registers (which act only through HMOVE) and HMCLR do
 /// not.
@@ -183,9 +193,7 @@ impl Tia {
         let clock = cycles.wrapping_mul(3) as i32;
         let mut delay = POKE_DELAY[addr] as i32;
         if delay == -1 {
-            const D: [i32; 4] = [4, 5, 2, 3];
-            let x = clock.wrapping_sub(self.clock_when_frame_started).rem_euclid(228);
-            delay = D[((x / 3) & 3) as usize];
+            delay = playfield_delay(clock.wrapping_sub(self.clock_when_frame_started));
         }
         let target = clock.wrapping_add(delay);
         if self.changes_picture(addr, value) {
@@ -492,6 +500,21 @@ impl Tia {
             write::ENAM1 => !self.resmp1 && enable != self.enam1,
             write::ENABL => !self.vdelbl && enable != self.enabl,
             _ => affects_picture(addr),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn playfield_delays_are_stellas_on_every_clock() {
+        let stella = |x: i32| [4, 5, 2, 3][((x.rem_euclid(228) / 3) & 3) as usize];
+        let edges = [i32::MIN, i32::MIN + 1, -1_000_000, 1_000_000, i32::MAX - 1000];
+        for x in (-100_000..2_000_000).chain(edges.iter().flat_map(|&e| e..e.saturating_add(1000)))
+        {
+            assert_eq!(playfield_delay(x), stella(x), "{x}");
         }
     }
 }
