@@ -142,6 +142,30 @@ impl cpu::Bus for SystemBus {
     }
 
     #[inline(always)]
+    fn peek_plain(&mut self, full_addr: u16) -> Option<u8> {
+        let addr = full_addr & 0x1fff;
+        let v = if addr & 0x1000 != 0 {
+            self.cart.peek_plain(full_addr)?
+        } else if addr & 0x0280 == 0x0080 {
+            self.riot.ram[(addr & 0x7f) as usize]
+        } else {
+            return None;
+        };
+        self.data_bus = v;
+        Some(v)
+    }
+
+    #[inline(always)]
+    fn poke_plain(&mut self, addr: u16, value: u8) -> bool {
+        if addr & 0x1280 != 0x0080 {
+            return false;
+        }
+        self.riot.ram[(addr & 0x7f) as usize] = value;
+        self.data_bus = value;
+        true
+    }
+
+    #[inline(always)]
     fn code_word(&self, pc: u16) -> Option<u32> {
         self.cart.code_word(pc)
     }
@@ -200,6 +224,19 @@ impl cpu::Bus for AddressLine13<'_> {
     #[inline(always)]
     fn set_data_bus(&mut self, value: u8) {
         self.0.set_data_bus(value)
+    }
+    #[inline(always)]
+    fn peek_plain(&mut self, addr: u16) -> Option<u8> {
+        if addr & 0x1000 == 0 {
+            return self.0.peek_plain(addr);
+        }
+        let v = self.0.cart.peek_fe(addr);
+        self.0.data_bus = v;
+        Some(v)
+    }
+    #[inline(always)]
+    fn poke_plain(&mut self, addr: u16, value: u8) -> bool {
+        self.0.poke_plain(addr, value)
     }
     #[inline(always)]
     fn code_word(&self, pc: u16) -> Option<u32> {
@@ -294,8 +331,9 @@ mod tests {
         rom
     }
 
-    /// The system bus with every instruction's code read byte by byte through it: what the
-    /// CPU does when [`cpu::Bus::code_word`] says `None`.
+    /// The system bus with every instruction's code read byte by byte through it, and every
+    /// operand read and written through its general path: what the CPU does when
+    /// [`cpu::Bus::code_word`], `peek_plain` and `poke_plain` decline.
     struct ByteByByte<'a>(&'a mut SystemBus);
 
     impl Bus for ByteByByte<'_> {

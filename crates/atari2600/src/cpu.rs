@@ -73,6 +73,16 @@ pub trait Bus {
     }
     /// Sets the data bus as a skipped stretch of execution would have left it.
     fn set_data_bus(&mut self, _value: u8) {}
+    /// A read of `addr` done here when it is a plain RAM or ROM read (no side effect but the
+    /// data bus, which this sets); `None` (the default), with nothing done, otherwise.
+    fn peek_plain(&mut self, _addr: u16) -> Option<u8> {
+        None
+    }
+    /// A write of `value` to `addr` done here when it is a plain RAM write (no side effect but
+    /// the data bus, which this sets); false (the default), with nothing done, otherwise.
+    fn poke_plain(&mut self, _addr: u16, _value: u8) -> bool {
+        false
+    }
     /// The instruction bytes at `pc`, `pc + 1` and `pc + 2` (in the low three bytes, the first
     /// lowest) when reading them is three plain ROM reads; `None` (the default) otherwise or
     /// when the bus cannot tell.
@@ -291,6 +301,55 @@ impl Cpu {
     #[inline(always)]
     fn peek<B: Bus>(&mut self, bus: &mut B, addr: u16) -> u8 {
         bus.peek(addr)
+    }
+
+    /// What is left of a read instruction (`read!`) whose operand is not plain RAM or ROM, its
+    /// last step: out of line and called last, so that the handler's call is a jump, and its
+    /// fast path (almost every read) saves no host registers for it.
+    #[inline(never)]
+    fn read_through_bus<B: Bus>(
+        &mut self,
+        bus: &mut B,
+        addr: u16,
+        apply: impl FnOnce(&mut Cpu, u8),
+    ) -> Stepped {
+        let v = self.peek(bus, addr);
+        apply(self, v);
+        Stepped::Done
+    }
+
+    /// `read_through_bus` for a read-modify-write instruction.
+    #[inline(never)]
+    fn modify_through_bus<B: Bus>(
+        &mut self,
+        bus: &mut B,
+        addr: u16,
+        modify: impl FnOnce(&mut Cpu, u8) -> u8,
+    ) -> Stepped {
+        let v = self.peek(bus, addr);
+        let r = modify(self, v);
+        self.write_through_bus(bus, addr, r)
+    }
+
+    /// A store instruction's write, its last step: RAM inline, anything else out of line (as
+    /// `read_through_bus`).
+    #[inline(always)]
+    fn store<B: Bus>(&mut self, bus: &mut B, addr: u16, value: u8) -> Stepped {
+        if bus.poke_plain(addr, value) {
+            Stepped::Done
+        } else {
+            self.write_through_bus(bus, addr, value)
+        }
+    }
+
+    #[inline(never)]
+    fn write_through_bus<B: Bus>(&mut self, bus: &mut B, addr: u16, value: u8) -> Stepped {
+        bus.poke(addr, value, true);
+        if bus.stop_requested() {
+            Stepped::Stop
+        } else {
+            Stepped::Done
+        }
     }
 
     /// A write that follows a read within the instruction, which is every write but the
@@ -711,14 +770,19 @@ impl Cpu {
         // sees it still clear and drops the test.
         self.stopping = false;
 
-        // Read-modify-write through an effective address.
+        // Read-modify-write through an effective address: the instruction's last steps (see
+        // `read_through_bus`).
         macro_rules! rmw {
             ($addr:expr, $f:expr) => {{
                 let addr = $addr;
-                let v = self.peek(bus, addr);
-                #[allow(clippy::redundant_closure_call)]
-                let r = ($f)(&mut *self, v);
-                self.poke(bus, addr, r);
+                match bus.peek_plain(addr) {
+                    Some(v) => {
+                        #[allow(clippy::redundant_closure_call)]
+                        let r = ($f)(&mut *self, v);
+                        return self.store(bus, addr, r);
+                    }
+                    None => return self.modify_through_bus(bus, addr, $f),
+                }
             }};
         }
         // Read the immediate operand (the next code byte) and apply it.
@@ -729,13 +793,16 @@ impl Cpu {
                 ($f)(&mut *self, v);
             }};
         }
-        // Read an operand through an effective address and apply it.
+        // Read an operand through an effective address and apply it: the instruction's last
+        // step (see `read_through_bus`).
         macro_rules! read {
             ($addr:expr, $f:expr) => {{
                 let addr = $addr;
-                let v = self.peek(bus, addr);
-                #[allow(clippy::redundant_closure_call)]
-                ($f)(&mut *self, v);
+                match bus.peek_plain(addr) {
+                    #[allow(clippy::redundant_closure_call)]
+                    Some(v) => ($f)(&mut *self, v),
+                    None => return self.read_through_bus(bus, addr, $f),
+                }
             }};
         }
 
@@ -764,55 +831,55 @@ impl Cpu {
 
             0x85 => {
                 let a = self.zp::<ROM, _>(bus, code);
-                self.poke(bus, a, self.a)
+                return self.store(bus, a, self.a);
             }
             0x95 => {
                 let a = self.zpx::<ROM, _>(bus, code);
-                self.poke(bus, a, self.a)
+                return self.store(bus, a, self.a);
             }
             0x8d => {
                 let a = self.abs::<ROM, _>(bus, code);
-                self.poke(bus, a, self.a)
+                return self.store(bus, a, self.a);
             }
             0x9d => {
                 let a = self.absx::<ROM, _>(bus, code, false);
-                self.poke(bus, a, self.a)
+                return self.store(bus, a, self.a);
             }
             0x99 => {
                 let a = self.absy::<ROM, _>(bus, code, false);
-                self.poke(bus, a, self.a)
+                return self.store(bus, a, self.a);
             }
             0x81 => {
                 let a = self.indx::<ROM, _>(bus, code);
-                self.poke(bus, a, self.a)
+                return self.store(bus, a, self.a);
             }
             0x91 => {
                 let a = self.indy::<ROM, _>(bus, code, false);
-                self.poke(bus, a, self.a)
+                return self.store(bus, a, self.a);
             }
             0x86 => {
                 let a = self.zp::<ROM, _>(bus, code);
-                self.poke(bus, a, self.x)
+                return self.store(bus, a, self.x);
             }
             0x96 => {
                 let a = self.zpy::<ROM, _>(bus, code);
-                self.poke(bus, a, self.x)
+                return self.store(bus, a, self.x);
             }
             0x8e => {
                 let a = self.abs::<ROM, _>(bus, code);
-                self.poke(bus, a, self.x)
+                return self.store(bus, a, self.x);
             }
             0x84 => {
                 let a = self.zp::<ROM, _>(bus, code);
-                self.poke(bus, a, self.y)
+                return self.store(bus, a, self.y);
             }
             0x94 => {
                 let a = self.zpx::<ROM, _>(bus, code);
-                self.poke(bus, a, self.y)
+                return self.store(bus, a, self.y);
             }
             0x8c => {
                 let a = self.abs::<ROM, _>(bus, code);
-                self.poke(bus, a, self.y)
+                return self.store(bus, a, self.y);
             }
 
             0xaa => {
@@ -1098,19 +1165,19 @@ impl Cpu {
 
             0x87 => {
                 let a = self.zp::<ROM, _>(bus, code);
-                self.poke(bus, a, self.a & self.x)
+                return self.store(bus, a, self.a & self.x);
             }
             0x97 => {
                 let a = self.zpy::<ROM, _>(bus, code);
-                self.poke(bus, a, self.a & self.x)
+                return self.store(bus, a, self.a & self.x);
             }
             0x8f => {
                 let a = self.abs::<ROM, _>(bus, code);
-                self.poke(bus, a, self.a & self.x)
+                return self.store(bus, a, self.a & self.x);
             }
             0x83 => {
                 let a = self.indx::<ROM, _>(bus, code);
-                self.poke(bus, a, self.a & self.x)
+                return self.store(bus, a, self.a & self.x);
             }
             0x93 => {
                 let a = self.indy::<ROM, _>(bus, code, false);

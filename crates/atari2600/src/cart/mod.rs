@@ -415,6 +415,13 @@ impl Cartridge {
         self.peek_slow(addr, cycles)
     }
 
+    /// [`Cartridge::peek`] when the read is a plain one (no side effect), `None` otherwise.
+    #[inline(always)]
+    pub fn peek_plain(&self, addr: u16) -> Option<u8> {
+        let offset = addr & 0x0fff;
+        (offset < self.fast_end).then(|| self.window[offset as usize])
+    }
+
     /// [`Cartridge::peek`] for an FE cartridge (meaningless for any other), where every read is a
     /// plain ROM read of the bank address line A13 selects: one load, which the CPU takes
     /// when it runs through `crate::bus::AddressLine13`. (Through `peek`, every FE read took
