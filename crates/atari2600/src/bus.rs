@@ -185,6 +185,14 @@ impl<'a> AddressLine13<'a> {
     pub fn new(bus: &'a mut SystemBus) -> Option<Self> {
         (bus.cart.kind() == CartKind::FE).then_some(AddressLine13(bus))
     }
+
+    /// A read of the cartridge (`addr & 0x1000` set): always plain.
+    #[inline(always)]
+    fn cart_read(&mut self, addr: u16) -> u8 {
+        let v = self.0.cart.peek_fe(addr);
+        self.0.data_bus = v;
+        v
+    }
 }
 
 impl cpu::Bus for AddressLine13<'_> {
@@ -193,9 +201,7 @@ impl cpu::Bus for AddressLine13<'_> {
         if addr & 0x1000 == 0 {
             return self.0.peek(addr);
         }
-        let v = self.0.cart.peek_fe(addr);
-        self.0.data_bus = v;
-        v
+        self.cart_read(addr)
     }
     #[inline(always)]
     fn poke(&mut self, addr: u16, value: u8, last_access_was_read: bool) {
@@ -230,9 +236,7 @@ impl cpu::Bus for AddressLine13<'_> {
         if addr & 0x1000 == 0 {
             return self.0.peek_plain(addr);
         }
-        let v = self.0.cart.peek_fe(addr);
-        self.0.data_bus = v;
-        Some(v)
+        Some(self.cart_read(addr))
     }
     #[inline(always)]
     fn poke_plain(&mut self, addr: u16, value: u8) -> bool {
@@ -331,44 +335,6 @@ mod tests {
         rom
     }
 
-    /// The system bus with every instruction's code read byte by byte through it, and every
-    /// operand read and written through its general path: what the CPU does when
-    /// [`cpu::Bus::code_word`], `peek_plain` and `poke_plain` decline.
-    struct ByteByByte<'a>(&'a mut SystemBus);
-
-    impl Bus for ByteByByte<'_> {
-        fn peek(&mut self, addr: u16) -> u8 {
-            self.0.peek(addr)
-        }
-        fn poke(&mut self, addr: u16, value: u8, last_access_was_read: bool) {
-            self.0.poke(addr, value, last_access_was_read)
-        }
-        fn add_cycles(&mut self, cycles: u32) {
-            self.0.add_cycles(cycles)
-        }
-        fn stop_requested(&self) -> bool {
-            self.0.stop_requested()
-        }
-        fn clear_stop(&mut self) {
-            self.0.clear_stop()
-        }
-        fn idle_iterations(
-            &mut self,
-            pc: u16,
-            first_read: u32,
-            period: u32,
-            max: u32,
-        ) -> Option<IdleLoop> {
-            self.0.idle_iterations(pc, first_read, period, max)
-        }
-        fn set_data_bus(&mut self, value: u8) {
-            self.0.set_data_bus(value)
-        }
-        fn rom_byte(&self, addr: u16) -> Option<u8> {
-            self.0.rom_byte(addr)
-        }
-    }
-
     #[test]
     fn instructions_run_from_code_words_as_from_bytes_read_through_the_bus() {
         // Random code (JAMs made NOPs so that runs go on) in a 4K cartridge, in an F8 one
@@ -395,7 +361,11 @@ mod tests {
             for round in 0..3000 {
                 let n = 1 + round % 9;
                 let a = words.cpu.execute(&mut words.bus, n);
-                let b = bytes.cpu.execute(&mut ByteByByte(&mut bytes.bus), n);
+                // `Probe` declines `code_word`, `peek_plain` and `poke_plain`: every code byte
+                // and operand goes through the bus's general path.
+                let mut through_bus =
+                    Probe { bus: &mut bytes.bus, skip: true, skipped: 0, reads: 0 };
+                let b = bytes.cpu.execute(&mut through_bus, n);
                 let what = format!("seed {seed}, round {round}");
                 assert_eq!(a, b, "{what}");
                 assert_eq!(words.cpu, bytes.cpu, "{what}");

@@ -626,7 +626,7 @@ impl Cpu {
             // per frame on Ms. Pac-Man, and no faster.)
             let stepped = match bus.code_word(self.pc) {
                 Some(word) => Handlers::<B>::FROM_CODE[(word & 0xff) as usize](self, bus, word),
-                None => self.step_through_bus(bus),
+                None => self.step(bus),
             };
             if stepped != Stepped::Done {
                 match self.after_step(stepped, bus, left) {
@@ -740,21 +740,10 @@ impl Cpu {
         n
     }
 
-    /// Executes one instruction, every access through the bus.
-    pub fn step<B: Bus>(&mut self, bus: &mut B) -> Stepped {
-        self.step_with(bus)
-    }
-
-    /// `step`, for `execute`'s rare instructions whose code is not all plain ROM, kept out of the
-    /// run loop.
+    /// Executes one instruction, every access through the bus: what `execute` does for its
+    /// rare instructions whose code is not all plain ROM, kept out of its loop.
     #[inline(never)]
-    fn step_through_bus<B: Bus>(&mut self, bus: &mut B) -> Stepped {
-        self.step_with(bus)
-    }
-
-    /// Executes one instruction, every access through the bus.
-    #[inline(always)]
-    fn step_with<B: Bus>(&mut self, bus: &mut B) -> Stepped {
+    pub fn step<B: Bus>(&mut self, bus: &mut B) -> Stepped {
         let code = &mut 0;
         let op = self.fetch::<false, _>(bus, code);
         self.ir = op;

@@ -408,11 +408,10 @@ impl Cartridge {
     /// drove (FE decodes A13) at system cycle `cycles` (DPC's music clock reads it).
     #[inline(always)]
     pub fn peek(&mut self, addr: u16, cycles: u32) -> u8 {
-        let offset = addr & 0x0fff;
-        if offset < self.fast_end {
-            return self.window[offset as usize];
+        match self.peek_plain(addr) {
+            Some(v) => v,
+            None => self.peek_slow(addr, cycles),
         }
-        self.peek_slow(addr, cycles)
     }
 
     /// [`Cartridge::peek`] when the read is a plain one (no side effect), `None` otherwise.
@@ -471,7 +470,7 @@ impl Cartridge {
         }
         if self.kind == CartKind::FE {
             // FE has no hotspot: every read is a plain ROM read, of the bank A13 selects.
-            return Some(self.window[(addr & fe::WINDOW_MASK) as usize]);
+            return Some(self.peek_fe(addr));
         }
         (offset >= self.ports_end && self.fast.contains(&offset))
             .then(|| self.window[offset as usize])
@@ -485,7 +484,7 @@ impl Cartridge {
             return self.window[offset as usize];
         }
         match self.kind {
-            CartKind::FE => self.window[(addr & fe::WINDOW_MASK) as usize],
+            CartKind::FE => self.peek_fe(addr),
             CartKind::DPC => {
                 let (value, bank) = self.dpc.peek(offset, cycles);
                 if let Some(b) = bank {
