@@ -5,7 +5,15 @@ use super::*;
 
 /// The collision latches set by the objects of `cols` and the playfield (`groups`, see
 /// `playfield_groups`) over columns `from..to`: a pair collides if both cover one column.
-pub(super) fn collisions(cols: &ObjectColumns, groups: u64, from: usize, to: usize) -> u16 {
+/// Only the latches of `wanted` need be right (the others may or may not be returned): the
+/// search ends once they are all found.
+pub(super) fn collisions(
+    cols: &ObjectColumns,
+    groups: u64,
+    from: usize,
+    to: usize,
+    wanted: u16,
+) -> u16 {
     let mut latched = 0;
     for i in from / 64..=(to - 1) / 64 {
         let (lo, hi) = (from.max(64 * i) - 64 * i, to.min(64 * i + 64) - 64 * i);
@@ -26,14 +34,39 @@ pub(super) fn collisions(cols: &ObjectColumns, groups: u64, from: usize, to: usi
         if twice == 0 {
             continue;
         }
-        for (a, b, bit) in COLLISION_PAIRS {
-            if sets[a.trailing_zeros() as usize] & sets[b.trailing_zeros() as usize] != 0 {
-                latched |= bit;
+        // The objects covering a column covered twice: every colliding pair is among them, and
+        // when they are only two (the usual case, a player over the playfield say) that pair
+        // is the one collision, found without testing the other fourteen.
+        let mut involved = 0u8;
+        for (bit, c) in sets.iter().enumerate() {
+            involved |= ((c & twice != 0) as u8) << bit;
+        }
+        if involved.count_ones() == 2 {
+            latched |= PAIR_LATCH[involved as usize];
+        } else {
+            for (a, b, bit) in COLLISION_PAIRS {
+                if sets[a.trailing_zeros() as usize] & sets[b.trailing_zeros() as usize] != 0 {
+                    latched |= bit;
+                }
             }
+        }
+        if latched & wanted == wanted {
+            break;
         }
     }
     latched
 }
+/// The latch a pair of objects sets, by the pair's object bits (0 for any other set of bits).
+const PAIR_LATCH: [u16; 64] = {
+    let mut t = [0; 64];
+    let mut i = 0;
+    while i < COLLISION_PAIRS.len() {
+        let (a, b, bit) = COLLISION_PAIRS[i];
+        t[(a | b) as usize] = bit;
+        i += 1;
+    }
+    t
+};
 /// Bit `i` set when byte `i` of `x` is not zero.
 pub(super) fn nonzero_bytes(x: u64) -> u32 {
     const LOW7: u64 = 0x7f7f_7f7f_7f7f_7f7f;

@@ -297,9 +297,16 @@ impl Tia {
         let (from, to) = (hpos, hpos + count);
         let movable = objects & !PF_BIT != 0;
         if movable {
-            self.update_object_columns(objects);
-            let groups = self.playfield_groups();
-            self.collision |= collisions(&self.object_columns, groups, from, to);
+            // Latches stay set until CXCLR, so only the pairs of enabled objects whose latch is
+            // still clear need looking for; often none is.
+            let wanted = tables::COLLISION_TABLE[(objects & 0x3f) as usize] & !self.collision;
+            if wanted != 0 || self.drawing {
+                self.update_object_columns(objects);
+            }
+            if wanted != 0 {
+                let groups = self.playfield_groups();
+                self.collision |= collisions(&self.object_columns, groups, from, to, wanted);
+            }
         }
         if !self.drawing {
             return;

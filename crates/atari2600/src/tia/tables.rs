@@ -319,20 +319,26 @@ pub(crate) fn priority_table() -> [[u8; 256]; 2] {
 }
 
 /// Stella's collision table: the latch bits set by a pixel showing the given objects. The
-/// renderer computes the same word-wide.
-#[cfg(test)]
-pub(crate) fn collision_table() -> [u16; 64] {
+/// renderer computes the same word-wide, and uses it to know which latches the enabled
+/// objects can set at all.
+pub(crate) const fn collision_table() -> [u16; 64] {
     let mut collision = [0u16; 64];
-    for (i, c) in collision.iter_mut().enumerate() {
-        let i = i as u8;
-        for &(a, b, bit) in &COLLISION_PAIRS {
-            if i & a != 0 && i & b != 0 {
-                *c |= bit;
+    let mut i = 0;
+    while i < 64 {
+        let mut p = 0;
+        while p < COLLISION_PAIRS.len() {
+            let (a, b, bit) = COLLISION_PAIRS[p];
+            if i as u8 & a != 0 && i as u8 & b != 0 {
+                collision[i] |= bit;
             }
+            p += 1;
         }
+        i += 1;
     }
     collision
 }
+/// [`collision_table`].
+pub(crate) const COLLISION_TABLE: [u16; 64] = collision_table();
 
 /// The collision latches: the objects of each pair and the latch bit they set (CXM0P bits
 /// 7 and 6 are 0x0001 and 0x0002, and so on up to CXPPMM).
