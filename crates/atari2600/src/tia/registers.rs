@@ -102,6 +102,31 @@ pub(super) fn affects_picture(addr: usize) -> bool {
             | 0x2d..=0x3f
     )
 }
+/// `Tia::poke_register` for one register.
+type RegisterWrite = fn(&mut Tia, u8, u32, bool) -> PokeEffect;
+
+/// `[Tia::poke_register::<16 * HI + 0>, ..., Tia::poke_register::<16 * HI + 15>]`.
+macro_rules! register_row {
+    ($hi:literal) => {
+        register_row!(@ $hi; 0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15)
+    };
+    (@ $hi:literal; $($lo:literal)*) => {
+        [$(Tia::poke_register::<{ $hi * 16 + $lo }> as RegisterWrite),*]
+    };
+}
+
+/// The writes by register (the low six bits of the address).
+const REGISTER_WRITES: [RegisterWrite; 64] = {
+    let rows = [register_row!(0), register_row!(1), register_row!(2), register_row!(3)];
+    let mut flat = [rows[0][0]; 64];
+    let mut addr = 0;
+    while addr < 64 {
+        flat[addr] = rows[addr / 16][addr % 16];
+        addr += 1;
+    }
+    flat
+};
+
 pub(super) fn wrap160(p: i16) -> i16 {
     if p >= 160 {
         p - 160
@@ -179,6 +204,7 @@ impl Tia {
     }
 
     /// A write to a TIA register. `last_access_was_read` is the CPU's access before this one.
+    #[inline(always)]
     pub fn poke(
         &mut self,
         addr: u16,
@@ -189,7 +215,22 @@ impl Tia {
         if !self.drawing {
             self.record(Event::Poke { addr, value, cycles, last_access_was_read });
         }
-        let addr = (addr & 0x3f) as usize;
+        REGISTER_WRITES[(addr & 0x3f) as usize](self, value, cycles, last_access_was_read)
+    }
+
+    /// A write to register `ADDR`: the whole of `poke` with the register fixed, which the
+    /// compiler folds to that register's own code, each in its own small function (as the
+    /// CPU's opcode handlers). One dispatch instead of three (the delay, whether the picture
+    /// changes, the effect), and a write that draws nothing (WSYNC, the motion registers, a
+    /// colour rewritten with its value) saves no host registers.
+    #[inline(never)]
+    fn poke_register<const ADDR: usize>(
+        &mut self,
+        value: u8,
+        cycles: u32,
+        last_access_was_read: bool,
+    ) -> PokeEffect {
+        let addr = ADDR;
         let clock = cycles.wrapping_mul(3) as i32;
         let mut delay = POKE_DELAY[addr] as i32;
         if delay == -1 {
