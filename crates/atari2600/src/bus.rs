@@ -69,6 +69,9 @@ impl cpu::Bus for SystemBus {
 
     #[inline(always)]
     fn poke(&mut self, addr: u16, value: u8, last_access_was_read: bool) {
+        // No device sees the data bus during a write: set first, it need not be kept for after
+        // the TIA's write (a call).
+        self.data_bus = value;
         let addr = addr & 0x1fff;
         if addr & 0x1000 != 0 {
             self.cart.poke(addr, value);
@@ -81,7 +84,6 @@ impl cpu::Bus for SystemBus {
         } else {
             self.riot.poke(addr, value, self.cycles);
         }
-        self.data_bus = value;
     }
 
     #[inline(always)]

@@ -212,9 +212,6 @@ impl Tia {
         cycles: u32,
         last_access_was_read: bool,
     ) -> PokeEffect {
-        if !self.drawing {
-            self.record(Event::Poke { addr, value, cycles, last_access_was_read });
-        }
         REGISTER_WRITES[(addr & 0x3f) as usize](self, value, cycles, last_access_was_read)
     }
 
@@ -222,9 +219,38 @@ impl Tia {
     /// compiler folds to that register's own code, each in its own small function (as the
     /// CPU's opcode handlers). One dispatch instead of three (the delay, whether the picture
     /// changes, the effect), and a write that draws nothing (WSYNC, the motion registers, a
-    /// colour rewritten with its value) saves no host registers.
+    /// colour rewritten with its value) saves no host registers. While the frame is not drawn
+    /// the write is recorded first, out of line, so that a drawn write keeps nothing for after
+    /// a recording.
     #[inline(never)]
     fn poke_register<const ADDR: usize>(
+        &mut self,
+        value: u8,
+        cycles: u32,
+        last_access_was_read: bool,
+    ) -> PokeEffect {
+        if !self.drawing {
+            return self.record_then_write::<ADDR>(value, cycles, last_access_was_read);
+        }
+        self.write_register::<ADDR>(value, cycles, last_access_was_read)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn record_then_write<const ADDR: usize>(
+        &mut self,
+        value: u8,
+        cycles: u32,
+        last_access_was_read: bool,
+    ) -> PokeEffect {
+        // The register's address, not the CPU's: replaying the write masks it the same way.
+        self.record(Event::Poke { addr: ADDR as u16, value, cycles, last_access_was_read });
+        self.write_register::<ADDR>(value, cycles, last_access_was_read)
+    }
+
+    /// What a write to register `ADDR` does (see `poke_register`).
+    #[inline(always)]
+    fn write_register<const ADDR: usize>(
         &mut self,
         value: u8,
         cycles: u32,
