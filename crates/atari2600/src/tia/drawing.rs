@@ -327,8 +327,12 @@ impl Tia {
         let cols = &self.object_columns;
         // The closures below give one 8-pixel word each: they must be inlined into the loops of
         // `draw_span`, or every word costs a call.
-        for (half, pens) in self.pens.1.iter().enumerate() {
-            let (lo, hi) = (from.max(80 * half), to.min(80 * half + 80));
+        // The two halves' pens differ only in score mode; otherwise the span is drawn in one
+        // go with the left half's. (80 columns are ten whole words.)
+        let halves = if score { 2 } else { 1 };
+        for (half, pens) in self.pens.1[..halves].iter().enumerate() {
+            let (lo, hi) =
+                if score { (from.max(80 * half), to.min(80 * half + 80)) } else { (from, to) };
             if lo >= hi {
                 continue;
             }

@@ -248,7 +248,10 @@ impl Tia {
         self.write_register::<ADDR>(value, cycles, last_access_was_read)
     }
 
-    /// What a write to register `ADDR` does (see `poke_register`).
+    /// What a write to register `ADDR` does (see `poke_register`): the picture caught up to
+    /// the write, then the register's effect. Catching up by drawing (a call) and a frame's
+    /// overrun are out of line, as tail calls, so that the usual write, which draws nothing,
+    /// keeps nothing for after a call.
     #[inline(always)]
     fn write_register<const ADDR: usize>(
         &mut self,
@@ -256,26 +259,69 @@ impl Tia {
         cycles: u32,
         last_access_was_read: bool,
     ) -> PokeEffect {
-        let addr = ADDR;
         let clock = cycles.wrapping_mul(3) as i32;
-        let mut delay = POKE_DELAY[addr] as i32;
+        let mut delay = POKE_DELAY[ADDR] as i32;
         if delay == -1 {
             delay = playfield_delay(clock.wrapping_sub(self.clock_when_frame_started));
         }
         let target = clock.wrapping_add(delay);
-        if self.changes_picture(addr, value) {
+        // `(clock - frame start) / 228 > max_scanlines`, without the division.
+        if clock.wrapping_sub(self.clock_when_frame_started) >= (self.max_scanlines + 1) * 228 {
+            return self.overrun_then_write::<ADDR>(target, value, cycles, last_access_was_read);
+        }
+        if self.changes_picture(ADDR, value) {
+            return self.draw_then_write::<ADDR>(target, value, cycles, last_access_was_read);
+        }
+        self.defer(target);
+        self.register_effect::<ADDR>(value, cycles, last_access_was_read)
+    }
+
+    #[inline(never)]
+    fn draw_then_write<const ADDR: usize>(
+        &mut self,
+        target: i32,
+        value: u8,
+        cycles: u32,
+        last_access_was_read: bool,
+    ) -> PokeEffect {
+        self.update_frame(target);
+        self.register_effect::<ADDR>(value, cycles, last_access_was_read)
+    }
+
+    /// A write past the last line a frame may have: the frame ends there.
+    #[cold]
+    #[inline(never)]
+    fn overrun_then_write<const ADDR: usize>(
+        &mut self,
+        target: i32,
+        value: u8,
+        cycles: u32,
+        last_access_was_read: bool,
+    ) -> PokeEffect {
+        if self.changes_picture(ADDR, value) {
             self.update_frame(target);
         } else {
             self.defer(target);
         }
+        self.partial_frame = false;
+        self.update_frame(target);
+        let mut effect = self.register_effect::<ADDR>(value, cycles, last_access_was_read);
+        effect.stop = true;
+        effect
+    }
 
+    /// The effect of writing `value` to register `ADDR`, once the picture is caught up to the
+    /// write.
+    #[inline(always)]
+    fn register_effect<const ADDR: usize>(
+        &mut self,
+        value: u8,
+        cycles: u32,
+        last_access_was_read: bool,
+    ) -> PokeEffect {
+        let addr = ADDR;
+        let clock = cycles.wrapping_mul(3) as i32;
         let mut effect = PokeEffect::default();
-        // `(clock - frame start) / 228 > max_scanlines`, without the division.
-        if clock.wrapping_sub(self.clock_when_frame_started) >= (self.max_scanlines + 1) * 228 {
-            effect.stop = true;
-            self.partial_frame = false;
-            self.update_frame(target);
-        }
 
         // The beam position, for the registers whose effect depends on it. Never negative in a
         // real frame; rem_euclid keeps a runaway frame (clock wrapped) in range.
