@@ -25,6 +25,14 @@ pub(super) fn collisions(
         let s = &cols.sets;
         let sets = [s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], playfield_columns(groups, i)]
             .map(|c| c & range);
+        // With one latch left to find, its pair is tested directly.
+        if wanted.is_power_of_two() {
+            let (a, b, bit) = COLLISION_PAIRS[wanted.trailing_zeros() as usize];
+            if sets[a.trailing_zeros() as usize] & sets[b.trailing_zeros() as usize] != 0 {
+                return bit;
+            }
+            continue;
+        }
         // Nothing collides where no column is covered twice, the usual case.
         let (mut once, mut twice) = (0, 0);
         for c in sets {
@@ -56,6 +64,14 @@ pub(super) fn collisions(
     }
     latched
 }
+// `COLLISION_PAIRS[k]` sets latch bit `k`, which `collisions` relies on.
+const _: () = {
+    let mut k = 0;
+    while k < COLLISION_PAIRS.len() {
+        assert!(COLLISION_PAIRS[k].2 == 1 << k);
+        k += 1;
+    }
+};
 /// The latch a pair of objects sets, by the pair's object bits (0 for any other set of bits).
 const PAIR_LATCH: [u16; 64] = {
     let mut t = [0; 64];

@@ -382,8 +382,12 @@ impl Tia {
         let key =
             u32::from_le_bytes(self.colors) as u64 | (priority as u64) << 32 | (score as u64) << 33;
         if self.pens.0 != key {
-            let pens = |half| Pens::new(self.colors, half, priority, score);
-            self.pens = (key, [pens(0), pens(1)]);
+            // The right half's pens are used only in score mode (see `render`).
+            self.pens.0 = key;
+            self.pens.1[0] = Pens::new(self.colors, 0, priority, score);
+            if score {
+                self.pens.1[1] = Pens::new(self.colors, 1, priority, score);
+            }
         }
     }
 
