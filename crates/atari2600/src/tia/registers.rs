@@ -7,7 +7,7 @@ use super::*;
 /// Write registers, by the low six bits of their address (the names of the Stella
 /// Programmer's Guide). The whole map, with the audio registers this emulation ignores.
 #[allow(dead_code)]
-mod write {
+pub(super) mod write {
     pub const VSYNC: usize = 0x00;
     pub const VBLANK: usize = 0x01;
     pub const WSYNC: usize = 0x02;
@@ -82,7 +82,7 @@ pub(super) fn color_slot(addr: usize) -> usize {
 /// `D[((x % 228) / 3) & 3]`. A line is 76 cycles, a multiple of 4, so for `x >= 0` that is
 /// `D[(x / 3) & 3]`, without the division by 228 (the playfield registers, which take this
 /// path, are among the most written).
-fn playfield_delay(x: i32) -> i32 {
+pub(super) fn playfield_delay(x: i32) -> i32 {
     const D: [i32; 4] = [4, 5, 2, 3];
     let cycle = if x >= 0 { x as u32 / 3 } else { (x.rem_euclid(228) / 3) as u32 };
     D[(cycle & 3) as usize]
@@ -579,6 +579,26 @@ impl Tia {
         color
     }
 
+    /// Whether colour register `addr` can colour a pixel drawn with the registers as they are.
+    /// Not while VBLANK blanks the beam, nor in a frame that is not drawn (only collisions
+    /// are kept, and they do not depend on colours); COLUP0 only with P0 or M0 on, or the
+    /// playfield in score mode, and COLUP1 the same; COLUPF only with the playfield or the
+    /// ball on. Any change to those registers draws first, so the answer holds for all that
+    /// is still to be drawn from before the write.
+    pub(super) fn color_shows(&self, addr: usize) -> bool {
+        if self.vblank & 0x02 != 0 || !self.drawing {
+            return false;
+        }
+        let on = self.enabled_objects;
+        let score = on & PF_BIT != 0 && self.playfield_priority_and_score & tables::SCORE_BIT != 0;
+        match addr {
+            write::COLUP0 => on & (P0_BIT | M0_BIT) != 0 || score,
+            write::COLUP1 => on & (P1_BIT | M1_BIT) != 0 || score,
+            write::COLUPF => on & (PF_BIT | BL_BIT) != 0,
+            _ => true,
+        }
+    }
+
     /// The playfield bits after writing `value` to PF0, PF1 or PF2 (`addr` 0x0d to 0x0f).
     pub(super) fn pf_after(&self, addr: usize, value: u8) -> u32 {
         match addr {
@@ -588,10 +608,11 @@ impl Tia {
         }
     }
 
-    /// Whether writing `value` to register `addr` can change pixels or collisions from now on.
-    /// Games rewrite the playfield, colour, graphics and enable registers on every line, often
-    /// with the values they already hold: such writes change nothing drawn, so drawing can wait
-    /// (see `defer`). The other registers count as changed when written.
+    /// Whether writing `value` to register `addr` can change how what is still to be drawn
+    /// from before the write comes out (pixels or collisions). Games rewrite the playfield,
+    /// colour, graphics and enable registers on every line, often with the values they
+    /// already hold, and set colours that nothing on shows: such writes change nothing drawn,
+    /// so drawing can wait (see `defer`). The other registers count as changed when written.
     pub(super) fn changes_picture(&self, addr: usize, value: u8) -> bool {
         // The displayed graphics are GRPx or, with VDELPx, the delayed copy (then reflected or
         // not), and the ball ENABL or its delayed copy: one changes when the value it shows is
@@ -599,7 +620,9 @@ impl Tia {
         let (grp0, grp1) = (self.grp0, self.grp1);
         let enable = value & 0x02 != 0;
         match addr {
-            write::COLUP0..=write::COLUBK => self.colors[color_slot(addr)] != self.color(value),
+            write::COLUP0..=write::COLUBK => {
+                self.colors[color_slot(addr)] != self.color(value) && self.color_shows(addr)
+            }
             write::PF0..=write::PF2 => self.pf_after(addr, value) != self.pf,
             // GRP0 also copies GRP1 to its delayed copy.
             write::GRP0 => (!self.vdelp0 && value != grp0) || (self.vdelp1 && grp1 != self.dgrp1),

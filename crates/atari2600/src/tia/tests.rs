@@ -1,6 +1,7 @@
 //! The TIA against Stella's own tables and its pixel-by-pixel renderer.
 
 use super::drawing::{ball_mask, missile_mask, player_mask, playfield_groups};
+use super::registers::{self, write};
 use super::*;
 
 #[test]
@@ -142,27 +143,53 @@ fn picture_state(tia: &Tia) -> String {
     )
 }
 
+/// The clock up to which Stella draws before a write of `addr` at `cycles`.
+fn write_target(tia: &Tia, addr: usize, cycles: u32) -> i32 {
+    let clock = cycles.wrapping_mul(3) as i32;
+    let delay = match tables::POKE_DELAY[addr] {
+        -1 => registers::playfield_delay(clock.wrapping_sub(tia.clock_when_frame_started)),
+        d => d as i32,
+    };
+    clock.wrapping_add(delay)
+}
+
 #[test]
 fn writes_that_change_nothing_drawn_leave_the_picture_state_alone() {
     let mut rng = crate::Mt19937::new(11);
-    let mut tia = Tia::new(Geometry::default(), true);
-    let mut quiet = 0;
+    // Without the records of undrawn frames, which cloning would copy.
+    let mut tia = Tia::bare(Geometry::default(), true);
+    let (mut quiet, mut quiet_colors) = (0, 0);
     for step in 0..200_000u32 {
         if step % 4000 == 0 {
             tia.reset(0, false);
         }
         let r = rng.next_u32();
-        let addr = 0x04 + (r % 0x2a) as u16;
+        // VBLANK to CXCLR: everything but VSYNC, which ends the frame.
+        let addr = 0x01 + (r % 0x2c) as usize;
         let value = [0x00, 0x01, 0x02, 0x08, 0xf0, 0xff, r as u8][(r >> 8) as usize % 7];
         let cycles = 76 * 40 + (step % 4000) * 5;
-        if !tia.changes_picture(addr as usize, value) {
-            quiet += 1;
-            let before = picture_state(&tia);
-            tia.poke(addr, value, cycles, true);
-            assert_eq!(picture_state(&tia), before, "write {value:02x} to {addr:02x}");
+        if tia.changes_picture(addr, value) {
+            tia.poke(addr as u16, value, cycles, true);
+            continue;
+        }
+        quiet += 1;
+        // What is still to be drawn from before the write comes out the same with the
+        // registers after it as with those before it: pixels and collisions.
+        let mut before = tia.clone();
+        tia.poke(addr as u16, value, cycles, true);
+        let mut after = tia.clone();
+        let target = write_target(&before, addr, cycles);
+        before.update_frame(target);
+        after.update_frame(target);
+        assert_eq!(after.collision, before.collision, "write {value:02x} to {addr:02x}");
+        assert!(after.current == before.current, "write {value:02x} to {addr:02x}: pixels");
+        if (write::COLUP0..=write::COLUBK).contains(&addr) {
+            quiet_colors += 1;
         } else {
-            tia.poke(addr, value, cycles, true);
+            // The other quiet writes leave everything drawing reads as it was.
+            assert_eq!(picture_state(&after), picture_state(&before), "{addr:02x}");
         }
     }
     assert!(quiet > 20_000, "only {quiet} writes changed nothing");
+    assert!(quiet_colors > 2_000, "only {quiet_colors} colour writes changed nothing");
 }
