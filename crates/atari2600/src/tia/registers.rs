@@ -82,7 +82,7 @@ pub(super) fn color_slot(addr: usize) -> usize {
 /// `D[((x % 228) / 3) & 3]`. A line is 76 cycles, a multiple of 4, so for `x >= 0` that is
 /// `D[(x / 3) & 3]`, without the division by 228 (the playfield registers, which take this
 /// path, are among the most written).
-pub(super) fn playfield_delay(x: i32) -> i32 {
+fn playfield_delay(x: i32) -> i32 {
     const D: [i32; 4] = [4, 5, 2, 3];
     let cycle = if x >= 0 { x as u32 / 3 } else { (x.rem_euclid(228) / 3) as u32 };
     D[(cycle & 3) as usize]
@@ -260,11 +260,7 @@ impl Tia {
         last_access_was_read: bool,
     ) -> PokeEffect {
         let clock = cycles.wrapping_mul(3) as i32;
-        let mut delay = POKE_DELAY[ADDR] as i32;
-        if delay == -1 {
-            delay = playfield_delay(clock.wrapping_sub(self.clock_when_frame_started));
-        }
-        let target = clock.wrapping_add(delay);
+        let target = self.write_target(ADDR, clock);
         // `(clock - frame start) / 228 > max_scanlines`, without the division.
         if clock.wrapping_sub(self.clock_when_frame_started) >= (self.max_scanlines + 1) * 228 {
             return self.overrun_then_write::<ADDR>(target, value, cycles, last_access_was_read);
@@ -274,6 +270,17 @@ impl Tia {
         }
         self.defer(target);
         self.register_effect::<ADDR>(value, cycles, last_access_was_read)
+    }
+
+    /// The clock up to which Stella draws before a write to register `addr` at colour clock
+    /// `clock`: the clock plus the register's write delay.
+    #[inline(always)]
+    pub(super) fn write_target(&self, addr: usize, clock: i32) -> i32 {
+        let delay = match POKE_DELAY[addr] {
+            -1 => playfield_delay(clock.wrapping_sub(self.clock_when_frame_started)),
+            d => d as i32,
+        };
+        clock.wrapping_add(delay)
     }
 
     #[inline(never)]

@@ -1,7 +1,7 @@
 //! The TIA against Stella's own tables and its pixel-by-pixel renderer.
 
 use super::drawing::{ball_mask, missile_mask, player_mask, playfield_groups};
-use super::registers::{self, write};
+use super::registers::write;
 use super::*;
 
 #[test]
@@ -143,16 +143,6 @@ fn picture_state(tia: &Tia) -> String {
     )
 }
 
-/// The clock up to which Stella draws before a write of `addr` at `cycles`.
-fn write_target(tia: &Tia, addr: usize, cycles: u32) -> i32 {
-    let clock = cycles.wrapping_mul(3) as i32;
-    let delay = match tables::POKE_DELAY[addr] {
-        -1 => registers::playfield_delay(clock.wrapping_sub(tia.clock_when_frame_started)),
-        d => d as i32,
-    };
-    clock.wrapping_add(delay)
-}
-
 #[test]
 fn writes_that_change_nothing_drawn_leave_the_picture_state_alone() {
     let mut rng = crate::Mt19937::new(11);
@@ -178,7 +168,7 @@ fn writes_that_change_nothing_drawn_leave_the_picture_state_alone() {
         let mut before = tia.clone();
         tia.poke(addr as u16, value, cycles, true);
         let mut after = tia.clone();
-        let target = write_target(&before, addr, cycles);
+        let target = before.write_target(addr, cycles.wrapping_mul(3) as i32);
         before.update_frame(target);
         after.update_frame(target);
         assert_eq!(after.collision, before.collision, "write {value:02x} to {addr:02x}");
