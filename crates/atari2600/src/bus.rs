@@ -338,6 +338,22 @@ mod tests {
     }
 
     #[test]
+    fn a_run_executes_exactly_the_instructions_asked_for_however_chains_divide_it() {
+        // All NOPs, run from code words: n instructions take 2n cycles, whether n is below,
+        // at or above a multiple of the handler chain's length (64). (The runs add up to less
+        // than the 4,092 NOPs before the vectors.)
+        let mut rom = vec![0xea; 4096];
+        rom[0xffc..].copy_from_slice(&[0x00, 0xf0, 0x00, 0xf0]);
+        let mut console = Console::new(&rom, "not an ALE ROM").unwrap();
+        for n in [1, 2, 63, 64, 65, 66, 127, 128, 129, 1000, 2000] {
+            let (cycles, pc) = (console.bus.cycles, console.cpu.pc);
+            assert!(console.cpu.execute(&mut console.bus, n));
+            assert_eq!(console.bus.cycles - cycles, 2 * n, "{n} NOPs");
+            assert_eq!(console.cpu.pc & 0x0fff, pc.wrapping_add(n as u16) & 0x0fff, "{n} NOPs");
+        }
+    }
+
+    #[test]
     fn instructions_run_from_code_words_as_from_bytes_read_through_the_bus() {
         // Random code (JAMs made NOPs so that runs go on) in a 4K cartridge, in an F8 one
         // whose hotspots it hits at random, and in a SuperChip one whose RAM it may run.
@@ -361,7 +377,8 @@ mod tests {
             let mut words = Console::new(&rom, "not an ALE ROM").unwrap();
             let mut bytes = words.clone();
             for round in 0..3000 {
-                let n = 1 + round % 9;
+                // Mostly short runs, and every tenth one longer than a handler chain (64).
+                let n = if round % 10 == 0 { 60 + round % 70 } else { 1 + round % 9 };
                 let a = words.cpu.execute(&mut words.bus, n);
                 // `Probe` declines `code_word`, `peek_plain` and `poke_plain`: every code byte
                 // and operand goes through the bus's general path.
