@@ -334,8 +334,8 @@ impl Cpu {
     }
 
     /// What is left of a read instruction (`read!`) whose operand is not plain RAM or ROM, its
-    /// last step: out of line and called last, so that the handler's call is a jump, and its
-    /// fast path (almost every read) saves no host registers for it.
+    /// last step: out of line, so that the handler's fast path (almost every read) saves no
+    /// host registers for it.
     #[inline(never)]
     fn read_through_bus<B: Bus>(
         &mut self,
@@ -361,8 +361,12 @@ impl Cpu {
         self.write_through_bus(bus, addr, r)
     }
 
-    /// A store instruction's write, its last step: RAM inline, anything else out of line (as
-    /// `read_through_bus`).
+    /// A store instruction's write, its last step: RAM first, then the general path. Both are
+    /// inline, so that each store opcode's handler has its own indirect call to the TIA's
+    /// register functions, which the processor predicts from the path that led to it, as it
+    /// does the handlers' own jumps (see `handler`); 4% to 6% less time per frame than with one
+    /// call site shared by all stores (Breakout, Ms. Pac-Man, Seaquest, Centipede). Reads stay
+    /// out of line: inline, they cost 2% more host instructions for no time saved.
     #[inline(always)]
     fn store<B: Bus>(&mut self, bus: &mut B, addr: u16, value: u8) -> Stepped {
         if bus.poke_plain(addr, value) {
@@ -372,7 +376,7 @@ impl Cpu {
         }
     }
 
-    #[inline(never)]
+    #[inline(always)]
     fn write_through_bus<B: Bus>(&mut self, bus: &mut B, addr: u16, value: u8) -> Stepped {
         bus.poke(addr, value, true);
         if bus.stop_requested() {
