@@ -118,8 +118,8 @@ struct Chained {
 /// run, instead of all instructions sharing one in the run loop. That shared jump was so often
 /// mispredicted that a quarter to a third of all time was spent on its targets' first
 /// instruction; chaining takes 11% to 13% off the time per frame (Breakout, Ms. Pac-Man,
-/// Centipede). The compiler makes the call a jump, so the stack does not grow; were it not to
-/// (unoptimised builds), `chain` bounds the depth.
+/// Centipede). The optimised build makes the call a jump, so the stack does not grow; were
+/// it not to, `chain` bounds the depth (see `MAX_CHAIN`).
 fn handler<const OP: u8, B: Bus>(cpu: &mut Cpu, bus: &mut B, code: u32, chain: u32) -> Chained {
     cpu.pc = cpu.pc.wrapping_add(1);
     bus.set_data_bus(OP);
@@ -180,10 +180,10 @@ impl<B: Bus> Handlers<B> {
     ];
 }
 
-/// The most instructions one handler chain runs before returning to `Cpu::execute`'s loop:
-/// the stack depth should the compiler not turn the handlers' calls into jumps (unoptimised
-/// builds do not), small enough for any thread's stack, and returning this rarely costs
-/// nothing measurable.
+/// The most instructions one handler chain runs before returning to `Cpu::execute`'s loop.
+/// It bounds the stack depth should the compiler not turn the handlers' calls into jumps
+/// (nothing obliges it to, and an unoptimised build may not), small enough for any thread's
+/// stack; returning to the loop this rarely costs nothing measurable.
 const MAX_CHAIN: u32 = 64;
 
 /// Base cycle counts per opcode (Stella's `ourInstructionProcessorCycleTable`).
