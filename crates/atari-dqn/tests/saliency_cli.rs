@@ -16,68 +16,8 @@ fn saliency(args: &[&str]) -> (bool, String) {
 
 /// Decodes an 8-bit RGB PNG (checking every chunk's CRC) into (width, height, pixels).
 fn decode_png(data: &[u8]) -> (u32, u32, Vec<u8>) {
-    assert_eq!(&data[..8], b"\x89PNG\r\n\x1a\n", "signature");
-    let (mut at, mut w, mut h, mut idat) = (8, 0, 0, Vec::new());
-    while at < data.len() {
-        let len = u32::from_be_bytes(data[at..at + 4].try_into().unwrap()) as usize;
-        let kind = &data[at + 4..at + 8];
-        let body = &data[at + 8..at + 8 + len];
-        let crc = u32::from_be_bytes(data[at + 8 + len..at + 12 + len].try_into().unwrap());
-        assert_eq!(crc, plot_crc(&data[at + 4..at + 8 + len]), "CRC of {kind:?}");
-        match kind {
-            b"IHDR" => {
-                w = u32::from_be_bytes(body[0..4].try_into().unwrap());
-                h = u32::from_be_bytes(body[4..8].try_into().unwrap());
-                assert_eq!(&body[8..], &[8, 2, 0, 0, 0], "8-bit RGB");
-            }
-            b"IDAT" => idat.extend_from_slice(body),
-            _ => {}
-        }
-        at += 12 + len;
-    }
-    let raw = miniz_oxide::inflate::decompress_to_vec_zlib(&idat).expect("zlib");
-    let stride = w as usize * 3;
-    assert_eq!(raw.len(), (stride + 1) * h as usize);
-    let mut out = vec![0u8; stride * h as usize];
-    for y in 0..h as usize {
-        let filter = raw[y * (stride + 1)];
-        for i in 0..stride {
-            let a = if i >= 3 { out[y * stride + i - 3] as i16 } else { 0 };
-            let b = if y > 0 { out[(y - 1) * stride + i] as i16 } else { 0 };
-            let c = if i >= 3 && y > 0 { out[(y - 1) * stride + i - 3] as i16 } else { 0 };
-            let pred = match filter {
-                0 => 0,
-                1 => a,
-                2 => b,
-                3 => (a + b) / 2,
-                4 => {
-                    let p = a + b - c;
-                    let (pa, pb, pc) = ((p - a).abs(), (p - b).abs(), (p - c).abs());
-                    if pa <= pb && pa <= pc {
-                        a
-                    } else if pb <= pc {
-                        b
-                    } else {
-                        c
-                    }
-                }
-                f => panic!("unknown filter {f}"),
-            };
-            out[y * stride + i] = (raw[y * (stride + 1) + 1 + i] as i16 + pred) as u8;
-        }
-    }
-    (w, h, out)
-}
-
-fn plot_crc(data: &[u8]) -> u32 {
-    let mut c = !0u32;
-    for &b in data {
-        c ^= u32::from(b);
-        for _ in 0..8 {
-            c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
-        }
-    }
-    !c
+    let img = plot::Image::from_png(data).expect("an 8-bit RGB PNG");
+    (img.width(), img.height(), img.as_rgb().to_vec())
 }
 
 /// The `.npy` file's shape and float32 values.

@@ -27,6 +27,12 @@ pub enum PlotError {
     RgbLength { width: u32, height: u32, len: usize },
 
     #[error(
+        "not a PNG this crate reads back: {reason}; it reads the 8-bit RGB, non-interlaced \
+         files `Image::save_png` writes, so check that the file is one of those, and whole"
+    )]
+    Png { reason: String },
+
+    #[error(
         "a chart of {width}x{height} pixels cannot be drawn: width and height must each be \
          {MIN_SIZE} to {MAX_SIZE} pixels (e.g. 1000x600)"
     )]

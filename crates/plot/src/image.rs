@@ -57,6 +57,14 @@ impl Image {
         write_atomic(path, &self.to_png())
     }
 
+    /// The image of a PNG file as `to_png` writes it (8-bit RGB, non-interlaced), for reading
+    /// back and checking what was saved; other or damaged files are an error.
+    pub fn from_png(data: &[u8]) -> Result<Image, PlotError> {
+        let (width, height, data) =
+            png::decode_rgb(data).map_err(|reason| PlotError::Png { reason })?;
+        Ok(Image { width, height, data })
+    }
+
     /// An image of the given interleaved RGB bytes (`width * height * 3`, rows top to
     /// bottom): a game frame or any picture drawn elsewhere, to be saved as PNG.
     pub fn from_rgb(width: u32, height: u32, rgb: Vec<u8>) -> Result<Image, PlotError> {

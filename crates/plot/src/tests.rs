@@ -1,70 +1,13 @@
-//! Charts are checked by decoding the PNG files they produce with a separate test decoder
-//! (inflate, then undo each row's filter) and looking at pixels.
+//! Charts are checked by decoding the PNG files they produce (`Image::from_png`: inflate,
+//! then undo each row's filter, code apart from the encoder's) and looking at pixels.
 
 use crate::stats::{aggregate, bucket_mean, Spread};
 use crate::{check_size, Chart, Image, Series, MAX_SIZE, MIN_SIZE, PALETTE};
 
-/// Decodes an 8-bit RGB, non-interlaced PNG into (width, height, pixels), checking every
-/// chunk's CRC.
+/// Decodes a PNG this crate wrote into (width, height, pixels), through `Image::from_png`.
 fn decode_png(data: &[u8]) -> (u32, u32, Vec<u8>) {
-    assert_eq!(&data[..8], b"\x89PNG\r\n\x1a\n", "signature");
-    let mut at = 8;
-    let (mut w, mut h) = (0, 0);
-    let mut idat = Vec::new();
-    let mut kinds = Vec::new();
-    while at < data.len() {
-        let len = u32::from_be_bytes(data[at..at + 4].try_into().unwrap()) as usize;
-        let kind = &data[at + 4..at + 8];
-        let body = &data[at + 8..at + 8 + len];
-        let crc = u32::from_be_bytes(data[at + 8 + len..at + 12 + len].try_into().unwrap());
-        assert_eq!(crc, crate::png::crc32(&data[at + 4..at + 8 + len]), "CRC of {kind:?}");
-        kinds.push(String::from_utf8_lossy(kind).into_owned());
-        match kind {
-            b"IHDR" => {
-                w = u32::from_be_bytes(body[0..4].try_into().unwrap());
-                h = u32::from_be_bytes(body[4..8].try_into().unwrap());
-                assert_eq!(&body[8..], &[8, 2, 0, 0, 0], "8-bit RGB, no interlace");
-            }
-            b"IDAT" => idat.extend_from_slice(body),
-            _ => {}
-        }
-        at += 12 + len;
-    }
-    assert_eq!(kinds.first().map(String::as_str), Some("IHDR"));
-    assert_eq!(kinds.last().map(String::as_str), Some("IEND"));
-    let raw = miniz_oxide::inflate::decompress_to_vec_zlib(&idat).expect("valid zlib stream");
-    let stride = w as usize * 3;
-    assert_eq!(raw.len(), (stride + 1) * h as usize);
-    let mut out = vec![0u8; stride * h as usize];
-    for y in 0..h as usize {
-        let filter = raw[y * (stride + 1)];
-        let row = &raw[y * (stride + 1) + 1..][..stride];
-        for i in 0..stride {
-            let a = if i >= 3 { out[y * stride + i - 3] as i16 } else { 0 };
-            let b = if y > 0 { out[(y - 1) * stride + i] as i16 } else { 0 };
-            let c = if i >= 3 && y > 0 { out[(y - 1) * stride + i - 3] as i16 } else { 0 };
-            let pred = match filter {
-                0 => 0,
-                1 => a,
-                2 => b,
-                3 => (a + b) / 2,
-                4 => {
-                    let p = a + b - c;
-                    let (pa, pb, pc) = ((p - a).abs(), (p - b).abs(), (p - c).abs());
-                    if pa <= pb && pa <= pc {
-                        a
-                    } else if pb <= pc {
-                        b
-                    } else {
-                        c
-                    }
-                }
-                f => panic!("unknown filter {f}"),
-            };
-            out[y * stride + i] = (row[i] as i16 + pred) as u8;
-        }
-    }
-    (w, h, out)
+    let img = Image::from_png(data).expect("a PNG this crate reads back");
+    (img.width(), img.height(), img.as_rgb().to_vec())
 }
 
 fn count_near(img: &[u8], c: [u8; 3], tolerance: u8) -> usize {
