@@ -660,24 +660,15 @@ impl Cpu {
             // per frame on Ms. Pac-Man, and no faster.)
             let chain = left.min(MAX_CHAIN);
             left -= chain;
-            let stepped = match bus.code_word(self.pc) {
+            let end = match bus.code_word(self.pc) {
                 Some(word) => {
-                    let end = Handlers::<B>::FROM_CODE[(word & 0xff) as usize](
-                        self,
-                        bus,
-                        word,
-                        chain - 1,
-                    );
-                    left += end.left;
-                    end.stepped
+                    Handlers::<B>::FROM_CODE[(word & 0xff) as usize](self, bus, word, chain - 1)
                 }
-                None => {
-                    left += chain - 1;
-                    self.step(bus)
-                }
+                None => Chained { stepped: self.step(bus), left: chain - 1 },
             };
-            if stepped != Stepped::Done {
-                match self.after_step(stepped, bus, left) {
+            left += end.left;
+            if end.stepped != Stepped::Done {
+                match self.after_step(end.stepped, bus, left) {
                     Some(l) => left = l,
                     None => break,
                 }

@@ -193,6 +193,7 @@ mod tests {
         assert_eq!(paeth(20, 10, 10), 20);
         assert_eq!(paeth(10, 10, 10), 10);
     }
+
     #[test]
     fn damaged_or_other_pngs_are_refused_with_the_reason() {
         let good = encode_rgb(3, 2, &[7; 18]);
