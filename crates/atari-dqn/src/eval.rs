@@ -165,6 +165,9 @@ pub fn run(args: EvalArgs) -> Result<ExitCode> {
         );
     };
     let actions = env.action_meanings();
+    if let Some(note) = eval.leave_out_fire_starts_unless_they_apply(&actions) {
+        say!("note: {note}");
+    }
     let mut net = load_trained_network(&source.model, [c, h, w], &game, &actions, Some(&config))?;
     drop(env);
 

@@ -499,6 +499,9 @@ pub fn run(args: ExportArgs) -> Result<ExitCode> {
         bail!("the {} preset gives observations that are not image stacks", eval.env_preset);
     };
     let actions = env.action_meanings();
+    if let Some(note) = eval.leave_out_fire_starts_unless_they_apply(&actions) {
+        say!("note: {note}");
+    }
     let mut net = load_trained_network(&source.model, [c, h, w], &game, &actions, Some(&config))?;
     drop(env);
     let (env_id, env_id_exact) = gymnasium_id(&config.game, &eval.base_env());

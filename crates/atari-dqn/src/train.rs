@@ -280,14 +280,18 @@ fn atari(rom: &atari_roms::Rom, c: &Config) -> Result<AtariVector, dqn::DqnError
         return Err(dqn::DqnError::Config(format!("{} is not an Atari preset", c.env_preset)));
     };
     let base = c.base_env().unwrap_or_else(|| preset.base_config());
-    AtariVector::with_base(
+    let env = AtariVector::with_base(
         &RomImage::from(rom),
         preset,
         &base,
         c.num_envs,
         c.threads,
         c.fire_starts,
-    )
+    )?;
+    if let Some(note) = env.fire_starts_note() {
+        say!("note: {note}");
+    }
+    Ok(env)
 }
 
 fn resume<E: TrainingEnv>(

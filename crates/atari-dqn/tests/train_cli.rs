@@ -408,3 +408,53 @@ fn train_help_names_every_preset_file() {
     }
     assert!(presets >= 14, "{presets} presets in {}", configs.display());
 }
+
+#[test]
+fn a_game_without_fire_trains_on_the_default_preset_and_says_once_that_its_fire_starts_are_left_out(
+) {
+    let dir = tempfile::tempdir().unwrap();
+    let run_dir = dir.path().join("run");
+    for (game, left_out) in [("ms_pacman", true), ("breakout", false)] {
+        let (code, stderr) = run(&mut atari_dqn(&[
+            "train",
+            "--game",
+            game,
+            "--run-dir",
+            run_dir.to_str().unwrap(),
+            "--restart",
+            "--set",
+            "total_steps=64",
+            "--set",
+            "learning_starts=32",
+            "--set",
+            "buffer_size=64",
+        ]));
+        assert_eq!(code, Some(0), "{game}: {stderr}");
+        let notes = stderr.matches("so its games start without the report's FIRE presses").count();
+        assert_eq!(notes, usize::from(left_out), "{game}: {stderr}");
+        if left_out {
+            assert!(stderr.contains("(fire_starts = 30)"), "{stderr}");
+            assert!(stderr.contains("its actions are NOOP, UP, RIGHT, LEFT, DOWN"), "{stderr}");
+            // Its evaluation plays (and reports) games without them too.
+            let out = atari_dqn(&[
+                "eval",
+                run_dir.join("model.safetensors").to_str().unwrap(),
+                "--episodes",
+                "1",
+                "--max-episode-frames",
+                "2000",
+            ])
+            .output()
+            .unwrap();
+            let (stdout, stderr) =
+                (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+            assert!(out.status.success(), "{stderr}");
+            assert_eq!(
+                stderr.matches("start without the report's FIRE presses").count(),
+                1,
+                "{stderr}"
+            );
+            assert!(stdout.contains("fire starts 0,"), "{stdout}");
+        }
+    }
+}

@@ -53,7 +53,9 @@ pub struct Config {
     pub difficulty: Option<u32>,
     /// After each new game, press FIRE a uniform random 1..=N times before the agent acts,
     /// without storing those steps (the report's loop: `for _ in range(random.randint(1, 30)):
-    /// env.step(1)`). 0 turns it off. Only with `env_preset = "report"`.
+    /// env.step(1)`). 0 turns it off. Only with `env_preset = "report"`. Games whose action 1
+    /// is not FIRE (Ms. Pac-Man, Freeway, ...) start without them, as SB3's `FireResetEnv`
+    /// decides, and the run says so when it starts.
     pub fire_starts: u32,
     /// Environment steps to train for, counted over all environments (CleanRL's
     /// `total_timesteps`, the report's `nb_epochs`). Resuming with a larger value extends a run.

@@ -3,7 +3,7 @@
 //! The trainer is generic over [`TrainingEnv`] so that the learning test drives the very loop
 //! that trains on Atari, with the small [`crate::Catch`] game instead of an emulator.
 
-use atari_env::wrappers::FireStarts;
+use atari_env::wrappers::{fire_starts_apply, FireStarts};
 use atari_env::{AtariConfig, BatchView, EnvError, EnvPreset, Pipeline, RomImage, VectorEnv};
 
 use crate::replay::ObsLayout;
@@ -94,12 +94,28 @@ pub struct AtariVector {
     env: VectorEnv,
     layout: ObsLayout,
     rom: RomImage,
+    fire_starts_note: Option<String>,
+}
+
+/// What a run or an evaluation says once at its start when its `fire_starts` do not apply to
+/// the game ([`fire_starts_apply`]: action 1 is not FIRE), so that its games start without
+/// them; `None` when they apply or none are asked for.
+pub fn fire_starts_left_out(fire_starts: u32, action_meanings: &[&str]) -> Option<String> {
+    (fire_starts > 0 && !fire_starts_apply(action_meanings)).then(|| {
+        format!(
+            "the game's action 1 is not FIRE (its actions are {}), so its games start without \
+             the report's FIRE presses (fire_starts = {fire_starts}), as SB3's FireResetEnv \
+             leaves out its press",
+            action_meanings.join(", ")
+        )
+    })
 }
 
 impl AtariVector {
     /// `num_envs` copies of `preset` on `rom`, stepped on `threads` threads (at most one per
     /// environment), with the report's FIRE presses after each new game when `fire_starts > 0`
-    /// (report preset only).
+    /// (report preset only) and the game's action 1 is FIRE ([`AtariVector::fire_starts_note`]
+    /// says when it is not).
     pub fn new(
         rom: &RomImage,
         preset: EnvPreset,
@@ -133,6 +149,7 @@ impl AtariVector {
             })
             .collect::<Result<Vec<Pipeline>, EnvError>>()?;
         let shape = pipelines[0].obs_shape().to_vec();
+        let fire_starts_note = fire_starts_left_out(fire_starts, &pipelines[0].action_meanings());
         // SB3's WarpFrame keeps a channel axis of 1: the bytes are those of [stack, h, w].
         let (stack, height, width) = match shape[..] {
             [stack, height, width] | [stack, height, width, 1] => (stack, height, width),
@@ -148,11 +165,17 @@ impl AtariVector {
         let planes_per_step = if preset.pools_whole_stacks() { stack } else { 1 };
         let env = VectorEnv::new(pipelines, threads.clamp(1, num_envs))?;
         let layout = ObsLayout { stack, height, width, planes_per_step };
-        Ok(AtariVector { env, layout, rom: rom.clone() })
+        Ok(AtariVector { env, layout, rom: rom.clone(), fire_starts_note })
     }
 
     pub fn vector(&self) -> &VectorEnv {
         &self.env
+    }
+
+    /// [`fire_starts_left_out`] for this env's game: the note to give once when the run
+    /// starts, if its FIRE presses were left out.
+    pub fn fire_starts_note(&self) -> Option<&str> {
+        self.fire_starts_note.as_deref()
     }
 }
 
@@ -195,5 +218,8 @@ fn with_fire_starts(
     max: u32,
 ) -> Result<Pipeline, EnvError> {
     let env = preset.env(rom, base)?;
+    if !fire_starts_apply(&env.atari().action_meanings()) {
+        return Ok(Pipeline::new(env));
+    }
     Ok(Pipeline::new(Box::new(FireStarts::new(env, max)?)))
 }

@@ -18,7 +18,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use atari_env::wrappers::{FireOnLifeLoss, FireStarts};
+use atari_env::wrappers::{fire_starts_apply, FireOnLifeLoss, FireStarts};
 use atari_env::{AtariConfig, EnvPreset, Frameskip, Palette, Pipeline, RomImage};
 use qnet::{Head, NetSpec, QNet};
 use video::{VideoConfig, VideoWriter, Window, WindowState};
@@ -155,6 +155,18 @@ impl EvalConfig {
         Ok(())
     }
 
+    /// Sets `fire_starts` to 0 when they do not apply to a game with these actions (action 1
+    /// is not FIRE), so that what is reported is what is played; returns the note to give
+    /// then ([`crate::fire_starts_left_out`]).
+    pub fn leave_out_fire_starts_unless_they_apply(
+        &mut self,
+        action_meanings: &[&str],
+    ) -> Option<String> {
+        let note = crate::fire_starts_left_out(self.fire_starts, action_meanings)?;
+        self.fire_starts = 0;
+        Some(note)
+    }
+
     /// The evaluation environment: [`EnvPreset::evaluation`], or with the report's FIRE starts
     /// (which then replace the single press at the start).
     pub fn pipeline(&self, rom: &RomImage) -> Result<Pipeline, DqnError> {
@@ -163,7 +175,13 @@ impl EvalConfig {
         if self.fire_starts == 0 {
             return Ok(self.env_preset.evaluation(rom, &base)?);
         }
-        let env = FireStarts::new(self.env_preset.evaluation_env(rom, &base)?, self.fire_starts)?;
+        let env = self.env_preset.evaluation_env(rom, &base)?;
+        // Games whose action 1 is not FIRE start without the presses, as in training
+        // ([`crate::fire_starts_left_out`] is the note for it).
+        if !fire_starts_apply(&env.atari().action_meanings()) {
+            return Ok(self.env_preset.evaluation(rom, &base)?);
+        }
+        let env = FireStarts::new(env, self.fire_starts)?;
         Ok(Pipeline::new(Box::new(FireOnLifeLoss::new(env, false)?)))
     }
 }

@@ -50,7 +50,7 @@ pub use catch::{Catch, CatchBatch, CATCH_ACTIONS};
 pub use config::{
     Config, EnvPreset, LossKind, NetworkKind, OptimizerKind, DEFAULT_PRESET, PRESETS,
 };
-pub use env::{AtariVector, GameEnd, Outcome, TrainingEnv};
+pub use env::{fire_starts_left_out, AtariVector, GameEnd, Outcome, TrainingEnv};
 pub use error::DqnError;
 pub use progress::{ProgressBar, Status};
 pub use replay::{

@@ -91,3 +91,75 @@ fn without_a_target_network_the_targets_come_from_the_online_network() {
     let t = trained("report-run1", &["fire_starts=0"], dir.path());
     assert!(t.learner().online().params() != t.learner().target().params());
 }
+
+/// The games whose minimal action set has no NOOP, which no-op resets refuse (as SB3's
+/// `NoopResetEnv` and Gymnasium's `AtariPreprocessing` assert).
+const NO_NOOP: &[&str] = &["backgammon", "video_checkers"];
+
+/// A few steps and updates of `preset` on `game`, or the reason it cannot start.
+fn starts_training(game: &str, preset: &str) -> Result<(), String> {
+    let rom = atari_roms::RomDir::default_location()
+        .load_or_install(game, |m| eprintln!("note: {m}"))
+        .map_err(|e| format!("the tests need ALE's ROMs: {e}"))?;
+    let mut c = Config::preset(preset).unwrap();
+    let settings = [
+        "total_steps=40",
+        "learning_starts=32",
+        "buffer_size=64",
+        "batch_size=4",
+        "threads=1",
+        "checkpoint_every=1000000",
+        "log_every_updates=1",
+    ];
+    c.apply_overrides(&settings).unwrap();
+    c.game = game.to_string();
+    let env_preset = c.env_preset.atari().expect("an Atari preset");
+    let env = AtariVector::new(&RomImage::from(&rom), env_preset, c.num_envs, 1, c.fire_starts)
+        .map_err(|e| e.to_string())?;
+    let dir = tempfile::tempdir().unwrap();
+    let mut t = Trainer::new(c, env, dir.path()).map_err(|e| e.to_string())?;
+    let until = t.config().total_steps;
+    t.train_until(until, &AtomicBool::new(false), &mut ProgressBar::with(false))
+        .map_err(|e| e.to_string())?;
+    if t.step() != until || t.learner().updates() == 0 {
+        return Err(format!("{} steps, {} updates", t.step(), t.learner().updates()));
+    }
+    Ok(())
+}
+
+#[test]
+fn every_game_starts_training_on_every_preset_that_supports_it() {
+    let games = atari_roms::sets::named("all").expect("every game");
+    assert_eq!(games.len(), 104);
+    let failures: Vec<String> = std::thread::scope(|scope| {
+        let workers: Vec<_> = games
+            .chunks(games.len().div_ceil(2))
+            .map(|part| {
+                scope.spawn(move || {
+                    let mut failures = Vec::new();
+                    for game in part {
+                        for (preset, _) in PRESETS {
+                            let result = starts_training(game, preset);
+                            let no_noop = NO_NOOP.contains(game)
+                                && Config::preset(preset)
+                                    .unwrap()
+                                    .env_preset
+                                    .atari()
+                                    .is_some_and(|p| !p.is_report());
+                            match (result, no_noop) {
+                                (Ok(()), false) => {}
+                                (Err(e), true) if e.contains("must be NOOP") => {}
+                                (Ok(()), true) => failures
+                                    .push(format!("{game} under {preset}: started without NOOP")),
+                                (Err(e), _) => failures.push(format!("{game} under {preset}: {e}")),
+                            }
+                        }
+                    }
+                    failures
+                })
+            })
+            .collect();
+        workers.into_iter().flat_map(|w| w.join().expect("a worker")).collect()
+    });
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -19,11 +19,18 @@ pub struct FireStarts<E> {
     max: u32,
 }
 
+/// Whether [`FireStarts`] applies to a game with these actions: action 1 must be FIRE, as
+/// SB3's `FireResetEnv` requires (the report's loop, written for Breakout, presses action 1
+/// whatever it is). Games without FIRE (Ms. Pac-Man, Freeway, ...) start without the presses.
+pub fn fire_starts_apply(action_meanings: &[&str]) -> bool {
+    action_meanings.get(1) == Some(&"FIRE")
+}
+
 impl<E: Env> FireStarts<E> {
-    /// Fails unless action 1 is FIRE and `max` is positive.
+    /// Fails unless action 1 is FIRE ([`fire_starts_apply`]) and `max` is positive.
     pub fn new(inner: E, max: u32) -> Result<FireStarts<E>, EnvError> {
         let meanings = inner.atari().action_meanings();
-        if meanings.get(1) != Some(&"FIRE") || max == 0 {
+        if !fire_starts_apply(&meanings) || max == 0 {
             return Err(super::incompatible(
                 "FireStarts",
                 format!(

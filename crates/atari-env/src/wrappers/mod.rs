@@ -72,7 +72,7 @@ pub use clip_reward::ClipReward;
 pub use episodic_life::EpisodicLife;
 pub use fire_on_life_loss::FireOnLifeLoss;
 pub use fire_reset::FireReset;
-pub use fire_starts::FireStarts;
+pub use fire_starts::{fire_starts_apply, FireStarts};
 pub use frame_stack::FrameStackObservation;
 pub use grayscale::{GrayscaleObservation, GymnasiumGray};
 pub use max_and_skip::MaxAndSkip;
