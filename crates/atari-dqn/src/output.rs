@@ -15,15 +15,18 @@ pub fn emit(text: &str) -> Result<()> {
     }
 }
 
-/// Writes the file `out` with what `fill` writes, through a temporary file beside it that is
-/// renamed over `out` only once complete: a full disk, an error or a kill leaves the old file
-/// (or none), never a truncated one under the real name. `input` (`--actions`) is the file
-/// the output is made from; an `out` that is the same file would destroy it, so it is refused
-/// before anything is written.
+/// Writes `out` with what `fill` writes ([`durable::Output`]): a regular file (or a new name,
+/// or the target of a symbolic link) through a temporary file beside it that is renamed over
+/// it only once complete, so that a full disk, an error or a kill leaves the old file (or
+/// none), never a truncated one under the real name; a FIFO, a device, `/dev/stdout` or `-`
+/// is written in order and never replaced. `input` (`--actions`) is the file the output is
+/// made from; an `out` that is the same file would destroy it, so it is refused before
+/// anything is written. A stream whose reader closed it (`| head`) ends the program quietly,
+/// as [`emit`] does.
 pub fn write_atomically(
     out: &Path,
     input: &Path,
-    fill: impl FnOnce(&mut durable::AtomicFile) -> Result<()>,
+    fill: impl FnOnce(&mut durable::Output) -> Result<()>,
 ) -> Result<()> {
     if durable::same_file(out, input) {
         bail!(
@@ -32,9 +35,15 @@ pub fn write_atomically(
             out.display()
         );
     }
-    let mut file = durable::AtomicFile::create(out)
-        .with_context(|| format!("cannot create {}", out.display()))?;
-    fill(&mut file).with_context(|| format!("cannot write {}", out.display()))?;
-    file.commit().with_context(|| format!("cannot write {}", out.display()))?;
-    Ok(())
+    let mut file =
+        durable::Output::create(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let filled = fill(&mut file);
+    if file.reader_closed() {
+        std::process::exit(0);
+    }
+    filled.with_context(|| format!("cannot write {}", out.display()))?;
+    match file.commit() {
+        Err(e) if e.kind() == io::ErrorKind::BrokenPipe => std::process::exit(0),
+        r => r.with_context(|| format!("cannot write {}", out.display())),
+    }
 }

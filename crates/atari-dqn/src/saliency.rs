@@ -1,14 +1,14 @@
 //! `atari-dqn saliency`: perturbation saliency maps (Greydanus et al. 2018) of a trained
 //! agent's play, one PNG and one `.npy` map per agent step (see `dqn::saliency`).
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use atari_env::RomImage;
 use clap::Args;
 use dqn::eval::{load_trained_network, locate_model, EvalConfig};
 use dqn::saliency::record_saliency;
 use dqn::Config;
 use qnet::SaliencyConfig;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use crate::game::{require_rules, GameArgs};
@@ -78,8 +78,12 @@ pub fn run(args: SaliencyArgs) -> Result<ExitCode> {
         bail!("the {} preset does not give image-stack observations", eval.env_preset);
     };
     let actions = env.action_meanings();
+    if let Some(note) = eval.leave_out_fire_starts_unless_they_apply(&actions) {
+        say!("note: {note}");
+    }
     let mut net = load_trained_network(&source.model, [c, h, w], &game, &actions, Some(&config))?;
     drop(env);
+    let video = args.video.as_deref().map(VideoOut::new).transpose()?;
     say!(
         "saliency: perturbation maps (Greydanus et al. 2018: Gaussian blur σ=3 under a σ=5 mask \
          every 5 pixels, S = ½‖Q(I) − Q(I′)‖²) of {} on {game}, {} steps, into {}",
@@ -96,7 +100,7 @@ pub fn run(args: SaliencyArgs) -> Result<ExitCode> {
         args.frames,
         SaliencyConfig::default(),
         &args.out,
-        args.video.as_deref(),
+        video.as_ref().map(|v| v.file.as_path()),
         signals.flag(),
         &mut |s, png| {
             if (s.step + 1) % 100 == 0 || s.step + 1 == args.frames {
@@ -105,12 +109,65 @@ pub fn run(args: SaliencyArgs) -> Result<ExitCode> {
         },
     )?;
     say!("wrote {} maps ({} game(s)) into {}", record.steps, record.episodes, args.out.display());
-    if let Some(v) = record.video {
-        say!("video: {} ({} frames)", v.path.display(), v.frames);
+    if let (Some(v), Some(out)) = (record.video, &video) {
+        out.deliver()?;
+        say!("video: {} ({} frames)", out.given.display(), v.frames);
     }
     if signals.stopped() {
         say!("note: stopped after {} of {} steps", record.steps, args.frames);
         return Ok(ExitCode::from(signals.exit_status()));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Where `--video` goes ([`durable::OutputPath`]): a file (the target of a link) is written
+/// atomically by the video writer itself; a stream (a FIFO, `/dev/stdout`, `-`) gets the
+/// finished video, written first to a temporary file, since a video is assembled, not written
+/// in order.
+struct VideoOut {
+    given: PathBuf,
+    file: PathBuf,
+    stream: bool,
+}
+
+impl VideoOut {
+    fn new(given: &Path) -> Result<VideoOut> {
+        let target = durable::OutputPath::of(given)
+            .with_context(|| format!("cannot write the video to {}", given.display()))?;
+        let (file, stream) = match target {
+            durable::OutputPath::File(file) => (file, false),
+            durable::OutputPath::Stdout | durable::OutputPath::Stream(_) => {
+                // The writer picks the format by the name: keep a .gif one's.
+                let gif = given.extension().is_some_and(|e| e.eq_ignore_ascii_case("gif"));
+                let name = format!(
+                    "atari-dqn-saliency-{}.{}",
+                    std::process::id(),
+                    if gif { "gif" } else { "mp4" }
+                );
+                (std::env::temp_dir().join(name), true)
+            }
+        };
+        Ok(VideoOut { given: given.to_path_buf(), file, stream })
+    }
+
+    /// Copies a streamed video to its stream.
+    fn deliver(&self) -> Result<()> {
+        if !self.stream {
+            return Ok(());
+        }
+        let copied = (|| -> std::io::Result<()> {
+            let mut out = durable::Output::create(&self.given)?;
+            std::io::copy(&mut std::fs::File::open(&self.file)?, &mut out)?;
+            out.commit()
+        })();
+        copied.with_context(|| format!("cannot write the video to {}", self.given.display()))
+    }
+}
+
+impl Drop for VideoOut {
+    fn drop(&mut self) {
+        if self.stream {
+            let _ = std::fs::remove_file(&self.file);
+        }
+    }
 }

@@ -80,6 +80,41 @@ fn saliency_writes_a_decodable_overlay_and_a_map_per_step() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(names.len(), 7, "{names:?}");
+
+    // --video through a symbolic link writes its target (the link stays), and to a FIFO
+    // streams the same video; neither is replaced by a file.
+    let expected = std::fs::read(&video).unwrap();
+    let again = |video: &Path| {
+        let more = dir.path().join("more");
+        let (ok, err) = saliency(&[
+            run.to_str().unwrap(),
+            "--frames",
+            "3",
+            "--out",
+            more.to_str().unwrap(),
+            "--video",
+            video.to_str().unwrap(),
+        ]);
+        assert!(ok, "{err}");
+        assert!(err.contains(&format!("video: {} (3 frames)", video.display())), "{err}");
+    };
+    let target = dir.path().join("target.mp4");
+    std::fs::write(&target, b"old").unwrap();
+    let link = dir.path().join("link.mp4");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    again(&link);
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert_eq!(std::fs::read(&target).unwrap(), expected, "the link's target is the video");
+    let fifo = dir.path().join("fifo.mp4");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read(fifo).unwrap())
+    };
+    again(&fifo);
+    assert_eq!(reader.join().unwrap(), expected, "what the FIFO's reader got");
+    use std::os::unix::fs::FileTypeExt;
+    assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo());
 }
 
 #[test]

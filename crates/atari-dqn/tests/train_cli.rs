@@ -131,6 +131,12 @@ fn a_second_process_and_a_resume_during_a_run_are_refused_and_signals_checkpoint
     let (code, err) = run(atari_dqn(&["train", "--restart"]).args(&args[1..]));
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains("in use"), "{err}");
+    // The `lock` file only names the holder: deleting it, as one would a stale lock, leaves
+    // the directory locked.
+    std::fs::remove_file(dir.join("lock")).unwrap();
+    let (code, err) = run(&mut atari_dqn(&["train", "--resume", d]));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("in use by another atari-dqn process"), "{err}");
 
     // SIGTERM (a cluster's preemption): a checkpoint and 143.
     std::thread::sleep(Duration::from_millis(300));

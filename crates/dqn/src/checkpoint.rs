@@ -137,6 +137,12 @@ impl Manifest {
         if crc32fast::hash(&m.body()) != m.crc32 {
             return Err(damage("does not match its own checksum: its content changed".into()));
         }
+        // The files are the checkpoint's own, named plainly: nothing outside it is read.
+        if let Some(name) = m.files.keys().find(|n| !is_plain_file_name(n)) {
+            return Err(damage(format!(
+                "lists {name:?}, which is not a file name inside the checkpoint"
+            )));
+        }
         Ok(m)
     }
 
@@ -149,6 +155,12 @@ impl Manifest {
         }
         Ok(())
     }
+}
+
+/// Whether `name` names a file directly inside a folder: not empty, no separator, not `.`
+/// or `..`.
+pub fn is_plain_file_name(name: &str) -> bool {
+    !name.is_empty() && name != "." && name != ".." && !name.contains(['/', '\\', '\0'])
 }
 
 /// `step-<t>`, zero-padded so that names sort by step.

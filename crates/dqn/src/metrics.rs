@@ -114,7 +114,7 @@ impl Metrics {
     /// New files in `dir`.
     pub fn create(dir: &Path, wall_time: f64) -> Result<Metrics, DqnError> {
         let csv_path = dir.join("metrics.csv");
-        let file = File::create(&csv_path).map_err(DqnError::io(&csv_path))?;
+        let file = durable::open_own_file(&csv_path, true).map_err(DqnError::io(&csv_path))?;
         let mut csv = BufWriter::new(file);
         csv.write_all(CSV_HEADER.as_bytes()).map_err(DqnError::io(&csv_path))?;
         let events = EventWriter::create(dir, wall_time)?;

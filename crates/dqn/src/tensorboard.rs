@@ -260,6 +260,19 @@ fn text_event(wall_time: f64, step: u64, tag: &str, text: &str) -> Vec<u8> {
     summary_event(wall_time, step, plugin_value(tag, "text", &[], Some(tensor)))
 }
 
+/// The start of every event file's name, as TensorBoard looks for it.
+pub const EVENTS_FILE_PREFIX: &str = "events.out.tfevents.";
+
+/// Whether `name` is the name of an event file this writer makes: a plain file name (no
+/// folder, no `..`) starting with [`EVENTS_FILE_PREFIX`]. A checkpoint records its run's
+/// event file by name; any other name is refused, so that a changed checkpoint cannot make a
+/// resume write to a file outside its run directory.
+pub fn is_events_file_name(name: &str) -> bool {
+    name.starts_with(EVENTS_FILE_PREFIX)
+        && crate::checkpoint::is_plain_file_name(name)
+        && name.len() <= 255
+}
+
 /// Appends events to one `events.out.tfevents.<time>.<host>` file.
 pub struct EventWriter {
     path: PathBuf,
@@ -276,8 +289,8 @@ impl EventWriter {
             .map(|h| h.trim().to_string())
             .filter(|h| !h.is_empty() && !h.contains('/'))
             .unwrap_or_else(|| "localhost".into());
-        let path = dir.join(format!("events.out.tfevents.{}.{host}", wall_time as u64));
-        let file = File::create(&path).map_err(DqnError::io(&path))?;
+        let path = dir.join(format!("{EVENTS_FILE_PREFIX}{}.{host}", wall_time as u64));
+        let file = durable::open_own_file(&path, true).map_err(DqnError::io(&path))?;
         let mut w = EventWriter {
             path,
             file: BufWriter::new(file),
@@ -388,11 +401,8 @@ impl EventWriter {
 /// Opens `path` for writing at `len`, checking that it is at least that long, without changing
 /// it yet: a resume writes nothing before all its checks have passed ([`cut_for_append`] does).
 pub(crate) fn open_for_append(path: &Path, len: u64) -> Result<File, DqnError> {
-    let file = std::fs::OpenOptions::new()
-        .read(true)
-        .write(true)
-        .open(path)
-        .map_err(DqnError::io(path))?;
+    // Never through a link, nor a file that is not the run's own (`durable::open_own_file`).
+    let file = durable::open_own_file(path, false).map_err(DqnError::io(path))?;
     let actual = file.metadata().map_err(DqnError::io(path))?.len();
     if actual < len {
         return Err(DqnError::Checkpoint {

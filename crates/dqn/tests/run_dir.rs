@@ -380,3 +380,72 @@ fn extending_a_run_keeps_an_exploration_fraction_schedule() {
     let saved = std::fs::read_to_string(dir.path().join("config.toml")).unwrap();
     assert!(saved.contains("exploration_steps = 1500"), "{saved}");
 }
+
+/// Rewrites a checkpoint's state.json with `change` and reseals its manifest, as someone who
+/// knows the format can.
+fn reseal_state(ckpt: &Path, change: impl FnOnce(&mut serde_json::Value)) {
+    let path = ckpt.join("state.json");
+    let mut state: serde_json::Value = serde_json::from_slice(&read(&path)).unwrap();
+    change(&mut state);
+    let bytes = serde_json::to_vec(&state).unwrap();
+    std::fs::write(&path, &bytes).unwrap();
+    let mut m = Manifest::read(ckpt).unwrap();
+    m.add("state.json", durable::Digest::of(&bytes));
+    m.write(ckpt).unwrap();
+}
+
+#[test]
+fn a_resume_never_writes_through_a_link_in_the_run_directory() {
+    let outside = tempfile::tempdir().unwrap();
+    let victim = outside.path().join("victim.txt");
+    for file in ["metrics.csv", "events"] {
+        let dir = tempfile::tempdir().unwrap();
+        finished_run(dir.path(), &[]);
+        std::fs::write(&victim, b"the user's own file, longer than nothing\n").unwrap();
+        let path = if file == "events" {
+            std::fs::read_dir(dir.path())
+                .unwrap()
+                .flatten()
+                .map(|e| e.path())
+                .find(|p| p.file_name().unwrap().to_string_lossy().starts_with("events.out"))
+                .unwrap()
+        } else {
+            dir.path().join(file)
+        };
+        std::fs::remove_file(&path).unwrap();
+        std::os::unix::fs::symlink(&victim, &path).unwrap();
+        let (t, _) = resume(dir.path(), &["total_steps=4000"]);
+        let e = t.err().expect("refused").to_string();
+        assert!(e.contains("is a symbolic link") && e.contains(&path.display().to_string()), "{e}");
+        assert_eq!(read(&victim), b"the user's own file, longer than nothing\n", "{file}");
+    }
+}
+
+#[test]
+fn a_checkpoint_naming_a_file_outside_the_run_is_refused() {
+    let outside = tempfile::tempdir().unwrap();
+    let victim = outside.path().join("victim.txt");
+    let original = b"the user's own file\n".repeat(100);
+    // The run directory beside the victim, so that `../victim.txt` names it.
+    let dir = outside.path().join("run");
+    for name in ["../victim.txt".to_string(), victim.display().to_string()] {
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir(&dir).unwrap();
+        finished_run(&dir, &["keep_checkpoints=1"]);
+        std::fs::write(&victim, &original).unwrap();
+        reseal_state(&ckpt(&dir, 3000), |s| s["events_file"] = serde_json::json!(name));
+        let (t, _) = resume(&dir, &["total_steps=4000"]);
+        let e = t.err().expect("refused").to_string();
+        assert!(e.contains("state.json") && e.contains("not a TensorBoard event file"), "{e}");
+        assert_eq!(read(&victim), original);
+    }
+    // A manifest listing a file outside its checkpoint is damage, not something to read.
+    let dir = tempfile::tempdir().unwrap();
+    finished_run(dir.path(), &["keep_checkpoints=1"]);
+    let last = ckpt(dir.path(), 3000);
+    let mut m = Manifest::read(&last).unwrap();
+    m.add("../../config.toml", durable::Digest::of(b""));
+    m.write(&last).unwrap();
+    let e = Manifest::read(&last).unwrap_err().to_string();
+    assert!(e.contains("not a file name inside the checkpoint"), "{e}");
+}

@@ -12,6 +12,7 @@
 //! processes out of one directory.
 
 mod lock;
+mod output;
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufWriter, Read, Seek, SeekFrom, Write};
@@ -19,6 +20,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 pub use lock::{DirLock, LockError};
+pub use output::{Output, OutputPath};
 
 /// Suffix of every temporary file this crate creates.
 const TEMP_SUFFIX: &str = ".tmp";
@@ -54,6 +56,71 @@ pub fn digest_file(path: &Path) -> io::Result<Digest> {
         }
     }
     Ok(Digest { bytes, crc32: hasher.finalize() })
+}
+
+/// Opens a file that a program keeps inside its own directory (a run's `metrics.csv`, its
+/// TensorBoard events) to read and write it in place: `create` makes it (or empties it), else
+/// it must exist. It is never opened through a symbolic link, and only if it is a regular file
+/// with no other hard link, so that a directory someone changed (copied, shared, downloaded)
+/// cannot make the program write to a file elsewhere. The file is emptied only after those
+/// checks.
+pub fn open_own_file(path: &Path, create: bool) -> io::Result<File> {
+    let mut options = OpenOptions::new();
+    options.read(true).write(true).create(create);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        // Read and write: opening a FIFO put in the file's place so does not wait for a
+        // reader on Linux, and the FIFO is then refused below.
+        options.custom_flags(libc::O_NOFOLLOW);
+    }
+    let not_own = |why: &str| {
+        io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!(
+                "{} {why}; a run's own files are plain files inside its directory: remove it, \
+                 or put a copy of the file there",
+                path.display()
+            ),
+        )
+    };
+    #[cfg(not(unix))]
+    if fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+        return Err(not_own("is a symbolic link"));
+    }
+    let file = match options.open(path) {
+        Ok(file) => file,
+        #[cfg(unix)]
+        Err(e) if e.raw_os_error() == Some(libc::ELOOP) => {
+            return Err(not_own("is a symbolic link"))
+        }
+        Err(e) => return Err(e),
+    };
+    let meta = file.metadata()?;
+    if !meta.is_file() {
+        return Err(not_own("is not a regular file"));
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if meta.nlink() > 1 {
+            return Err(not_own("has other hard links (it is also a file elsewhere)"));
+        }
+    }
+    if create {
+        file.set_len(0)?;
+    }
+    Ok(file)
+}
+
+/// [`open_own_file`] to append to: made when missing, positioned at its end otherwise (a log).
+pub fn append_own_file(path: &Path) -> io::Result<File> {
+    let mut file = match open_own_file(path, false) {
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return open_own_file(path, true),
+        other => other?,
+    };
+    file.seek(SeekFrom::End(0))?;
+    Ok(file)
 }
 
 /// Syncs a directory, making the renames inside it durable.
@@ -351,6 +418,52 @@ mod tests {
         assert!(remove_stale_temps(&dir.path().join("none"), Stale::AllButOurs)
             .unwrap()
             .is_empty());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn own_files_are_opened_only_as_plain_files_never_through_links() {
+        let dir = tempfile::tempdir().unwrap();
+        let victim = dir.path().join("victim.txt");
+        fs::write(&victim, b"the user's file").unwrap();
+        let own = dir.path().join("metrics.csv");
+        fs::write(&own, b"rows").unwrap();
+        let mut f = open_own_file(&own, false).unwrap();
+        f.write_all(b"R").unwrap();
+        drop(f);
+        assert_eq!(fs::read(&own).unwrap(), b"Rows");
+        assert_eq!(open_own_file(&own, true).unwrap().metadata().unwrap().len(), 0);
+        // A symbolic link, a hard link, a FIFO and a folder in a run file's place are refused,
+        // for reopening and for creating alike, and the file they lead to is untouched.
+        let link = dir.path().join("link.csv");
+        std::os::unix::fs::symlink(&victim, &link).unwrap();
+        let hard = dir.path().join("hard.csv");
+        fs::hard_link(&victim, &hard).unwrap();
+        let fifo = dir.path().join("fifo.csv");
+        assert!(std::process::Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+        let folder = dir.path().join("folder.csv");
+        fs::create_dir(&folder).unwrap();
+        for (path, why) in [
+            (&link, "is a symbolic link"),
+            (&hard, "has other hard links"),
+            (&fifo, "is not a regular file"),
+        ] {
+            for create in [false, true] {
+                let e = open_own_file(path, create).unwrap_err().to_string();
+                assert!(e.contains(why), "{}: {e}", path.display());
+                assert!(e.contains(&path.display().to_string()), "{e}");
+            }
+        }
+        assert!(open_own_file(&folder, false).is_err());
+        assert_eq!(fs::read(&victim).unwrap(), b"the user's file");
+        assert!(open_own_file(&dir.path().join("missing"), false).is_err());
+        assert!(open_own_file(&dir.path().join("new.csv"), true).is_ok());
+        let log = dir.path().join("run.log");
+        append_own_file(&log).unwrap().write_all(b"one\n").unwrap();
+        append_own_file(&log).unwrap().write_all(b"two\n").unwrap();
+        assert_eq!(fs::read(&log).unwrap(), b"one\ntwo\n");
+        assert!(append_own_file(&link).unwrap_err().to_string().contains("is a symbolic link"));
+        assert_eq!(fs::read(&victim).unwrap(), b"the user's file");
     }
 
     #[test]

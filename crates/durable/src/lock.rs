@@ -1,12 +1,15 @@
-//! An exclusive lock on a directory, held by a lock file inside it.
+//! An exclusive lock on a directory: the lock is taken on the directory itself.
 //!
-//! The lock is the operating system's (`flock` on Unix, `LockFileEx` on Windows, through
+//! The lock is the operating system's (`flock` on the directory's own descriptor, through
 //! `File::try_lock`), so the kernel releases it when its process dies in any way, `kill -9`
-//! included: there is never a stale lock to remove by hand. The file also holds the holder's
-//! process id, for the message that refuses a second process.
+//! included: there is never a stale lock to remove by hand. And since it is the directory that
+//! is locked, not a file in it, no file can be deleted to defeat it: a second process is
+//! refused for as long as the first runs. The file `lock` inside only names the holder's
+//! process id, for the message that refuses a second process and for `sweep --status`; it is
+//! removed when the lock is released, and one left by a killed process means nothing.
 
-use std::fs::{File, OpenOptions, TryLockError};
-use std::io::{self, Read, Seek, SeekFrom, Write};
+use std::fs::File;
+use std::io::{self, Read, Write};
 use std::path::{Path, PathBuf};
 
 /// Why a [`DirLock`] could not be taken.
@@ -26,46 +29,53 @@ fn pid_text(pid: Option<u32>) -> String {
 #[derive(Debug)]
 pub struct DirLock {
     path: PathBuf,
-    _file: File,
+    _dir: File,
 }
 
 impl DirLock {
-    /// The name of the lock file inside a locked directory.
+    /// The name of the file inside a locked directory that names the holder's process id.
     pub const FILE_NAME: &'static str = "lock";
 
     /// Takes the lock of `dir` (which must exist) without waiting.
     pub fn acquire(dir: &Path) -> Result<DirLock, LockError> {
         let path = dir.join(DirLock::FILE_NAME);
-        let io = |source| LockError::Io { path: path.clone(), source };
-        let mut file = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(&path)
-            .map_err(io)?;
-        match file.try_lock() {
+        let io_of = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| LockError::Io { path, source }
+        };
+        let handle = File::open(dir).map_err(io_of(dir))?;
+        if !handle.metadata().map_err(io_of(dir))?.is_dir() {
+            return Err(io_of(dir)(io::Error::new(io::ErrorKind::InvalidInput, "not a directory")));
+        }
+        match handle.try_lock() {
             Ok(()) => {}
-            Err(TryLockError::WouldBlock) => {
+            Err(std::fs::TryLockError::WouldBlock) => {
                 let mut text = String::new();
-                let _ = file.read_to_string(&mut text);
+                if let Ok(mut file) = crate::open_own_file(&path, false) {
+                    let _ = file.read_to_string(&mut text);
+                }
                 return Err(LockError::Held {
                     dir: dir.to_path_buf(),
                     pid: text.trim().parse().ok(),
                 });
             }
-            Err(TryLockError::Error(e)) => return Err(io(e)),
+            Err(std::fs::TryLockError::Error(e)) => return Err(io_of(dir)(e)),
         }
-        file.set_len(0)
-            .and_then(|_| file.seek(SeekFrom::Start(0)))
-            .and_then(|_| writeln!(file, "{}", std::process::id()))
-            .map_err(io)?;
-        Ok(DirLock { path, _file: file })
+        let mut file = crate::open_own_file(&path, true).map_err(io_of(&path))?;
+        writeln!(file, "{}", std::process::id()).map_err(io_of(&path))?;
+        Ok(DirLock { path, _dir: handle })
     }
 
-    /// The lock file.
+    /// The file naming the holder.
     pub fn path(&self) -> &Path {
         &self.path
+    }
+}
+
+impl Drop for DirLock {
+    fn drop(&mut self) {
+        // Still holding the lock: no other process can have written its own id there yet.
+        let _ = std::fs::remove_file(&self.path);
     }
 }
 
@@ -86,6 +96,28 @@ mod tests {
         drop(first);
         let again = DirLock::acquire(dir.path()).unwrap();
         assert_eq!(again.path(), dir.path().join("lock"));
+    }
+
+    #[test]
+    fn deleting_the_lock_file_does_not_unlock_and_a_release_removes_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let first = DirLock::acquire(dir.path()).unwrap();
+        let file = dir.path().join(DirLock::FILE_NAME);
+        assert_eq!(std::fs::read_to_string(&file).unwrap(), format!("{}\n", std::process::id()));
+        // The file looks stale to a user, who deletes it: the directory stays locked.
+        std::fs::remove_file(&file).unwrap();
+        let e = DirLock::acquire(dir.path()).unwrap_err();
+        assert!(matches!(e, LockError::Held { pid: None, .. }), "{e:?}");
+        drop(first);
+        let second = DirLock::acquire(dir.path()).unwrap();
+        assert!(file.exists());
+        drop(second);
+        assert!(!file.exists(), "a released lock leaves no file behind");
+        // A file left by a killed holder means nothing.
+        std::fs::write(&file, "4194999999\n").unwrap();
+        let third = DirLock::acquire(dir.path()).unwrap();
+        assert_eq!(std::fs::read_to_string(&file).unwrap(), format!("{}\n", std::process::id()));
+        drop(third);
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! `train --resume` for a run that has started), then `eval --json`, whose last line becomes
 //! the run's `eval.json`. Both write their messages into the run's log under `ROOT/.sweep/`.
 
-use std::fs::{self, File, OpenOptions};
+use std::fs::{self, File};
 use std::io::Write;
 use std::os::unix::process::CommandExt;
 use std::path::Path;
@@ -132,11 +132,8 @@ pub fn run_task(
             .map_err(SweepError::io(&path))?;
     }
     let log_path = log_file(spec, run);
-    let log = OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&log_path)
-        .map_err(SweepError::io(&log_path))?;
+    // The sweep's own files, never opened through a link (`durable::open_own_file`).
+    let log = durable::append_own_file(&log_path).map_err(SweepError::io(&log_path))?;
     let fail = |what: &str, status: ExitStatus| {
         let message = format!(
             "{what} exited with {}; its messages are in {}{}",
@@ -171,7 +168,7 @@ pub fn run_task(
     let args = eval_args(spec, run);
     note(&log, &format!("atari-dqn {}", args.join(" ")));
     let out_path = records.join(format!("{}.eval-out", run.name));
-    let out = File::create(&out_path).map_err(SweepError::io(&out_path))?;
+    let out = durable::open_own_file(&out_path, true).map_err(SweepError::io(&out_path))?;
     let child = spawn(exe, &args, &log, Stdio::from(out), children)?;
     on_start(child.id());
     let status = wait(child, stop, children)?;

@@ -239,6 +239,18 @@ impl<E: TrainingEnv> Trainer<E> {
                 format!("has format {}, this build reads {STATE_FORMAT}", state.format),
             ));
         }
+        // Names are derived, never paths: a state naming another file is damaged (or
+        // hostile), and resuming from it would write outside the run directory.
+        if !crate::tensorboard::is_events_file_name(&state.events_file) {
+            return Err(state_err(
+                &state_path,
+                format!(
+                    "names the event file {:?}, which is not a TensorBoard event file's name in \
+                     the run directory",
+                    state.events_file
+                ),
+            ));
+        }
         if state.step >= config.total_steps {
             return Err(DqnError::RunDir {
                 path: dir.to_path_buf(),

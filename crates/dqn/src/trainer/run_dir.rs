@@ -16,7 +16,7 @@ pub(super) fn is_run_file(name: &str) -> bool {
             | "best.json"
             | "checkpoints"
             | "videos"
-    ) || name.starts_with("events.out.tfevents.")
+    ) || name.starts_with(crate::tensorboard::EVENTS_FILE_PREFIX)
         || (name.starts_with('.') && name.ends_with(".tmp"))
 }
 
