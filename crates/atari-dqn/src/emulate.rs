@@ -1,6 +1,5 @@
 //! `atari-dqn emulate`: play a fixed action sequence and write ALE's per-frame trace.
 
-use std::fs;
 use std::path::PathBuf;
 
 use ale::{Ale, AleSettings};
@@ -8,7 +7,7 @@ use anyhow::{anyhow, Context, Result};
 use clap::Args;
 
 use crate::game::{note_if_without_rules, GameArgs, ModeArgs};
-use crate::output::write_atomically;
+use crate::output::{read_input, write_atomically, MAX_ACTIONS_BYTES};
 
 #[derive(Args)]
 pub struct EmulateArgs {
@@ -27,8 +26,7 @@ pub struct EmulateArgs {
 pub fn run(args: EmulateArgs) -> Result<()> {
     let rom = args.game.load()?;
     note_if_without_rules(&rom);
-    let text = fs::read_to_string(&args.actions)
-        .with_context(|| format!("cannot read the actions file {}", args.actions.display()))?;
+    let text = read_input(&args.actions, MAX_ACTIONS_BYTES, "actions file")?;
     let actions =
         ale::trace::parse_actions(&text).map_err(|e| anyhow!("{}: {e}", args.actions.display()))?;
     // As after ALE's loadROM with random_seed 0 and sticky actions off (and setMode /

@@ -35,7 +35,7 @@ pub struct EvalArgs {
     #[arg(long, default_value_t = dqn::eval::DEFAULT_EPSILON, allow_negative_numbers = true)]
     epsilon: f64,
     /// Seeds the first game and the random actions: the same seed gives the same scores.
-    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0, value_parser = crate::numbers::any_u64, allow_negative_numbers = true)]
     seed: u64,
     /// Also print the result as one JSON object, on the last line.
     #[arg(long)]

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
-use atari_roms::{GameId, Rom};
+use atari_roms::{GameId, Rom, RomDir};
 use clap::Args;
 
 use crate::roms::rom_dir;
@@ -29,10 +29,10 @@ pub struct GameArgs {
 pub struct ModeArgs {
     /// Game mode (one of the game's; a wrong one is refused with the list) [default: the
     /// game's default mode].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..), allow_negative_numbers = true)]
     pub mode: Option<u32>,
     /// Difficulty switches (one of the game's) [default: 0].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..), allow_negative_numbers = true)]
     pub difficulty: Option<u32>,
 }
 
@@ -79,11 +79,13 @@ impl GameArgs {
 
     /// Loads the chosen ROM, installing ALE's ROMs first when the game is missing.
     pub fn load(&self) -> Result<Rom> {
+        self.load_from(&rom_dir(None))
+    }
+
+    /// [`GameArgs::load`] with a --game installed into (and found in) `store`.
+    pub fn load_from(&self, store: &RomDir) -> Result<Rom> {
         match (&self.game, &self.rom) {
-            (Some(id), None) => {
-                let store = rom_dir(None);
-                Ok(store.load_or_install(id, |msg| say!("note: {msg}"))?)
-            }
+            (Some(id), None) => Ok(store.load_or_install(id, |msg| say!("note: {msg}"))?),
             (None, Some(path)) => Ok(atari_roms::load_path(path, self.allow_unknown_rom)?),
             _ => bail!("choose a game with --game ID (see `atari-dqn roms list`) or --rom PATH"),
         }

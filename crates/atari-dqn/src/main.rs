@@ -17,6 +17,7 @@ mod emulate;
 mod eval;
 mod export;
 mod game;
+mod numbers;
 mod observe;
 mod output;
 mod plot;

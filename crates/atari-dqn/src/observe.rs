@@ -1,7 +1,6 @@
 //! `atari-dqn observe`: play a fixed action sequence through Gymnasium's AtariPreprocessing and
 //! write the MD5 of every observation (the protocol of `atari_env::observe`).
 
-use std::fs;
 use std::path::PathBuf;
 
 use anyhow::{anyhow, Context, Result};
@@ -9,7 +8,7 @@ use atari_env::{observe, RomImage};
 use clap::Args;
 
 use crate::game::{note_if_without_rules, GameArgs, ModeArgs};
-use crate::output::write_atomically;
+use crate::output::{read_input, write_atomically, MAX_ACTIONS_BYTES};
 
 #[derive(Args)]
 pub struct ObserveArgs {
@@ -29,8 +28,7 @@ pub struct ObserveArgs {
 pub fn run(args: ObserveArgs) -> Result<()> {
     let rom = args.game.load()?;
     note_if_without_rules(&rom);
-    let text = fs::read_to_string(&args.actions)
-        .with_context(|| format!("cannot read the actions file {}", args.actions.display()))?;
+    let text = read_input(&args.actions, MAX_ACTIONS_BYTES, "actions file")?;
     let image = RomImage::from(&rom);
     let mut env = observe::pipeline_in_mode(&image, args.mode.mode, args.mode.difficulty)
         .with_context(|| format!("cannot start {}", rom.path.display()))?;

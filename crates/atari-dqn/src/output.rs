@@ -15,6 +15,16 @@ pub fn emit(text: &str) -> Result<()> {
     }
 }
 
+/// The largest `--actions` file: 64 MiB, some 20 million actions.
+pub const MAX_ACTIONS_BYTES: u64 = 64 << 20;
+
+/// Reads an input file whole (`--actions`, `--config`), refusing one larger than `limit`
+/// bytes (a device like `/dev/zero` included) with what `what` can be at most.
+pub fn read_input(path: &Path, limit: u64, what: &str) -> Result<String> {
+    durable::read_bounded_to_string(path, limit)
+        .with_context(|| format!("cannot read the {what} {}", path.display()))
+}
+
 /// Writes `out` with what `fill` writes ([`durable::Output`]): a regular file (or a new name,
 /// or the target of a symbolic link) through a temporary file beside it that is renamed over
 /// it only once complete, so that a full disk, an error or a kill leaves the old file (or

@@ -38,7 +38,7 @@ pub struct SaliencyArgs {
     #[arg(long, default_value_t = dqn::eval::DEFAULT_EPSILON, allow_negative_numbers = true)]
     epsilon: f64,
     /// Seeds the game and the random actions.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::numbers::any_u64, allow_negative_numbers = true)]
     seed: u64,
     /// For a model file: the training preset whose environment it was trained on
     /// [default: report-run1].

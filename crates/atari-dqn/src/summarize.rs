@@ -20,13 +20,13 @@ pub struct SummarizeArgs {
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Training games averaged at the end of each run (at least 1).
-    #[arg(long, value_name = "N", default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..), allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", default_value_t = 100, value_parser = crate::numbers::within(1, u64::MAX), allow_negative_numbers = true)]
     last: u64,
-    /// Bootstrap replicates for the aggregates' intervals (rliable's 50,000; at least 1).
-    #[arg(long, value_name = "N", default_value_t = Bootstrap::AGGREGATE_REPS as u64, value_parser = clap::value_parser!(u64).range(1..), allow_negative_numbers = true)]
+    /// Bootstrap replicates for the aggregates' intervals (rliable's 50,000; 1 to 1,000,000).
+    #[arg(long, value_name = "N", default_value_t = Bootstrap::AGGREGATE_REPS as u64, value_parser = crate::numbers::within(1, Bootstrap::MAX_REPS as u64), allow_negative_numbers = true)]
     reps: u64,
     /// Seeds the bootstrap: the same seed gives the same intervals.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::numbers::any_u64, allow_negative_numbers = true)]
     seed: u64,
     /// Also print `{"games": .., "runs": .., "median": .., "mean": .., "iqm": .., "iqm_ci":
     /// [lo, hi]}` over the human-normalised final evaluations, as the last line.

@@ -45,7 +45,7 @@ pub struct SweepArgs {
     #[arg(long, value_name = "TIME")]
     time: Option<String>,
     /// Slurm CPUs per task (sbatch --cpus-per-task) [default: the runs' threads].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..), allow_negative_numbers = true)]
     cpus_per_task: Option<u32>,
     /// Slurm memory per node (sbatch --mem, e.g. 16G).
     #[arg(long, value_name = "SIZE")]

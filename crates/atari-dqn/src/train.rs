@@ -109,8 +109,7 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
     // Where each value comes from, for --print-config.
     let mut sources = Config::preset_sources(&args.preset)?;
     if let Some(file) = &args.config {
-        let text = std::fs::read_to_string(file)
-            .with_context(|| format!("cannot read {}", file.display()))?;
+        let text = crate::output::read_input(file, dqn::config::MAX_CONFIG_BYTES, "config")?;
         config.merge_toml(&text).with_context(|| format!("in {}", file.display()))?;
         for k in dqn::config::keys_of(&text) {
             sources.insert(k, format!("--config {}", file.display()));

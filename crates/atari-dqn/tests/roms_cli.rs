@@ -276,3 +276,57 @@ fn list_marks_the_trainable_games_and_counts_them() {
     let line = out.lines().find(|l| l.starts_with("breakout ")).unwrap();
     assert_eq!(line.split_whitespace().nth(2), Some("yes"), "{line}");
 }
+
+#[test]
+fn a_rom_that_is_a_device_or_a_fifo_is_refused_at_once() {
+    let t = tempfile::tempdir().unwrap();
+    let fifo = t.path().join("rom.bin");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    for rom in [Path::new("/dev/zero"), fifo.as_path()] {
+        // Refused before reading: neither fills the memory nor waits for a writer.
+        let (ok, _, err) = run(&mut atari_dqn(&["roms", "check", "--rom", rom.to_str().unwrap()]));
+        assert!(!ok, "{}", rom.display());
+        assert!(err.contains("is not a regular file"), "{}: {err}", rom.display());
+    }
+}
+
+#[test]
+fn roms_check_looks_in_the_dir_it_is_given() {
+    let t = tempfile::tempdir().unwrap();
+    let store = t.path().join("roms");
+    fs::create_dir(&store).unwrap();
+    fs::write(store.join("breakout.bin"), genuine_breakout()).unwrap();
+    let (ok, out, err) = run(&mut atari_dqn(&[
+        "roms",
+        "check",
+        "--game",
+        "breakout",
+        "--dir",
+        store.to_str().unwrap(),
+    ]));
+    assert!(ok, "{err}");
+    assert!(out.starts_with(&store.join("breakout.bin").display().to_string()), "{out}");
+}
+
+#[test]
+fn inputs_larger_than_they_can_be_are_refused_with_their_limit() {
+    // A device that never ends, as --actions and --config: refused at the limit, never read
+    // to the end of memory.
+    let (ok, _, err) = run(&mut atari_dqn(&[
+        "emulate",
+        "--game",
+        "breakout",
+        "--actions",
+        "/dev/zero",
+        "--out",
+        "/dev/null",
+    ]));
+    assert!(!ok && err.contains("cannot read the actions file /dev/zero"), "{err}");
+    assert!(err.contains("larger than the 67108864 bytes"), "{err}");
+    let (ok, _, err) =
+        run(&mut atari_dqn(&["train", "--game", "breakout", "--config", "/dev/zero"]));
+    assert!(!ok && err.contains("cannot read the config /dev/zero"), "{err}");
+    assert!(err.contains("larger than the 1048576 bytes"), "{err}");
+    let (ok, _, err) = run(&mut atari_dqn(&["sweep", "/dev/zero", "--status"]));
+    assert!(!ok && err.contains("larger than the 1048576 bytes"), "{err}");
+}

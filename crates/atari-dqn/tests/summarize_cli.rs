@@ -168,3 +168,30 @@ fn what_is_not_a_run_is_refused() {
     let (ok, _, err) = atari_dqn(&["summarize", run.to_str().unwrap()]);
     assert!(!ok && err.contains("eval.json") && err.contains("atari-dqn eval --json"), "{err}");
 }
+
+#[test]
+fn impossible_evaluations_and_bounds_are_refused_with_what_is_allowed() {
+    let root = tempfile::tempdir().unwrap();
+    let run = root.path().join("run");
+    make_run(&run, "breakout", 1, &[], &[1.0, 2.0], Some(5.0));
+    let dir = root.path().to_str().unwrap();
+    for (json, why) in [
+        (r#"{"mean": 5, "std": -1, "min": 5, "max": 5, "episodes": 10}"#, "has std -1"),
+        (r#"{"mean": 5, "std": 1, "min": 5, "max": 5, "episodes": 0}"#, "has 0 episodes"),
+        (r#"{"mean": 9, "std": 1, "min": 5, "max": 6, "episodes": 3}"#, "outside its min 5"),
+    ] {
+        fs::write(run.join("eval.json"), json).unwrap();
+        let (ok, _, err) = atari_dqn(&["summarize", dir]);
+        assert!(!ok, "{json}");
+        assert!(err.contains(why) && err.contains("eval.json"), "{json}: {err}");
+    }
+    make_run(&run, "breakout", 1, &[], &[1.0, 2.0], Some(5.0));
+    for reps in ["18446744073709551615", "1000000000000", "0", "-1"] {
+        let (ok, _, err) = atari_dqn(&["summarize", dir, "--reps", reps]);
+        assert!(!ok && err.contains("is not in 1..=1000000"), "--reps {reps}: {err}");
+    }
+    let (ok, _, err) = atari_dqn(&["summarize", dir, "--seed", "-1"]);
+    assert!(!ok && err.contains("-1 is not in 0..=18446744073709551615"), "{err}");
+    let (ok, _, err) = atari_dqn(&["emulate", "--game", "pong", "--mode", "-1"]);
+    assert!(!ok && err.contains("-1 is not in 0..=4294967295"), "{err}");
+}

@@ -185,7 +185,18 @@ fn plausible_size(size: usize) -> bool {
 /// Reads a ROM given by path. A supported ROM is accepted; an unknown one only with
 /// `allow_unknown`. Corrupted copies of supported games (right name, wrong MD5) are refused.
 pub fn load_path(path: &Path, allow_unknown: bool) -> Result<Rom, RomError> {
-    let bytes = fs::read(path).map_err(|source| RomError::Read { path: path.into(), source })?;
+    // Never more than the largest cartridge, and only a file: `/dev/zero` or a FIFO is not a
+    // ROM (one would fill the memory, the other wait for a writer forever).
+    let bytes = match durable::read_bounded(path, MAX_ROM_SIZE as u64, true) {
+        Err(e) if e.kind() == std::io::ErrorKind::FileTooLarge => {
+            let size = fs::metadata(path).map_or(MAX_ROM_SIZE + 1, |m| m.len() as usize);
+            return Err(RomError::Oversized {
+                path: path.into(),
+                size: size.max(MAX_ROM_SIZE + 1),
+            });
+        }
+        read => read.map_err(|source| RomError::Read { path: path.into(), source })?,
+    };
     let claimed = path
         .file_stem()
         .and_then(|s| s.to_str())

@@ -536,6 +536,10 @@ defaults! {
     ReplayCompression: default_compression, is_default_compression = ReplayCompression::None;
 }
 
+/// The largest configuration file read (`--config`, a run's `config.toml`): 1 MiB, some
+/// thousand times a full one.
+pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+
 /// The largest `n_step`: far past published settings (3 for Rainbow, 20 for DER).
 pub const MAX_N_STEP: usize = 1_000;
 /// The largest `atoms`.

@@ -123,6 +123,44 @@ pub fn append_own_file(path: &Path) -> io::Result<File> {
     Ok(file)
 }
 
+/// Reads a file given as input (a config, an actions list, a spec) whole, but never more than
+/// `limit` bytes: a larger regular file is refused by its size before anything is read, and a
+/// pipe or a device (`/dev/zero`) after `limit + 1` bytes, so that no input can fill the
+/// memory. The error (`FileTooLarge`) says how large it may be. With `regular_only`, what is
+/// not a regular file (a FIFO, which would wait for a writer forever; a device) is refused
+/// before it is opened.
+pub fn read_bounded(path: &Path, limit: u64, regular_only: bool) -> io::Result<Vec<u8>> {
+    let meta = fs::metadata(path)?;
+    if regular_only && !meta.is_file() {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "is not a regular file (a FIFO or a device, which cannot be read as one); give the \
+             path of a file",
+        ));
+    }
+    let too_large = || {
+        io::Error::new(
+            io::ErrorKind::FileTooLarge,
+            format!("is larger than the {limit} bytes such a file can be"),
+        )
+    };
+    if meta.is_file() && meta.len() > limit {
+        return Err(too_large());
+    }
+    let mut bytes = Vec::new();
+    File::open(path)?.take(limit + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(too_large());
+    }
+    Ok(bytes)
+}
+
+/// [`read_bounded`] as UTF-8 text (any file, pipes included).
+pub fn read_bounded_to_string(path: &Path, limit: u64) -> io::Result<String> {
+    String::from_utf8(read_bounded(path, limit, false)?)
+        .map_err(|_| io::Error::new(io::ErrorKind::InvalidData, "is not UTF-8 text"))
+}
+
 /// Syncs a directory, making the renames inside it durable.
 pub fn sync_dir(dir: &Path) -> io::Result<()> {
     File::open(dir)?.sync_all()
@@ -464,6 +502,30 @@ mod tests {
         assert_eq!(fs::read(&log).unwrap(), b"one\ntwo\n");
         assert!(append_own_file(&link).unwrap_err().to_string().contains("is a symbolic link"));
         assert_eq!(fs::read(&victim).unwrap(), b"the user's file");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn inputs_are_read_to_their_limit_and_no_further() {
+        let dir = tempfile::tempdir().unwrap();
+        let small = dir.path().join("small.toml");
+        fs::write(&small, b"seed = 1\n").unwrap();
+        assert_eq!(read_bounded(&small, 9, true).unwrap(), b"seed = 1\n");
+        assert_eq!(read_bounded_to_string(&small, 100).unwrap(), "seed = 1\n");
+        let e = read_bounded(&small, 8, false).unwrap_err();
+        assert_eq!(e.kind(), io::ErrorKind::FileTooLarge);
+        assert!(e.to_string().contains("larger than the 8 bytes"), "{e}");
+        // A device that never ends stops at the limit; one that is not a file is refused
+        // unread where only files will do.
+        let e = read_bounded(Path::new("/dev/zero"), 1 << 20, false).unwrap_err();
+        assert_eq!(e.kind(), io::ErrorKind::FileTooLarge);
+        let e = read_bounded(Path::new("/dev/zero"), 1 << 20, true).unwrap_err();
+        assert!(e.to_string().contains("not a regular file"), "{e}");
+        let fifo = dir.path().join("fifo");
+        assert!(std::process::Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+        assert!(read_bounded(&fifo, 100, true).unwrap_err().to_string().contains("FIFO"));
+        fs::write(&small, [0xff, 0xfe]).unwrap();
+        assert!(read_bounded_to_string(&small, 100).is_err());
     }
 
     #[test]

@@ -26,6 +26,9 @@ pub struct Bootstrap {
 impl Bootstrap {
     pub const AGGREGATE_REPS: usize = 50_000;
     pub const PROFILE_REPS: usize = 2_000;
+    /// The most replicates asked for: 20 times rliable's, so that the replicates' statistics
+    /// (a few floats each) fit in memory.
+    pub const MAX_REPS: usize = 1_000_000;
 
     /// rliable's defaults for aggregates: 50,000 replicates, 95%.
     pub fn new(seed: u64) -> Bootstrap {
@@ -51,7 +54,7 @@ impl Bootstrap {
             }
             let out = statistic(&sample);
             if values.is_empty() {
-                values = vec![Vec::with_capacity(self.reps); out.len()];
+                values = vec![Vec::with_capacity(self.reps.min(Self::MAX_REPS)); out.len()];
             }
             for (column, v) in values.iter_mut().zip(out) {
                 column.push(v);

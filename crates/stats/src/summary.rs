@@ -74,6 +74,30 @@ pub struct EvalRecord {
     pub seed: Option<u64>,
 }
 
+impl EvalRecord {
+    /// Why these numbers cannot come from an evaluation, if they cannot: no episodes, a
+    /// negative or non-finite spread, a mean outside [min, max], an ε outside [0, 1].
+    pub fn impossible(&self) -> Option<String> {
+        let finite = [self.mean, self.std, self.min, self.max].iter().all(|v| v.is_finite());
+        if self.episodes == 0 {
+            Some("has 0 episodes: an evaluation plays at least one".into())
+        } else if !finite {
+            Some("holds a score or spread that is not a finite number".into())
+        } else if self.std < 0.0 {
+            Some(format!("has std {}, but a standard deviation is never negative", self.std))
+        } else if !(self.min <= self.mean && self.mean <= self.max) {
+            Some(format!(
+                "has mean {} outside its min {} and max {}",
+                self.mean, self.min, self.max
+            ))
+        } else if self.epsilon.is_some_and(|e| !(0.0..=1.0).contains(&e)) {
+            Some(format!("has epsilon {}, outside [0, 1]", self.epsilon.unwrap_or_default()))
+        } else {
+            None
+        }
+    }
+}
+
 /// What one run directory holds.
 #[derive(Clone, Debug)]
 pub struct RunRecord {
@@ -94,14 +118,26 @@ impl RunRecord {
         let log = RunLog::read(dir)
             .map_err(|e| SummaryError::Run { path: dir.to_path_buf(), message: e.to_string() })?;
         let eval_path = dir.join(EVAL_FILE);
-        let eval = match fs::read_to_string(&eval_path) {
-            Ok(text) => Some(serde_json::from_str(&text).map_err(|e| SummaryError::Run {
-                path: eval_path.clone(),
-                message: format!(
-                    "{e}; it should hold the JSON line of `atari-dqn eval --json` (delete it and \
-                     rerun the sweep to evaluate again)"
-                ),
-            })?),
+        let redo = "delete it and rerun the sweep to evaluate again";
+        // One JSON line; 16 MiB bounds what a wrong file could feed in.
+        let eval = match durable::read_bounded_to_string(&eval_path, 16 << 20) {
+            Ok(text) => {
+                let record: EvalRecord =
+                    serde_json::from_str(&text).map_err(|e| SummaryError::Run {
+                        path: eval_path.clone(),
+                        message: format!(
+                            "{e}; it should hold the JSON line of `atari-dqn eval --json` \
+                             ({redo})"
+                        ),
+                    })?;
+                if let Some(why) = record.impossible() {
+                    return Err(SummaryError::Run {
+                        path: eval_path,
+                        message: format!("{why} ({redo})"),
+                    });
+                }
+                Some(record)
+            }
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
             Err(source) => return Err(SummaryError::Io { path: eval_path, source }),
         };

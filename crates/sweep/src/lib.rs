@@ -100,7 +100,8 @@ impl Spec {
     /// Reads and checks a spec: every game, preset and key is checked (each grid point's
     /// configuration is resolved) before anything runs.
     pub fn read(path: &Path) -> Result<Spec, SweepError> {
-        let text = std::fs::read_to_string(path).map_err(SweepError::io(path))?;
+        // A spec is a few lines; 1 MiB bounds what a device or a wrong file could feed in.
+        let text = durable::read_bounded_to_string(path, 1 << 20).map_err(SweepError::io(path))?;
         Spec::parse(path, &text)
     }
 
