@@ -18,7 +18,8 @@
 //! own generator), which saves encoding the video of every game.
 //!
 //! Nothing appears under `DIR` until every file is written and synced: they are written into
-//! `DIR.partial` (a leftover of a killed export is removed first), which is then renamed to
+//! `DIR.partial` (a leftover of a killed export is removed first; a second export to the same
+//! `DIR` while the first runs is refused), which is then renamed to
 //! `DIR`. A `DIR` that exists must be an empty directory.
 
 use std::fmt::Write as _;
@@ -66,55 +67,49 @@ pub struct ExportArgs {
     max_episode_frames: u32,
 }
 
-/// The folder being written: removed when dropped before [`Partial::publish`], so that a
-/// failed or interrupted export leaves nothing behind.
+/// The folder being written ([`durable::StagedDir`]): removed when dropped before
+/// [`Partial::publish`], so that a failed or interrupted export leaves nothing behind, and
+/// locked, so that a second export to the same folder is refused instead of removing the
+/// first one's files.
 struct Partial {
-    path: PathBuf,
-    published: bool,
+    dir: durable::StagedDir,
 }
 
 impl Partial {
     fn create(path: PathBuf) -> Result<Partial> {
-        if path.exists() {
-            say!("note: removing {}, left by an export that was killed", path.display());
-            std::fs::remove_dir_all(&path)
-                .with_context(|| format!("cannot remove {}", path.display()))?;
+        let dir = durable::StagedDir::create(&path).map_err(|e| match e {
+            durable::StageError::InUse { .. } => anyhow::anyhow!(
+                "{} is being written by another export to the same folder; wait for it to \
+                 finish, or give another --to",
+                path.display()
+            ),
+            other => anyhow::Error::from(other).context("cannot prepare the export"),
+        })?;
+        if dir.had_leftovers() {
+            say!("note: removed what an export that was killed left in {}", path.display());
         }
-        std::fs::create_dir_all(&path)
-            .with_context(|| format!("cannot create {}", path.display()))?;
-        Ok(Partial { path, published: false })
+        Ok(Partial { dir })
+    }
+
+    fn path(&self) -> &Path {
+        self.dir.path()
     }
 
     fn write(&self, name: &str, bytes: &[u8]) -> Result<()> {
-        let path = self.path.join(name);
+        let path = self.path().join(name);
         durable::write(&path, bytes).with_context(|| format!("cannot write {}", path.display()))?;
         Ok(())
     }
 
     /// Renames the complete folder to `to` (an empty `to` is replaced) and syncs its parent.
-    fn publish(mut self, to: &Path) -> Result<()> {
-        durable::sync_dir(&self.path)
-            .with_context(|| format!("cannot sync {}", self.path.display()))?;
+    fn publish(self, to: &Path) -> Result<()> {
         if to.is_dir() {
             std::fs::remove_dir(to).with_context(|| format!("cannot replace {}", to.display()))?;
         }
-        std::fs::rename(&self.path, to).with_context(|| {
-            format!("cannot rename {} to {}", self.path.display(), to.display())
-        })?;
-        self.published = true;
-        let parent = match to.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        durable::sync_dir(parent).with_context(|| format!("cannot sync {}", parent.display()))
-    }
-}
-
-impl Drop for Partial {
-    fn drop(&mut self) {
-        if !self.published {
-            let _ = std::fs::remove_dir_all(&self.path);
-        }
+        let from = self.path().to_path_buf();
+        self.dir
+            .publish(to)
+            .with_context(|| format!("cannot rename {} to {}", from.display(), to.display()))
     }
 }
 
@@ -538,7 +533,7 @@ pub fn run(args: ExportArgs) -> Result<ExitCode> {
         bail!("the evaluation played no game: there is no score to export");
     };
     // The replay: the evaluation's first game again, recorded.
-    let video_dir = partial.path.join(".video");
+    let video_dir = partial.path().join(".video");
     let one_game = EvalConfig { episodes: 1, ..eval.clone() };
     let recording = Recording {
         video: Some((video_dir.clone(), VideoFormat::Mp4)),
@@ -571,7 +566,7 @@ pub fn run(args: ExportArgs) -> Result<ExitCode> {
             result.episodes[0].frames
         );
     }
-    let replay_path = partial.path.join("replay.mp4");
+    let replay_path = partial.path().join("replay.mp4");
     std::fs::rename(&video.path, &replay_path)
         .with_context(|| format!("cannot move the video to {}", replay_path.display()))?;
     std::fs::remove_dir(&video_dir)
@@ -647,7 +642,7 @@ mod tests {
         let to = root.path().join("out");
         let partial = Partial::create(check_destination(&to).unwrap()).unwrap();
         partial.write("a.txt", b"x").unwrap();
-        let path = partial.path.clone();
+        let path = partial.path().to_path_buf();
         assert!(path.ends_with("out.partial") && path.join("a.txt").is_file());
         drop(partial);
         assert!(!path.exists() && !to.exists(), "a failed export leaves nothing");

@@ -152,3 +152,35 @@ fn export_writes_a_hub_folder_from_the_runs_own_files() {
         run(&mut atari_dqn(&["export", file.to_str().unwrap(), "--to", other.to_str().unwrap()]));
     assert!(!ok && err.contains("not a run directory"), "{err}");
 }
+
+#[test]
+fn a_second_export_to_the_same_folder_is_refused_while_the_first_runs() {
+    let root = tempfile::tempdir().unwrap();
+    let run_dir = root.path().join("breakout-run");
+    train_breakout(&run_dir);
+    let out = root.path().join("hub");
+    let (r, o) = (run_dir.to_str().unwrap(), out.to_str().unwrap());
+    let mut first = atari_dqn(&["export", r, "--to", o, "--episodes", "1000"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let partial = root.path().join("hub.partial");
+    let started = std::time::Instant::now();
+    while !partial.is_dir() {
+        assert!(started.elapsed().as_secs() < 60, "the first export never started writing");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let (ok, _, err) = run(&mut atari_dqn(&["export", r, "--to", o, "--episodes", "1"]));
+    assert!(!ok, "{err}");
+    assert!(err.contains("is being written by another export to the same folder"), "{err}");
+    assert!(partial.is_dir(), "the refused export removed nothing of the first one's");
+    first.kill().unwrap();
+    first.wait().unwrap();
+    // The killed export's leftovers (here one file) go with the next one, which succeeds.
+    std::fs::write(partial.join("model.safetensors"), b"half").unwrap();
+    let (ok, _, err) = run(&mut atari_dqn(&["export", r, "--to", o, "--episodes", "1"]));
+    assert!(ok, "{err}");
+    assert!(err.contains("note: removed what an export that was killed left in"), "{err}");
+    assert!(out.join("README.md").is_file() && !partial.exists());
+}

@@ -464,3 +464,32 @@ fn a_game_without_fire_trains_on_the_default_preset_and_says_once_that_its_fire_
         }
     }
 }
+
+#[test]
+fn a_checkpoint_that_fills_the_disk_leaves_no_partial_folder() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("run");
+    // A file size limit of 400 KiB, a full disk for the replay memory's file only (its
+    // signal ignored, so that the write fails with an error instead).
+    let mut args = vec![
+        "train".to_string(),
+        "--run-dir".into(),
+        dir.display().to_string(),
+        "--save-replay".into(),
+        "--set".into(),
+        "total_steps=2000".into(),
+        "--set".into(),
+        "checkpoint_every=1000".into(),
+    ];
+    args.extend(CATCH.iter().map(|s| s.to_string()));
+    let script = "trap '' XFSZ; ulimit -f 400; exec \"$0\" \"$@\"";
+    let (code, err) =
+        run(Command::new("bash").args(["-c", script, env!("CARGO_BIN_EXE_atari-dqn")]).args(&args));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("replay.bin") && err.contains("File too large"), "{err}");
+    let left: Vec<_> = std::fs::read_dir(dir.join("checkpoints"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(left.is_empty(), "the failed checkpoint left {left:?}");
+}

@@ -13,6 +13,7 @@
 
 mod lock;
 mod output;
+mod staged;
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufWriter, Read, Seek, SeekFrom, Write};
@@ -21,6 +22,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 pub use lock::{DirLock, LockError};
 pub use output::{Output, OutputPath};
+pub use staged::{StageError, StagedDir};
 
 /// Suffix of every temporary file this crate creates.
 const TEMP_SUFFIX: &str = ".tmp";

@@ -29,6 +29,8 @@ fn pid_text(pid: Option<u32>) -> String {
 #[derive(Debug)]
 pub struct DirLock {
     path: PathBuf,
+    /// Whether this lock wrote `path` (an anonymous one does not).
+    named: bool,
     _dir: File,
 }
 
@@ -38,6 +40,17 @@ impl DirLock {
 
     /// Takes the lock of `dir` (which must exist) without waiting.
     pub fn acquire(dir: &Path) -> Result<DirLock, LockError> {
+        Self::take(dir, true)
+    }
+
+    /// [`DirLock::acquire`] without the file naming the holder, for a folder whose content
+    /// must stay exactly what its writer puts there (a staged folder, [`crate::StagedDir`]);
+    /// a refused process then learns no PID.
+    pub fn acquire_anonymous(dir: &Path) -> Result<DirLock, LockError> {
+        Self::take(dir, false)
+    }
+
+    fn take(dir: &Path, named: bool) -> Result<DirLock, LockError> {
         let path = dir.join(DirLock::FILE_NAME);
         let io_of = |path: &Path| {
             let path = path.to_path_buf();
@@ -61,9 +74,11 @@ impl DirLock {
             }
             Err(std::fs::TryLockError::Error(e)) => return Err(io_of(dir)(e)),
         }
-        let mut file = crate::open_own_file(&path, true).map_err(io_of(&path))?;
-        writeln!(file, "{}", std::process::id()).map_err(io_of(&path))?;
-        Ok(DirLock { path, _dir: handle })
+        if named {
+            let mut file = crate::open_own_file(&path, true).map_err(io_of(&path))?;
+            writeln!(file, "{}", std::process::id()).map_err(io_of(&path))?;
+        }
+        Ok(DirLock { path, named, _dir: handle })
     }
 
     /// The file naming the holder.
@@ -75,7 +90,9 @@ impl DirLock {
 impl Drop for DirLock {
     fn drop(&mut self) {
         // Still holding the lock: no other process can have written its own id there yet.
-        let _ = std::fs::remove_file(&self.path);
+        if self.named {
+            let _ = std::fs::remove_file(&self.path);
+        }
     }
 }
 

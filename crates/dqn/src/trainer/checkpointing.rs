@@ -434,13 +434,16 @@ impl<E: TrainingEnv> Trainer<E> {
         std::fs::create_dir_all(&root).map_err(DqnError::io(&root))?;
         let name = checkpoint::dir_name(self.step);
         let done = root.join(&name);
-        let tmp = root.join(format!("{name}.partial"));
-        if tmp.exists() {
-            std::fs::remove_dir_all(&tmp).map_err(DqnError::io(&tmp))?;
-        }
-        std::fs::create_dir(&tmp).map_err(DqnError::io(&tmp))?;
+        // Staged: a failure from here on (a full disk) removes the half-written folder.
+        let staged = durable::StagedDir::create(&root.join(format!("{name}.partial"))).map_err(
+            |e| match e {
+                durable::StageError::Io { path, source } => DqnError::Io { path, source },
+                in_use => DqnError::RunDir { path: root.clone(), message: in_use.to_string() },
+            },
+        )?;
+        let tmp = staged.path();
         let mut manifest = Manifest::new(self.step);
-        let digests = self.learner.save(&tmp)?;
+        let digests = self.learner.save(tmp)?;
         for (file, digest) in Learner::FILES.iter().zip(digests) {
             manifest.add(file, digest);
         }
@@ -479,14 +482,12 @@ impl<E: TrainingEnv> Trainer<E> {
         let json = serde_json::to_vec_pretty(&state).expect("plain data");
         manifest.add("state.json", write_bytes_atomic(&tmp.join("state.json"), &json)?);
         // Last: the manifest is what makes the directory a checkpoint.
-        manifest.write(&tmp)?;
-        sync_dir(&tmp)?;
+        manifest.write(tmp)?;
         if done.exists() {
             // A checkpoint of this step from before a resume that passed over it as damaged.
             std::fs::remove_dir_all(&done).map_err(DqnError::io(&done))?;
         }
-        std::fs::rename(&tmp, &done).map_err(DqnError::io(&done))?;
-        sync_dir(&root)?;
+        staged.publish(&done).map_err(DqnError::io(&done))?;
         write_bytes_atomic(&root.join("latest"), name.as_bytes())?;
         let digest = self.learner.online().save(&self.dir.join("model.safetensors"))?;
         let record = ModelRecord { score: None, step: self.step, games: None, file: digest.into() };
