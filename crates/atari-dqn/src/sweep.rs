@@ -82,7 +82,10 @@ pub fn run(args: SweepArgs) -> Result<ExitCode> {
                 say!("continue with: atari-dqn sweep {}", args.spec.display());
                 return Ok(ExitCode::from(signals.exit_status()));
             }
-            Ok(if tally.failed > 0 { ExitCode::FAILURE } else { ExitCode::SUCCESS })
+            // A sweep is done when every run is finished; one that is not (a failure, runs
+            // held by another process) exits 1, so that scripts do not take it for done.
+            let done = tally.skipped + tally.finished == tally.total;
+            Ok(if done { ExitCode::SUCCESS } else { ExitCode::FAILURE })
         }
         Backend::Slurm => {
             let spec_path = std::fs::canonicalize(&args.spec)

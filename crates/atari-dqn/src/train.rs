@@ -145,7 +145,7 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
         }
     };
     if args.print_config {
-        print!("{}", with_sources(&config.to_toml(), &sources));
+        print!("{}", with_sources(&config.to_toml_complete(), &sources));
         return Ok(ExitCode::SUCCESS);
     }
     if let Some(line) = game_id.as_ref().and_then(AtariConfig::describe_id) {
@@ -228,7 +228,8 @@ fn remove_if_unused(dir: &Path) {
 }
 
 /// The configuration's TOML with each line's source as a comment (`# preset report-punish`,
-/// `# base report-run1`, `# --config FILE`, `# --set`).
+/// `# base report-run1`, `# --config FILE`, `# --set`, or `# default` for a key no preset
+/// or option set).
 fn with_sources(toml: &str, sources: &std::collections::BTreeMap<String, String>) -> String {
     let width = toml.lines().map(str::len).max().unwrap_or(0);
     let mut out = String::new();
@@ -236,6 +237,7 @@ fn with_sources(toml: &str, sources: &std::collections::BTreeMap<String, String>
         let key = line.split_once(" = ").map(|(k, _)| k.trim());
         match key.and_then(|k| sources.get(k)) {
             Some(source) => out.push_str(&format!("{line:<width$}  # {source}\n")),
+            None if key.is_some() => out.push_str(&format!("{line:<width$}  # default\n")),
             None => out.push_str(&format!("{line}\n")),
         }
     }
@@ -268,7 +270,16 @@ fn record_rom(config: &mut Config, rom: &atari_roms::Rom, given: Option<&Path>) 
     if let Some(path) = given {
         let path = std::fs::canonicalize(path)
             .with_context(|| format!("cannot resolve the ROM path {}", path.display()))?;
-        config.rom = Some(path.to_string_lossy().into_owned());
+        // config.toml is text: a path it cannot hold exactly would not be found again.
+        let Some(text) = path.to_str() else {
+            bail!(
+                "the ROM path {} is not UTF-8 text, which config.toml cannot record exactly (a \
+                 resume and `eval` would not find it); rename the file, or link to it under a \
+                 UTF-8 name",
+                path.display()
+            );
+        };
+        config.rom = Some(text.to_string());
         config.rom_md5 = Some(rom.md5.clone());
     }
     Ok(())

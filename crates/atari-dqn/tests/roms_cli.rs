@@ -204,6 +204,18 @@ fn pip_failures_read_as_prose_and_advise_what_can_be_done() {
     assert!(err.contains("(exit status: 1)") && err.contains("ERROR: no network"), "{err}");
     assert!(!err.contains("exit status exit status"), "{err}");
 
+    // A full disk is reported as pip's cause, not as the network.
+    let full = fake_pip(
+        t.path(),
+        "full",
+        "echo 'ERROR: Could not install packages due to an OSError: [Errno 28] No space left on \
+         device' >&2; exit 1",
+    );
+    let (ok, _, err) = install(&full);
+    assert!(!ok);
+    assert!(err.contains("the disk is full (No space left on device)"), "{err}");
+    assert!(err.contains("[Errno 28]") && !err.contains("Check your network"), "{err}");
+
     // A damaged download: the wheel lay in a temporary folder that is gone by now.
     let damaged =
         fake_pip(t.path(), "damaged", "echo garbage > \"$dest/ale_py-0.12.1-py3-none-any.whl\"");

@@ -202,3 +202,56 @@ fn the_slurm_script_has_one_task_per_unfinished_run() {
     let (code, _, err) = atari_dqn(&["sweep", &spec, "--task", "6"]);
     assert!(code == Some(1) && err.contains("the spec has 6 runs (0 to 5), not a run 6"), "{err}");
 }
+
+#[test]
+fn the_runs_of_a_killed_sweep_stop_with_it_and_an_unfinished_sweep_fails() {
+    let root = tempfile::tempdir().unwrap();
+    let spec = write_spec(root.path(), "[\"breakout\"]", "[8]", 50_000);
+    let run = root.path().join("runs/breakout-report-run1-seed8");
+    let mut sweep = Command::new(env!("CARGO_BIN_EXE_atari-dqn"))
+        .args(["sweep", &spec])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    let train: u32 = loop {
+        if let Some(pid) =
+            fs::read_to_string(run.join("lock")).ok().and_then(|t| t.trim().parse().ok())
+        {
+            break pid;
+        }
+        assert!(start.elapsed() < Duration::from_secs(120), "the run never started");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    // kill -9: the sweep runs no code of its own, yet its run gets SIGTERM from the kernel and
+    // ends with a checkpoint instead of running on as an orphan.
+    sweep.kill().unwrap();
+    sweep.wait().unwrap();
+    let start = Instant::now();
+    while Path::new(&format!("/proc/{train}")).exists()
+        && !fs::read_to_string(format!("/proc/{train}/stat")).is_ok_and(|s| s.contains(") Z "))
+    {
+        assert!(start.elapsed() < Duration::from_secs(60), "train {train} outlived its sweep");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    // A sweep whose run another process trains has not finished: it says so and fails.
+    let mut other = Command::new(env!("CARGO_BIN_EXE_atari-dqn"))
+        .args(["train", "--resume", run.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while fs::read_to_string(run.join("lock")).ok().map(|t| t.trim().to_string())
+        != Some(other.id().to_string())
+    {
+        assert!(start.elapsed() < Duration::from_secs(60), "the resume never started");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let (code, out, err) = atari_dqn(&["sweep", &spec]);
+    other.kill().unwrap();
+    other.wait().unwrap();
+    assert_eq!(code, Some(1), "{out}{err}");
+    assert!(out.contains("0/1 finished") && out.contains("1 running elsewhere"), "{out}{err}");
+}

@@ -261,6 +261,19 @@ fn a_run_on_a_rom_file_records_it_and_resumes_only_on_that_rom() {
     let (code, err) = run(&mut atari_dqn(&["eval", d, "--episodes", "1"]));
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains(&md5), "{err}");
+
+    // A ROM path config.toml cannot record exactly (not UTF-8) is refused at the start.
+    use std::os::unix::ffi::OsStrExt;
+    let odd = root.path().join(std::ffi::OsStr::from_bytes(b"br\xffkout.bin"));
+    std::fs::write(&odd, &breakout.bytes).unwrap();
+    let other = root.path().join("other");
+    let (code, err) = run(atari_dqn(&["train", "--run-dir", other.to_str().unwrap()])
+        .arg("--rom")
+        .arg(&odd)
+        .args(budget));
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("is not UTF-8 text, which config.toml cannot record exactly"), "{err}");
+    assert!(!other.join("config.toml").exists());
 }
 
 /// A matrix-product path the CPU lacks is a one-line error before any work, not undefined
@@ -329,6 +342,42 @@ fn print_config_names_each_source_and_reads_back() {
         t.lines().map(|l| l.split(" #").next().unwrap().trim_end().to_string()).collect::<Vec<_>>()
     };
     assert_eq!(strip(&String::from_utf8(again.stdout).unwrap()), strip(&text));
+}
+
+/// `--print-config` shows every key that has a value, those equal to their defaults too, and
+/// that complete configuration reads back as itself.
+#[test]
+fn print_config_shows_keys_at_their_defaults() {
+    let print = |args: &[&str]| {
+        let out = atari_dqn(&[&["train", "--print-config"], args].concat()).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let line = |text: &str, key: &str| {
+        let l = text.lines().find(|l| l.starts_with(&format!("{key} = ")));
+        l.unwrap_or_else(|| panic!("no {key} in\n{text}")).to_string()
+    };
+    let rainbow = print(&["--preset", "rainbow"]);
+    for key in ["atoms", "v_min", "v_max", "priority_alpha", "priority_beta", "noisy_sigma0"] {
+        assert!(line(&rainbow, key).ends_with("# preset rainbow"), "{}", line(&rainbow, key));
+    }
+    let plain = print(&[]);
+    for (key, value) in [("n_step", "1"), ("prioritized", "false"), ("atoms", "51")] {
+        let l = line(&plain, key);
+        assert!(l.starts_with(&format!("{key} = {value} ")) && l.ends_with("# default"), "{l}");
+    }
+    let root = tempfile::tempdir().unwrap();
+    for text in [&rainbow, &plain] {
+        let printed = root.path().join("printed.toml");
+        std::fs::write(&printed, text).unwrap();
+        let again = print(&["--config", printed.to_str().unwrap()]);
+        let values = |t: &str| {
+            t.lines()
+                .map(|l| l.split(" #").next().unwrap().trim_end().to_string())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(values(&again), values(text));
+    }
 }
 
 /// A run under a default name that cannot start (here: a replay memory larger than the

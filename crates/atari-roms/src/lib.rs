@@ -101,6 +101,9 @@ pub enum RomError {
     /// `status` is the exit status as [`std::process::ExitStatus`] shows it ("exit status: 1").
     PipFailed { status: String, stderr: String },
 
+    #[error("pip could not download ale-py {ALE_PY_VERSION}: the disk is full (No space left on device). Free space where the download goes ({}) and in the temporary folder pip uses ($TMPDIR, else /tmp), then run `atari-dqn roms install` again.\npip said:\n{stderr}", dir.display())]
+    PipDiskFull { dir: PathBuf, stderr: String },
+
     #[error("{path}: {msg}. Delete it and run `atari-dqn roms install` again")]
     BadWheel { path: PathBuf, msg: String },
 
@@ -462,8 +465,12 @@ fn download_wheel(dest: &Path) -> Result<PathBuf, RomError> {
         }
         let tail: Vec<&str> = stderr.lines().rev().take(15).collect();
         let tail: Vec<&str> = tail.into_iter().rev().collect();
-        last =
-            Some(RomError::PipFailed { status: out.status.to_string(), stderr: tail.join("\n") });
+        let stderr = tail.join("\n");
+        // A full disk is no network problem: say the cause pip gives (errno 28).
+        if stderr.contains("No space left on device") || stderr.contains("[Errno 28]") {
+            return Err(RomError::PipDiskFull { dir: dest.to_path_buf(), stderr });
+        }
+        last = Some(RomError::PipFailed { status: out.status.to_string(), stderr });
     }
     Err(last.expect("at least one attempt ran"))
 }

@@ -501,6 +501,17 @@ const DEFAULTED_KEYS: &[&str] = &[
     "replay_compression",
 ];
 
+thread_local! {
+    /// Set while [`Config::to_toml_complete`] writes: keys at their default are written too.
+    static WRITE_DEFAULTS: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Whether serde leaves out a key whose value is its default (`at_default`): always, except
+/// while [`Config::to_toml_complete`] writes.
+fn skipped_at_default(at_default: bool) -> bool {
+    at_default && !WRITE_DEFAULTS.get()
+}
+
 /// Defaults of the keys added with Rainbow's components: a function giving the value (serde's
 /// `default`) and one telling whether a value is it (so that a config at the default writes
 /// as it did before the key existed).
@@ -510,7 +521,7 @@ macro_rules! defaults {
             $v
         }
         fn $is(x: &$t) -> bool {
-            *x == $v
+            skipped_at_default(*x == $v)
         }
     )+};
 }
@@ -529,7 +540,7 @@ defaults! {
 }
 
 fn is_false(x: &bool) -> bool {
-    !*x
+    skipped_at_default(!*x)
 }
 
 defaults! {
@@ -566,7 +577,7 @@ const MAX_NUM_ENVS: usize = 4_096;
 pub const MAX_FIRE_STARTS: u32 = 1_000;
 
 fn is_zero(x: &f64) -> bool {
-    *x == 0.0
+    skipped_at_default(*x == 0.0)
 }
 
 /// Which values an enumerated key takes, for error messages.
@@ -644,6 +655,17 @@ impl Config {
         toml::to_string(self).expect("a config is plain data")
     }
 
+    /// [`Config::to_toml`] with every key that has a value, those at their default included
+    /// (which `to_toml` leaves out, so that a config at the defaults writes as it did before
+    /// those keys existed): what `--print-config` shows. Only unset optional keys stay out,
+    /// TOML having no value for "unset". It reads back as the same configuration.
+    pub fn to_toml_complete(&self) -> String {
+        WRITE_DEFAULTS.set(true);
+        let text = toml::to_string(self);
+        WRITE_DEFAULTS.set(false);
+        text.expect("a config is plain data")
+    }
+
     /// Overlays the keys of a (possibly partial) TOML document.
     pub fn merge_toml(&mut self, text: &str) -> Result<(), DqnError> {
         let overlay: toml::Table =
@@ -694,6 +716,29 @@ impl Config {
 
     fn table(&self) -> toml::Table {
         toml::Table::try_from(self).expect("a config is plain data")
+    }
+
+    /// The keys fixed for a run ([`FIXED_ON_RESUME`]) with their values, as TOML: what a
+    /// checkpoint keeps, under its checksum, so that a changed `config.toml` (which is outside
+    /// the checksums, since `--set total_steps` rewrites it) is found at the resume.
+    pub fn fixed_keys_toml(&self) -> String {
+        let mut table = self.table();
+        table.retain(|k, _| FIXED_ON_RESUME.contains(&k));
+        toml::to_string(&table).expect("plain values")
+    }
+
+    /// The keys of [`FIXED_ON_RESUME`] whose values differ between this config and a
+    /// [`Config::fixed_keys_toml`] text, with (this, that) value; every key when the text is
+    /// not such TOML.
+    pub fn fixed_key_differences(&self, recorded: &str) -> BTreeMap<String, (String, String)> {
+        let ours: toml::Table = toml::from_str(&self.fixed_keys_toml()).expect("our own TOML");
+        let theirs: toml::Table = toml::from_str(recorded).unwrap_or_default();
+        let show = |v: Option<&toml::Value>| v.map_or("(default)".into(), |v| v.to_string());
+        FIXED_ON_RESUME
+            .iter()
+            .filter(|k| ours.get(**k) != theirs.get(**k))
+            .map(|k| (k.to_string(), (show(ours.get(*k)), show(theirs.get(*k)))))
+            .collect()
     }
 
     /// The keys whose values differ between `self` and `other`, with both values.

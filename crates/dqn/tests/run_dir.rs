@@ -449,3 +449,36 @@ fn a_checkpoint_naming_a_file_outside_the_run_is_refused() {
     let e = Manifest::read(&last).unwrap_err().to_string();
     assert!(e.contains("not a file name inside the checkpoint"), "{e}");
 }
+
+#[test]
+fn a_changed_fixed_key_in_config_toml_is_found_at_the_resume() {
+    let dir = tempfile::tempdir().unwrap();
+    finished_run(dir.path(), &[]);
+    let path = dir.path().join("config.toml");
+    let text = String::from_utf8(read(&path)).unwrap();
+    assert!(text.contains("seed = 5\n"));
+    std::fs::write(&path, text.replace("seed = 5\n", "seed = 4\n")).unwrap();
+    let (t, _) = resume(dir.path(), &["total_steps=4000"]);
+    let e = t.err().expect("refused").to_string();
+    assert!(e.contains("config.toml") && e.contains("seed = 4, the run's 5"), "{e}");
+    // Keys a resume may change are changed as before.
+    std::fs::write(&path, text.replace("gamma = 0.99", "gamma = 0.98")).unwrap();
+    let (t, _) = resume(dir.path(), &["total_steps=4000"]);
+    assert!(t.is_ok(), "{:?}", t.err().map(|e| e.to_string()));
+}
+
+#[test]
+fn a_resealed_state_with_values_that_do_not_fit_its_checkpoint_is_refused() {
+    for (key, value, why) in [
+        ("metrics_len", serde_json::json!(5), "shorter than what a run writes"),
+        ("kernels", serde_json::json!("bogus"), "matrix-product path \"bogus\", which is none of"),
+        ("step", serde_json::json!(100), "holds step 100, but it is the checkpoint of step 3000"),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        finished_run(dir.path(), &["keep_checkpoints=1"]);
+        reseal_state(&ckpt(dir.path(), 3000), |s| s[key] = value.clone());
+        let (t, _) = resume(dir.path(), &["total_steps=4000"]);
+        let e = t.err().expect("refused").to_string();
+        assert!(e.contains("state.json") && e.contains(why), "{key}: {e}");
+    }
+}

@@ -100,6 +100,20 @@ impl Drop for DirLock {
 mod tests {
     use super::*;
 
+    /// [`DirLock::acquire`] once a released lock is free: a test of this binary that starts a
+    /// process at the moment of the release lends it the descriptor until its exec.
+    fn acquire_soon(dir: &Path) -> DirLock {
+        for _ in 0..200 {
+            match DirLock::acquire(dir) {
+                Err(LockError::Held { .. }) => {
+                    std::thread::sleep(std::time::Duration::from_millis(10))
+                }
+                other => return other.unwrap(),
+            }
+        }
+        panic!("{} stayed locked", dir.display())
+    }
+
     #[test]
     fn a_second_lock_is_refused_with_the_holders_pid_until_the_first_is_released() {
         let dir = tempfile::tempdir().unwrap();
@@ -111,7 +125,7 @@ mod tests {
         }
         assert!(e.to_string().contains(&format!("(PID {})", std::process::id())), "{e}");
         drop(first);
-        let again = DirLock::acquire(dir.path()).unwrap();
+        let again = acquire_soon(dir.path());
         assert_eq!(again.path(), dir.path().join("lock"));
     }
 
@@ -126,13 +140,13 @@ mod tests {
         let e = DirLock::acquire(dir.path()).unwrap_err();
         assert!(matches!(e, LockError::Held { pid: None, .. }), "{e:?}");
         drop(first);
-        let second = DirLock::acquire(dir.path()).unwrap();
+        let second = acquire_soon(dir.path());
         assert!(file.exists());
         drop(second);
         assert!(!file.exists(), "a released lock leaves no file behind");
         // A file left by a killed holder means nothing.
         std::fs::write(&file, "4194999999\n").unwrap();
-        let third = DirLock::acquire(dir.path()).unwrap();
+        let third = acquire_soon(dir.path());
         assert_eq!(std::fs::read_to_string(&file).unwrap(), format!("{}\n", std::process::id()));
         drop(third);
     }

@@ -102,10 +102,19 @@ mod tests {
             assert!(staging.join("a").exists());
         }
         assert!(!staging.exists(), "dropped before publishing: nothing stays");
-        // A killed writer's folder is emptied by the next one.
+        // A killed writer's folder is emptied by the next one. (A test of this binary that
+        // starts a process as the first writer lets go lends it the lock until its exec.)
         fs::create_dir_all(staging.join("sub")).unwrap();
         fs::write(staging.join("old"), b"x").unwrap();
-        let dir = StagedDir::create(&staging).unwrap();
+        let dir = (0..200)
+            .find_map(|_| match StagedDir::create(&staging) {
+                Err(StageError::InUse { .. }) => {
+                    std::thread::sleep(std::time::Duration::from_millis(10));
+                    None
+                }
+                other => Some(other.unwrap()),
+            })
+            .expect("the folder stayed locked");
         assert!(dir.had_leftovers());
         assert_eq!(fs::read_dir(&staging).unwrap().count(), 0);
         fs::write(dir.path().join("b"), b"b").unwrap();

@@ -27,6 +27,11 @@ use dqn::Config;
 /// Where the sweep keeps its records (logs, failures) under its root.
 pub const RECORDS: &str = ".sweep";
 
+/// The longest run name: a file name has at most 255 bytes, and a run's records add a suffix
+/// (`NAME.eval-out`) and the temporary files written beside them (`.NAME.failed.<pid>.<n>.tmp`)
+/// some 40 bytes more.
+const MAX_RUN_NAME: usize = 200;
+
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
     #[error("{}: {message}", path.display())]
@@ -118,7 +123,15 @@ impl Spec {
         }
         let root = match table.get("root") {
             Some(toml::Value::String(s)) if !s.is_empty() => PathBuf::from(s),
-            _ => {
+            Some(toml::Value::String(_)) => {
+                return Err(bad("`root` is empty; give the folder the runs go in".into()))
+            }
+            Some(other) => {
+                return Err(bad(format!(
+                    "`root` is {other}, not a folder (a string: `root = \"runs/sweep\"`)"
+                )))
+            }
+            None => {
                 return Err(
                     bad("`root = \"DIR\"` (where the run directories go) is missing".into()),
                 )
@@ -148,7 +161,13 @@ impl Spec {
                         other => Err(bad(format!("`games` holds {other}, not a game id"))),
                     })
                     .collect::<Result<Vec<_>, _>>()?,
-                _ => return Err(bad(
+                Some(other) => {
+                    return Err(bad(format!(
+                    "`games` is {other}, not a list of ids (`[\"breakout\", \"pong\"]`) or a set \
+                     name (`\"atari57\"`)"
+                )))
+                }
+                None => return Err(bad(
                     "`games` is missing: a list of ids (`[\"breakout\", \"pong\"]`) or a set name \
                      (`\"atari57\"`)"
                         .into(),
@@ -169,7 +188,10 @@ impl Spec {
                     other => Err(bad(format!("`seeds` holds {other}, not a seed (0 or more)"))),
                 })
                 .collect::<Result<Vec<_>, _>>()?,
-            _ => return Err(bad("`seeds = [1, 2, 3]` is missing".into())),
+            Some(other) => {
+                return Err(bad(format!("`seeds` is {other}, not a list of seeds (`[1, 2, 3]`)")))
+            }
+            None => return Err(bad("`seeds = [1, 2, 3]` is missing".into())),
         };
         let presets = match table.get("presets") {
             None => vec![dqn::DEFAULT_PRESET.to_string()],
@@ -193,6 +215,14 @@ impl Spec {
             return Err(bad("`eval_episodes` must be at least 1: the final evaluation is what \
                             `summarize` reports"
                 .into()));
+        }
+        // Checked here, not by each run's `eval` after its training.
+        if eval_episodes > dqn::eval::MAX_EPISODES {
+            return Err(bad(format!(
+                "`eval_episodes = {eval_episodes}` is more than an evaluation plays (at most {}); \
+                 100 is what DQN papers report",
+                dqn::eval::MAX_EPISODES
+            )));
         }
         let eval_seed = int("eval_seed", 0)? as u64;
         let eval_epsilon = match table.get("eval_epsilon") {
@@ -246,6 +276,16 @@ impl Spec {
             save_replay,
             set,
         };
+        // Every run's name is a file name (with the longest suffix of its records).
+        if let Some(run) = spec.runs().into_iter().find(|r| r.name.len() > MAX_RUN_NAME) {
+            return Err(bad(format!(
+                "the run name `{}` is {} bytes, more than the {MAX_RUN_NAME} a run's folder and \
+                 records can be named with; give the [set] values shorter forms, or make fewer \
+                 of them grid axes",
+                run.name,
+                run.name.len()
+            )));
+        }
         // Every configuration resolves, before anything runs.
         for preset in &spec.presets {
             for point in spec.grid() {
@@ -557,5 +597,40 @@ mod tests {
         assert!(err("root = \"r\"\ngames = [\"pong\"]\nseeds = [0]\n[set]\nseed = 3\n")
             .contains("cannot be in [set]"));
         assert!(err("root = \"r\"\ngames = [\"pong\"]\nseeds = [-1]\n").contains("not a seed"));
+    }
+
+    #[test]
+    fn wrong_types_too_many_episodes_and_long_names_are_refused_before_any_run() {
+        let err = |t: &str| spec(t).unwrap_err().to_string();
+        // A key of the wrong type is named as such, not as missing.
+        let e = err("root = 5\ngames = [\"pong\"]\nseeds = [0]\n");
+        assert!(e.contains("`root` is 5, not a folder"), "{e}");
+        let e = err("root = \"r\"\ngames = [\"pong\"]\nseeds = \"1\"\n");
+        assert!(e.contains("`seeds` is \"1\", not a list of seeds"), "{e}");
+        let e = err("root = \"r\"\ngames = 3\nseeds = [0]\n");
+        assert!(e.contains("`games` is 3, not a list"), "{e}");
+        let e = err("root = \"\"\ngames = [\"pong\"]\nseeds = [0]\n");
+        assert!(e.contains("`root` is empty"), "{e}");
+        // The final evaluation's size is checked with the spec, not after the training.
+        let e = err("root = \"r\"\ngames = [\"pong\"]\nseeds = [0]\neval_episodes = 99999999999\n");
+        assert!(e.contains("more than an evaluation plays"), "{e}");
+        // Names that no file system takes: ten grid axes name each run.
+        let axes: String = [
+            "learning_rate",
+            "exploration_fraction",
+            "temperature_start",
+            "temperature_end",
+            "priority_alpha",
+            "priority_beta",
+            "max_grad_norm",
+            "optimizer_eps",
+            "noisy_sigma0",
+            "life_loss_penalty",
+        ]
+        .iter()
+        .map(|k| format!("{k} = [0.25, 0.125]\n"))
+        .collect();
+        let e = err(&format!("root = \"r\"\ngames = [\"pong\"]\nseeds = [0]\n[set]\n{axes}"));
+        assert!(e.contains("more than the 200"), "{e}");
     }
 }

@@ -230,11 +230,43 @@ fn spawn(
     command.args(args).stdin(Stdio::null()).stdout(stdout).stderr(err);
     if children == Children::Forward {
         command.process_group(0);
+        end_with_the_sweep(&mut command);
     }
     command
         .spawn()
         .map_err(|e| SweepError::Run(format!("cannot start {} {}: {e}", exe.display(), args[0])))
 }
+
+/// Has the kernel send the child SIGTERM (checkpoint and exit, as a stop does) when the sweep
+/// dies, `kill -9` included, instead of leaving it running as an orphan in its own process
+/// group. The signal comes when the thread that started the child ends; that thread waits
+/// for the child ([`wait`]), so only the sweep's death sends it.
+#[cfg(target_os = "linux")]
+fn end_with_the_sweep(command: &mut Command) {
+    use std::os::unix::process::CommandExt;
+    // SAFETY: the closure runs in the child between fork and exec, where only
+    // async-signal-safe calls are sound: it makes two system calls (prctl, getppid) and
+    // builds an io::Error from a raw code, which does not allocate. It touches no memory of
+    // the parent's other threads (no lock, no allocator).
+    let sweep = std::process::id() as libc::pid_t;
+    unsafe {
+        command.pre_exec(move || {
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM, 0, 0, 0) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            // The sweep may have died before the prctl: then the child is not started.
+            if libc::getppid() != sweep {
+                return Err(std::io::Error::from_raw_os_error(libc::ESRCH));
+            }
+            Ok(())
+        });
+    }
+}
+
+/// Elsewhere the children of a killed sweep run on (and `atari-dqn sweep` again finds them
+/// holding their runs).
+#[cfg(not(target_os = "linux"))]
+fn end_with_the_sweep(_: &mut Command) {}
 
 /// Waits for the child; under [`Children::Forward`] a stop request is passed on as one SIGTERM.
 fn wait(mut child: Child, stop: &AtomicBool, children: Children) -> Result<ExitStatus, SweepError> {

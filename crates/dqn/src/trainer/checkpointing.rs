@@ -48,6 +48,9 @@ pub(super) struct TrainerState {
     /// The matrix-product path that trained (see `qnet::kernels`); empty in older checkpoints.
     #[serde(default)]
     kernels: String,
+    /// [`Config::fixed_keys_toml`] of the run; absent in older checkpoints.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    fixed_keys: Option<String>,
 }
 
 pub(super) fn hex(bytes: &[u8]) -> String {
@@ -250,6 +253,56 @@ impl<E: TrainingEnv> Trainer<E> {
                     state.events_file
                 ),
             ));
+        }
+        // Every field against the rest of the checkpoint: a resealed state is not trusted.
+        if state.step != chosen.step {
+            return Err(state_err(
+                &state_path,
+                format!(
+                    "holds step {}, but it is the checkpoint of step {}",
+                    state.step, chosen.step
+                ),
+            ));
+        }
+        if !state.kernels.is_empty() && qnet::kernels::Kernels::from_name(&state.kernels).is_none()
+        {
+            let names: Vec<&str> = qnet::kernels::Kernels::ALL.iter().map(|k| k.name()).collect();
+            return Err(state_err(
+                &state_path,
+                format!(
+                    "names the matrix-product path {:?}, which is none of {}",
+                    state.kernels,
+                    names.join(", ")
+                ),
+            ));
+        }
+        if state.metrics_len < crate::metrics::CSV_HEADER.len() as u64 || state.events_len == 0 {
+            return Err(state_err(
+                &state_path,
+                format!(
+                    "records metrics.csv as {} bytes and the event file as {}: shorter than what \
+                     a run writes before its first checkpoint",
+                    state.metrics_len, state.events_len
+                ),
+            ));
+        }
+        // config.toml is outside the checksums: its fixed keys must be those the run had.
+        if let Some(fixed) = &state.fixed_keys {
+            let changed = saved.fixed_key_differences(fixed);
+            if !changed.is_empty() {
+                let list: Vec<String> = changed
+                    .iter()
+                    .map(|(k, (now, then))| format!("{k} = {now}, the run's {then}"))
+                    .collect();
+                return Err(state_err(
+                    &config_path,
+                    format!(
+                        "was changed after the run wrote it ({}): these keys are fixed for a run; \
+                         put back the run's values",
+                        list.join("; ")
+                    ),
+                ));
+            }
         }
         if state.step >= config.total_steps {
             return Err(DqnError::RunDir {
@@ -478,6 +531,7 @@ impl<E: TrainingEnv> Trainer<E> {
             replay_saved: self.config.save_replay,
             threads: self.config.threads,
             kernels: qnet::kernels::active().name().to_string(),
+            fixed_keys: Some(self.config.fixed_keys_toml()),
         };
         let json = serde_json::to_vec_pretty(&state).expect("plain data");
         manifest.add("state.json", write_bytes_atomic(&tmp.join("state.json"), &json)?);

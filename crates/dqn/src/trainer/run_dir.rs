@@ -33,7 +33,9 @@ pub(super) fn clear_run_files(dir: &Path) -> Result<(), DqnError> {
         }
         if !is_run_file(&name) {
             return Err(run_err(format!(
-                "holds `{name}`, which is not a file of a training run; nothing was deleted                  (a restart deletes only a run's own files): move it away or choose another                  directory"
+                "holds `{name}`, which is not a file of a training run; nothing was deleted \
+                 (a restart deletes only a run's own files): move it away or choose another \
+                 directory"
             )));
         }
         doomed.push(e.path());
@@ -55,7 +57,8 @@ pub(super) fn lock_run_dir(dir: &Path) -> Result<DirLock, DqnError> {
         durable::LockError::Held { pid, .. } => DqnError::RunDir {
             path: dir.to_path_buf(),
             message: format!(
-                "is in use by another atari-dqn process{}; wait for it to finish (or stop it                  with Ctrl-C or `kill`, which writes a checkpoint), or choose another directory",
+                "is in use by another atari-dqn process{}; wait for it to finish (or stop it \
+                 with Ctrl-C or `kill`, which writes a checkpoint), or choose another directory",
                 pid.map_or(String::new(), |p| format!(" (PID {p})"))
             ),
         },
