@@ -51,8 +51,8 @@ pub struct SweepArgs {
     #[arg(long, value_name = "SIZE")]
     mem: Option<String>,
     /// Run the spec's run number I only (what each Slurm array task does).
-    #[arg(long, value_name = "I", hide = true)]
-    task: Option<usize>,
+    #[arg(long, value_name = "I", hide = true, value_parser = crate::numbers::within(0, u32::MAX as u64), allow_negative_numbers = true)]
+    task: Option<u64>,
 }
 
 pub fn run(args: SweepArgs) -> Result<ExitCode> {
@@ -66,7 +66,7 @@ pub fn run(args: SweepArgs) -> Result<ExitCode> {
     }
     let exe = std::env::current_exe().context("cannot find the atari-dqn binary itself")?;
     if let Some(i) = args.task {
-        return task(&spec, i, &exe);
+        return task(&spec, i as usize, &exe);
     }
     match args.backend {
         Backend::Local => {

@@ -194,4 +194,6 @@ fn impossible_evaluations_and_bounds_are_refused_with_what_is_allowed() {
     assert!(!ok && err.contains("-1 is not in 0..=18446744073709551615"), "{err}");
     let (ok, _, err) = atari_dqn(&["emulate", "--game", "pong", "--mode", "-1"]);
     assert!(!ok && err.contains("-1 is not in 0..=4294967295"), "{err}");
+    let (ok, _, err) = atari_dqn(&["sweep", "spec.toml", "--task", "-1"]);
+    assert!(!ok && err.contains("-1 is not in 0..=4294967295"), "{err}");
 }
