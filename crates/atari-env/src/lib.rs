@@ -34,7 +34,7 @@ pub use ale::Palette;
 pub use atari::{AtariConfig, AtariEnv, Frameskip, Info, ObsType, RomImage};
 pub use error::EnvError;
 pub use pipeline::{EnvPreset, Pipeline};
-pub use vector::{BatchView, VectorEnv};
+pub use vector::{Autoreset, BatchView, VectorEnv};
 
 /// What one step returns besides the observation.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -5,7 +5,8 @@
 //! the first observation of the new episode, and [`BatchView::final_obs`] holds the last one
 //! of the finished episode, which is the `next_obs` a replay memory needs for the terminal
 //! transition. (Gymnasium's default "next-step" mode would instead spend the following call
-//! on the reset and ignore its action, leaving a transition to filter out.)
+//! on the reset and ignore its action, leaving a transition to filter out; it is
+//! [`Autoreset::NextStep`], for the Python package's Gymnasium vector env.)
 //!
 //! **Seeding**: `reset(Some(seed))` seeds environment `i` with `seed + i`, as Gymnasium's
 //! vector envs and ale-py's `AtariVectorEnv` do; autoresets are unseeded and continue each
@@ -37,6 +38,20 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 /// another version is refused as such (2: `obs_infos` added).
 const STATE_TAG: &str = "VectorEnv/2";
 
+/// When an environment whose episode ended starts its next one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Autoreset {
+    /// Within the step that ended it (SB3's convention, and the trainer's): the batch shows
+    /// the new episode's first observation, [`BatchView::final_obs`] the last one.
+    #[default]
+    SameStep,
+    /// At the next step, whose action it ignores (Gymnasium 1.x's default,
+    /// `AutoresetMode.NEXT_STEP`): the step that ends an episode shows its last observation;
+    /// the next one resets and shows the new episode's first, with reward 0, neither
+    /// terminated nor truncated, and the reset's info.
+    NextStep,
+}
+
 /// The outputs of the last reset or step, for every environment.
 #[derive(Debug)]
 struct Batch {
@@ -50,6 +65,9 @@ struct Batch {
     obs_infos: Vec<Info>,
     episodes: Vec<Option<Episode>>,
     actions: Vec<usize>,
+    /// Under [`Autoreset::NextStep`]: the environments whose episode ended at the last step,
+    /// to reset at the next.
+    pending_reset: Vec<bool>,
 }
 
 /// Read access to the batch of the last reset or step.
@@ -154,6 +172,7 @@ struct Control {
 
 struct Shared {
     envs: Vec<Mutex<Pipeline>>,
+    autoreset: Autoreset,
     control: Mutex<Control>,
     start: Condvar,
     /// The next environment to run: the low 32 bits count claims, the high 32 bits name the
@@ -209,6 +228,22 @@ impl Shared {
     fn run(&self, i: usize, command: Command) -> Result<(), EnvError> {
         let mut env = lock(&self.envs[i]);
         match command {
+            Command::Step if lock(&self.batch).pending_reset[i] => {
+                // Next-step autoreset: this step only starts the next episode.
+                env.reset(None)?;
+                let info = env.info();
+                let obs = env.observation();
+                let mut b = lock(&self.batch);
+                let len = b.obs_len;
+                b.obs[i * len..(i + 1) * len].copy_from_slice(obs);
+                b.rewards[i] = 0.0;
+                b.terminated[i] = false;
+                b.truncated[i] = false;
+                b.infos[i] = info;
+                b.obs_infos[i] = info;
+                b.episodes[i] = None;
+                b.pending_reset[i] = false;
+            }
             Command::Reset(seed) => {
                 // The caller checked that these sums fit.
                 env.reset(seed.map(|s| s + i as u64))?;
@@ -223,6 +258,7 @@ impl Shared {
                 b.infos[i] = info;
                 b.obs_infos[i] = info;
                 b.episodes[i] = None;
+                b.pending_reset[i] = false;
             }
             Command::Step => {
                 let action = lock(&self.batch).actions[i];
@@ -234,8 +270,11 @@ impl Shared {
                     let mut b = lock(&self.batch);
                     let len = b.obs_len;
                     b.final_obs[i * len..(i + 1) * len].copy_from_slice(obs);
+                    b.pending_reset[i] = self.autoreset == Autoreset::NextStep;
                     drop(b);
-                    env.reset(None)?;
+                    if self.autoreset == Autoreset::SameStep {
+                        env.reset(None)?;
+                    }
                 }
                 let obs_info = env.info();
                 let obs = env.observation();
@@ -286,7 +325,17 @@ pub struct VectorEnv {
 impl VectorEnv {
     /// Takes the environments (all with the same observation shape and action count) and
     /// starts `threads - 1` worker threads; the caller's thread is the first of the threads.
+    /// Autoreset is [`Autoreset::SameStep`].
     pub fn new(envs: Vec<Pipeline>, threads: usize) -> Result<VectorEnv, EnvError> {
+        VectorEnv::with_autoreset(envs, threads, Autoreset::SameStep)
+    }
+
+    /// [`VectorEnv::new`] with the given autoreset mode.
+    pub fn with_autoreset(
+        envs: Vec<Pipeline>,
+        threads: usize,
+        autoreset: Autoreset,
+    ) -> Result<VectorEnv, EnvError> {
         let num_envs = envs.len();
         if num_envs == 0 {
             return Err(EnvError::NoEnvironments);
@@ -318,9 +367,11 @@ impl VectorEnv {
             obs_infos: vec![Info::default(); num_envs],
             episodes: vec![None; num_envs],
             actions: vec![0; num_envs],
+            pending_reset: vec![false; num_envs],
         };
         let shared = Arc::new(Shared {
             envs: envs.into_iter().map(Mutex::new).collect(),
+            autoreset,
             control: Mutex::new(Control { generation: 0, command: Command::Step, shutdown: false }),
             start: Condvar::new(),
             claim: AtomicU64::new(0),
@@ -422,6 +473,10 @@ impl VectorEnv {
         b.infos.save(&mut out);
         b.obs_infos.save(&mut out);
         b.episodes.save(&mut out);
+        // Only this mode has them: the same-step state keeps its layout.
+        if self.shared.autoreset == Autoreset::NextStep {
+            b.pending_reset.save(&mut out);
+        }
         Ok(out)
     }
 
@@ -472,9 +527,12 @@ impl VectorEnv {
         b.infos.load(input)?;
         b.obs_infos.load(input)?;
         b.episodes.load(input)?;
+        if self.shared.autoreset == Autoreset::NextStep {
+            b.pending_reset.load(input)?;
+        }
         let n = self.num_envs;
         if [b.rewards.len(), b.terminated.len(), b.truncated.len(), b.infos.len()] != [n; 4]
-            || [b.obs_infos.len(), b.episodes.len()] != [n; 2]
+            || [b.obs_infos.len(), b.episodes.len(), b.pending_reset.len()] != [n; 3]
         {
             return Err(StateError::Invalid("per-environment outputs of the wrong length").into());
         }

@@ -120,3 +120,75 @@ fn finished_games_are_reported_at_their_last_step_with_their_raw_return() {
     }
     assert!(games >= 2, "random Pong games end within 2500 steps ({games})");
 }
+
+/// Next-step autoreset, as Gymnasium's vector envs do it by default: a lone pipeline run by
+/// hand with that rule (the step after an episode's end only resets, and its action is not
+/// played) gives each environment's results, whatever the thread count, across save and load.
+#[test]
+fn next_step_autoreset_resets_at_the_step_after_the_end_and_ignores_its_action() {
+    use atari_env::Autoreset;
+    let rom = common::rom("breakout");
+    let (envs, steps, seed) = (3, 400, 9);
+    // Per env and step: (obs, reward, terminated, truncated, lives).
+    type Row = (Vec<u8>, f64, bool, bool, i32);
+    let lone: Vec<Vec<Row>> = (0..envs)
+        .map(|i| {
+            let mut env = EnvPreset::Gymnasium.pipeline(&rom).unwrap();
+            env.reset(Some(seed + i as u64)).unwrap();
+            let n = env.num_actions();
+            let mut pending = false;
+            (0..steps)
+                .map(|t| {
+                    if std::mem::take(&mut pending) {
+                        env.reset(None).unwrap();
+                        return (env.observation().to_vec(), 0.0, false, false, env.info().lives);
+                    }
+                    let s = env.step(action(i, t, n)).unwrap();
+                    pending = s.done();
+                    (
+                        env.observation().to_vec(),
+                        s.reward,
+                        s.terminated,
+                        s.truncated,
+                        env.info().lives,
+                    )
+                })
+                .collect()
+        })
+        .collect();
+    let ends = lone.iter().flatten().filter(|r| r.2 || r.3).count();
+    assert!(ends >= 3, "the run should cross episode ends ({ends})");
+    for threads in [1, envs] {
+        let make = || {
+            VectorEnv::with_autoreset(
+                pipelines(&rom, EnvPreset::Gymnasium, envs),
+                threads,
+                Autoreset::NextStep,
+            )
+            .unwrap()
+        };
+        let mut venv = make();
+        let n = venv.num_actions();
+        venv.reset(Some(seed)).unwrap();
+        for t in 0..steps {
+            // Halfway, the run continues in a vector env restored from the saved state.
+            if t == steps / 2 {
+                let state = venv.save_state().unwrap();
+                venv = make();
+                venv.load_state(&state).unwrap();
+            }
+            let actions: Vec<usize> = (0..envs).map(|i| action(i, t, n)).collect();
+            let b = venv.step(&actions).unwrap();
+            for (i, rows) in lone.iter().enumerate() {
+                let got = (
+                    b.obs_of(i).to_vec(),
+                    b.rewards()[i],
+                    b.terminated()[i],
+                    b.truncated()[i],
+                    b.infos()[i].lives,
+                );
+                assert!(got == rows[t], "env {i}, step {t}, {threads} threads differ");
+            }
+        }
+    }
+}

@@ -6,7 +6,7 @@
 //! input, `RuntimeError` (as `atari_dqn.Error`'s base) for what the environment refuses. A
 //! panic never crosses the boundary: PyO3 turns one into `pyo3_runtime.PanicException`.
 
-use atari_env::{AtariConfig, AtariEnv, Env, EnvError, RomImage};
+use atari_env::{AtariConfig, AtariEnv, Autoreset, Env, EnvError, EnvPreset, RomImage, VectorEnv};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyDict};
@@ -19,6 +19,23 @@ fn load_rom(game: &str) -> PyResult<(atari_roms::Rom, atari_roms::GameId)> {
         .load_or_install(id.rom.id, |msg| eprintln!("note: {msg}"))
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     Ok((rom, id))
+}
+
+/// The ROM of `game` and the base environment's settings: those the id registers (ale-py's
+/// defaults for an ALE id) with `settings` (ale-py's keyword arguments, as text) over them.
+fn base_env(
+    game: &str,
+    settings: &Bound<'_, PyDict>,
+) -> PyResult<(RomImage, atari_roms::GameId, AtariConfig)> {
+    let (rom, id) = load_rom(game)?;
+    let mut config = AtariConfig::registered(&id).unwrap_or_default();
+    for (key, value) in settings.iter() {
+        let key: String = key.extract()?;
+        let value: String = value.extract()?;
+        config.set(&key, &value).map_err(env_error)?;
+    }
+    config.check_game(&rom.md5).map_err(env_error)?;
+    Ok((RomImage::from(&rom), id, config))
 }
 
 fn env_error(e: EnvError) -> PyErr {
@@ -53,15 +70,8 @@ struct PyEnv {
 impl PyEnv {
     #[new]
     fn new(game: &str, settings: &Bound<'_, PyDict>) -> PyResult<PyEnv> {
-        let (rom, id) = load_rom(game)?;
-        let mut config = AtariConfig::registered(&id).unwrap_or_default();
-        for (key, value) in settings.iter() {
-            let key: String = key.extract()?;
-            let value: String = value.extract()?;
-            config.set(&key, &value).map_err(env_error)?;
-        }
-        config.check_game(&rom.md5).map_err(env_error)?;
-        let env = AtariEnv::new(&RomImage::from(&rom), config).map_err(env_error)?;
+        let (rom, id, config) = base_env(game, settings)?;
+        let env = AtariEnv::new(&rom, config).map_err(env_error)?;
         Ok(PyEnv { env, id: id.canonical(), rgb: vec![0; 210 * 160 * 3] })
     }
 
@@ -84,9 +94,7 @@ impl PyEnv {
     /// `reset(seed=...)`: the observation (a new bytearray) and the info numbers (lives,
     /// episode_frame_number, frame_number), with the seeds ale-py reports for a seed.
     fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<ResetOut<'py>> {
-        let seeds = seed.map(|s| {
-            atari_env::seeding::atari_seeds(&atari_env::seeding::SeedSequence::new(s as u128))
-        });
+        let seeds = seed.map(seeds_of);
         let env = &mut self.env;
         py.detach(|| env.reset(seed)).map_err(env_error)?;
         Ok((PyByteArray::new(py, self.env.observation()), self.info(), seeds))
@@ -126,6 +134,200 @@ impl PyEnv {
         let i = self.env.info();
         (i.lives, i.episode_frame_number, i.frame_number)
     }
+}
+
+/// The largest vector env: far past what a machine steps at once, and small enough that the
+/// buffers' sizes cannot overflow.
+const MAX_NUM_ENVS: usize = 4096;
+
+/// A batch of environments stepped together on Rust threads, with Gymnasium's next-step
+/// autoreset: `VectorEnv(game, settings, wrappers, num_envs, num_threads)`. Each step writes
+/// every output into bytearrays made once (`obs`, `rewards` as float64, `terminated` and
+/// `truncated` as bool, `lives`, `episode_frame_number` and `frame_number` as int64), which
+/// the Python class views as numpy arrays: nothing is allocated per step, and the GIL is
+/// released while the environments step.
+#[pyclass(module = "atari_dqn._atari_dqn", name = "VectorEnv")]
+struct PyVectorEnv {
+    venv: VectorEnv,
+    actions: Vec<usize>,
+    outputs: Outputs,
+}
+
+/// The bytearrays a [`PyVectorEnv`] writes its outputs into.
+struct Outputs {
+    obs: Py<PyByteArray>,
+    rewards: Py<PyByteArray>,
+    terminated: Py<PyByteArray>,
+    truncated: Py<PyByteArray>,
+    lives: Py<PyByteArray>,
+    episode_frame_number: Py<PyByteArray>,
+    frame_number: Py<PyByteArray>,
+}
+
+/// Writes `fill`'s bytes into the bytearray `target`.
+fn write_into(
+    py: Python<'_>,
+    target: &Py<PyByteArray>,
+    len: usize,
+    fill: impl FnOnce(&mut [u8]),
+) -> PyResult<()> {
+    let array = target.bind(py);
+    if array.len() != len {
+        return Err(PyRuntimeError::new_err(
+            "an output buffer of the vector env was resized; make a new vector env",
+        ));
+    }
+    // SAFETY: the GIL is held for the whole borrow and no Python code runs during it (`fill`
+    // is plain Rust), so nothing else can read, write or resize the bytearray meanwhile;
+    // its length was checked just above; and no other Rust reference to its bytes exists
+    // (each output has its own bytearray, borrowed only here).
+    fill(unsafe { array.as_bytes_mut() });
+    Ok(())
+}
+
+#[pymethods]
+impl PyVectorEnv {
+    #[new]
+    fn new(
+        py: Python<'_>,
+        game: &str,
+        settings: &Bound<'_, PyDict>,
+        wrappers: &str,
+        num_envs: usize,
+        num_threads: usize,
+    ) -> PyResult<PyVectorEnv> {
+        if num_envs == 0 || num_envs > MAX_NUM_ENVS {
+            return Err(PyValueError::new_err(format!(
+                "num_envs must be 1 to {MAX_NUM_ENVS}, got {num_envs}"
+            )));
+        }
+        if num_threads == 0 || num_threads > num_envs {
+            return Err(PyValueError::new_err(format!(
+                "num_threads must be 1 to num_envs ({num_envs}), got {num_threads}"
+            )));
+        }
+        let preset = match wrappers {
+            "gymnasium" => EnvPreset::Gymnasium,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "wrappers must be \"gymnasium\" (AtariPreprocessing + \
+                     FrameStackObservation(4)), got {other:?}"
+                )))
+            }
+        };
+        let (rom, _, config) = base_env(game, settings)?;
+        let pipelines = (0..num_envs)
+            .map(|_| preset.build(&rom, &config))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(env_error)?;
+        let venv = VectorEnv::with_autoreset(pipelines, num_threads, Autoreset::NextStep)
+            .map_err(env_error)?;
+        let bytes = |n: usize| PyByteArray::new(py, &vec![0; n]).unbind();
+        let outputs = Outputs {
+            obs: bytes(num_envs * venv.obs_len()),
+            rewards: bytes(num_envs * 8),
+            terminated: bytes(num_envs),
+            truncated: bytes(num_envs),
+            lives: bytes(num_envs * 8),
+            episode_frame_number: bytes(num_envs * 8),
+            frame_number: bytes(num_envs * 8),
+        };
+        Ok(PyVectorEnv { venv, actions: vec![0; num_envs], outputs })
+    }
+
+    #[getter]
+    fn obs_shape(&self) -> Vec<usize> {
+        self.venv.obs_shape().to_vec()
+    }
+
+    #[getter]
+    fn num_actions(&self) -> usize {
+        self.venv.num_actions()
+    }
+
+    /// The output bytearrays, in the order of the class's documentation.
+    fn outputs<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyByteArray>> {
+        let o = &self.outputs;
+        [&o.obs, &o.rewards, &o.terminated, &o.truncated, &o.lives]
+            .into_iter()
+            .chain([&o.episode_frame_number, &o.frame_number])
+            .map(|b| b.bind(py).clone())
+            .collect()
+    }
+
+    /// Resets every environment (environment `i` with `seed + i` when seeded).
+    fn reset(&mut self, py: Python<'_>, seed: Option<u64>) -> PyResult<()> {
+        let venv = &mut self.venv;
+        py.detach(|| venv.reset(seed).map(drop)).map_err(env_error)?;
+        self.write_outputs(py)
+    }
+
+    /// Steps every environment with its action, read from `actions` (int64 values, one per
+    /// environment, checked against the action space).
+    fn step(&mut self, py: Python<'_>, actions: &Bound<'_, PyByteArray>) -> PyResult<()> {
+        let n = self.actions.len();
+        if actions.len() != 8 * n {
+            return Err(PyValueError::new_err(format!(
+                "{} bytes of actions for {n} environments; give {n} int64 values",
+                actions.len()
+            )));
+        }
+        let count = self.venv.num_actions() as i64;
+        // SAFETY: as in `write_into`: the GIL is held, no Python code runs while the bytes
+        // are read, and the slice does not outlive this block.
+        let bytes = unsafe { actions.as_bytes() };
+        for (slot, chunk) in self.actions.iter_mut().zip(bytes.chunks_exact(8)) {
+            let a = i64::from_le_bytes(chunk.try_into().expect("chunks of 8"));
+            if !(0..count).contains(&a) {
+                return Err(PyValueError::new_err(format!(
+                    "action {a} is not in the action space Discrete({count}); give 0 to {}",
+                    count - 1
+                )));
+            }
+            *slot = a as usize;
+        }
+        let (venv, actions) = (&mut self.venv, &self.actions);
+        py.detach(|| venv.step(actions).map(drop)).map_err(env_error)?;
+        self.write_outputs(py)
+    }
+}
+
+impl PyVectorEnv {
+    fn write_outputs(&self, py: Python<'_>) -> PyResult<()> {
+        let b = self.venv.batch();
+        let n = self.actions.len();
+        let o = &self.outputs;
+        write_into(py, &o.obs, b.obs().len(), |out| out.copy_from_slice(b.obs()))?;
+        let per_env = |out: &mut [u8], value: &dyn Fn(usize) -> [u8; 8]| {
+            for (i, chunk) in out.chunks_exact_mut(8).enumerate() {
+                chunk.copy_from_slice(&value(i));
+            }
+        };
+        write_into(py, &o.rewards, 8 * n, |out| per_env(out, &|i| b.rewards()[i].to_le_bytes()))?;
+        write_into(py, &o.terminated, n, |out| {
+            out.iter_mut().zip(b.terminated()).for_each(|(o, &t)| *o = u8::from(t))
+        })?;
+        write_into(py, &o.truncated, n, |out| {
+            out.iter_mut().zip(b.truncated()).for_each(|(o, &t)| *o = u8::from(t))
+        })?;
+        let infos = b.infos();
+        write_into(py, &o.lives, 8 * n, |out| {
+            per_env(out, &|i| i64::from(infos[i].lives).to_le_bytes())
+        })?;
+        write_into(py, &o.episode_frame_number, 8 * n, |out| {
+            per_env(out, &|i| (infos[i].episode_frame_number as i64).to_le_bytes())
+        })?;
+        write_into(py, &o.frame_number, 8 * n, |out| {
+            per_env(out, &|i| (infos[i].frame_number as i64).to_le_bytes())
+        })
+    }
+}
+
+/// The seeds ale-py's `seed_game(seed)` gives its generator and ALE (what its `info["seeds"]`
+/// reports after `reset(seed=seed)`).
+#[pyfunction]
+fn seeds_of(seed: u64) -> (u32, u32) {
+    atari_env::seeding::atari_seeds(&atari_env::seeding::SeedSequence::new(u128::from(seed)))
 }
 
 /// Every game id the package registers: ALE's ids and, for each, the Gymnasium ids ale-py
@@ -185,7 +387,9 @@ fn rom_dir() -> String {
 #[pymodule]
 fn _atari_dqn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyEnv>()?;
+    m.add_class::<PyVectorEnv>()?;
     m.add_function(wrap_pyfunction!(registered_ids, m)?)?;
+    m.add_function(wrap_pyfunction!(seeds_of, m)?)?;
     m.add_function(wrap_pyfunction!(registered_settings, m)?)?;
     m.add_function(wrap_pyfunction!(install_roms, m)?)?;
     m.add_function(wrap_pyfunction!(rom_dir, m)?)?;

@@ -1,0 +1,210 @@
+"""Vector environments whose preprocessing runs in Rust, byte-exact with their Python
+references: ``wrappers="gymnasium"`` is Gymnasium's ``AtariPreprocessing`` +
+``FrameStackObservation(4)`` in a ``SyncVectorEnv``, with Gymnasium 1.x's next-step autoreset."""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Sequence
+
+import gymnasium
+import numpy as np
+from gymnasium import error, spaces
+from gymnasium.vector import AutoresetMode
+
+from . import _atari_dqn
+from .env import _setting_text
+from .registry import resolve
+
+#: The largest seed the environments take (seeds are 64-bit on the Rust side).
+_MAX_SEED = 2**64 - 1
+
+
+class AtariVectorEnv(gymnasium.vector.VectorEnv):
+    """``num_envs`` copies of one game under one wrapper stack, stepped on Rust threads.
+
+    The observations are written into one preallocated array; ``copy=True`` (the default,
+    as ``SyncVectorEnv``'s) returns a copy of it at each step, ``copy=False`` the array
+    itself, which the next step overwrites.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        game: str,
+        settings: dict[str, str],
+        num_envs: int,
+        *,
+        wrappers: str = "gymnasium",
+        num_threads: int | None = None,
+        copy: bool = True,
+    ) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)):
+            raise TypeError(f"num_envs must be an int, got {num_envs!r}")
+        if num_threads is None:
+            num_threads = max(1, min(int(num_envs), os.cpu_count() or 1))
+        elif isinstance(num_threads, bool) or not isinstance(num_threads, (int, np.integer)):
+            raise TypeError(f"num_threads must be an int or None, got {num_threads!r}")
+        if int(num_envs) < 0 or int(num_threads) < 0:
+            raise ValueError(f"num_envs and num_threads must be positive, got {num_envs}, {num_threads}")
+        self._venv = _atari_dqn.VectorEnv(game, settings, wrappers, int(num_envs), int(num_threads))
+        self.num_envs = int(num_envs)
+        self.num_threads = int(num_threads)
+        self.copy = copy
+        shape = tuple(self._venv.obs_shape)
+        n = self.num_envs
+        self.single_observation_space = spaces.Box(0, 255, shape, np.uint8)
+        self.observation_space = spaces.Box(0, 255, (n, *shape), np.uint8)
+        self.single_action_space = spaces.Discrete(self._venv.num_actions)
+        self.action_space = spaces.MultiDiscrete(np.full(n, self._venv.num_actions))
+        self.render_mode = None
+        buffers = self._venv.outputs()
+        self._buffers = buffers
+        self._obs = np.frombuffer(buffers[0], dtype=np.uint8).reshape(n, *shape)
+        self._rewards = np.frombuffer(buffers[1], dtype=np.float64)
+        self._terminated = np.frombuffer(buffers[2], dtype=np.bool_)
+        self._truncated = np.frombuffer(buffers[3], dtype=np.bool_)
+        self._lives = np.frombuffer(buffers[4], dtype=np.int64)
+        self._episode_frame_number = np.frombuffer(buffers[5], dtype=np.int64)
+        self._frame_number = np.frombuffer(buffers[6], dtype=np.int64)
+        self._actions_buffer = bytearray(8 * n)
+        self._actions = np.frombuffer(self._actions_buffer, dtype=np.int64)
+        self._started = False
+        self.closed = False
+
+    def _check_open(self) -> None:
+        if self.closed:
+            raise error.ClosedEnvironmentError("the vector env is closed; make a new one")
+
+    def _infos(self, seeds: Sequence[int] | None = None) -> dict[str, Any]:
+        # As SyncVectorEnv's `_add_info` gathers the envs' info dicts: an array per key and
+        # a mask `_key` of the envs that reported it (all of them here).
+        every = np.ones(self.num_envs, dtype=np.bool_)
+        infos: dict[str, Any] = {
+            "lives": self._lives.copy(),
+            "_lives": every.copy(),
+            "episode_frame_number": self._episode_frame_number.copy(),
+            "_episode_frame_number": every.copy(),
+            "frame_number": self._frame_number.copy(),
+            "_frame_number": every.copy(),
+        }
+        if seeds is not None:
+            column = np.full(self.num_envs, None, dtype=object)
+            for i, s in enumerate(seeds):
+                a, b = _atari_dqn.seeds_of(s)
+                column[i] = (np.uint32(a), np.uint32(b))
+            # After the numbers, as ale-py's reset info has them.
+            infos["seeds"] = column
+            infos["_seeds"] = every.copy()
+        return infos
+
+    def _out(self, array: np.ndarray) -> np.ndarray:
+        return array.copy() if self.copy else array
+
+    def reset(
+        self,
+        *,
+        seed: int | Sequence[int] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        self._check_open()
+        if options:
+            raise ValueError(f"reset takes no options, got {options!r}")
+        first = None
+        seeds = None
+        if seed is not None:
+            if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+                first = int(seed)
+            else:
+                seed = [int(s) for s in seed]
+                if len(seed) != self.num_envs or seed != list(range(seed[0], seed[0] + self.num_envs)):
+                    raise ValueError(
+                        "seeds for the environments are consecutive, one each (env i gets "
+                        f"seed + i): give one int, got {seed!r}"
+                    )
+                first = seed[0]
+            if not 0 <= first <= _MAX_SEED - (self.num_envs - 1):
+                raise error.Error(
+                    f"seed {first} must be a non-negative int below 2**64 - num_envs "
+                    "(env i is seeded with seed + i)"
+                )
+            seeds = range(first, first + self.num_envs)
+        self._venv.reset(first)
+        self._started = True
+        return self._out(self._obs), self._infos(seeds)
+
+    def step(
+        self, actions: Any
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        self._check_open()
+        if not self._started:
+            raise error.ResetNeeded("call reset before step")
+        a = np.asarray(actions)
+        if a.shape != (self.num_envs,):
+            raise ValueError(
+                f"actions must have the shape ({self.num_envs},), one per env, got {a.shape}"
+            )
+        if not np.issubdtype(a.dtype, np.integer):
+            raise TypeError(f"actions must be integers in {self.single_action_space}, got {a.dtype}")
+        self._actions[:] = a
+        self._venv.step(self._actions_buffer)
+        return (
+            self._out(self._obs),
+            self._rewards.copy(),
+            self._terminated.copy(),
+            self._truncated.copy(),
+            self._infos(),
+        )
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self.closed = True
+
+
+def make_vec(
+    id: str,
+    num_envs: int,
+    *,
+    wrappers: str = "gymnasium",
+    num_threads: int | None = None,
+    seed: int | None = None,
+    copy: bool = True,
+    **kwargs: Any,
+) -> AtariVectorEnv:
+    """A vector env of ``num_envs`` environments of ``id`` (an id ale-py registers) under a
+    wrapper stack that runs in Rust.
+
+    ``wrappers="gymnasium"``: byte-exact with ``SyncVectorEnv`` of
+    ``FrameStackObservation(AtariPreprocessing(gymnasium.make(id, frameskip=1, **kwargs)), 4)``
+    (AtariPreprocessing's defaults: 30 no-ops, frame skip 4 with the max of the last two
+    frames, grayscale 84x84), with Gymnasium 1.x's next-step autoreset. ``frameskip`` is 1
+    unless given (AtariPreprocessing skips frames itself). ``num_threads`` defaults to the
+    cores (at most one per env); ``seed`` seeds the first reset (env i with seed + i).
+    """
+    _, spec = resolve(id)
+    unknown = set(kwargs) - {
+        "mode",
+        "difficulty",
+        "repeat_action_probability",
+        "full_action_space",
+        "max_num_frames_per_episode",
+        "frameskip",
+    }
+    if unknown:
+        raise TypeError(f"make_vec() got unexpected keyword arguments {sorted(unknown)}")
+    values = {**spec, **kwargs}
+    values.pop("game")
+    if wrappers == "gymnasium":
+        values["frameskip"] = kwargs.get("frameskip", 1)
+        if values["frameskip"] != 1:
+            raise ValueError(
+                "AtariPreprocessing skips frames itself: the base env needs frameskip=1, got "
+                f"{values['frameskip']!r}"
+            )
+    settings = {k: _setting_text(k, v) for k, v in values.items()}
+    env = AtariVectorEnv(
+        id, settings, num_envs, wrappers=wrappers, num_threads=num_threads, copy=copy
+    )
+    if seed is not None:
+        env.reset(seed=seed)
+    return env
