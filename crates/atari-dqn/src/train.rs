@@ -18,7 +18,7 @@ pub struct TrainArgs {
     game: GameArgs,
     /// Preset from configs/ (report-run1, report-run2, report-deepmind, report-experimental,
     /// report-more-replay, report-no-frame-selection, report-no-target, report-punish, nature,
-    /// cleanrl, sb3-zoo, rainbow, c51, der).
+    /// cleanrl, sb3-zoo, rainbow, c51, der, der-dopamine).
     #[arg(long, default_value = dqn::DEFAULT_PRESET, conflicts_with = "resume")]
     preset: String,
     /// A TOML file whose keys replace the preset's.

@@ -134,7 +134,14 @@ pub struct Config {
     /// `total_steps`. Omitted: 0.4 (Rainbow's).
     #[serde(default = "default_priority_beta", skip_serializing_if = "is_default_priority_beta")]
     pub priority_beta: f64,
-    /// Steps over which β rises linearly from `priority_beta` to 1. Omitted: `total_steps`
+    /// β at the end of its schedule, reached at `priority_beta_steps`. Omitted: 1 (Schaul et al.
+    /// and Rainbow anneal to 1); equal to `priority_beta`, β stays fixed (Dopamine's 0.5).
+    #[serde(
+        default = "default_priority_beta_end",
+        skip_serializing_if = "is_default_priority_beta_end"
+    )]
+    pub priority_beta_end: f64,
+    /// Steps over which β moves linearly from `priority_beta` to `priority_beta_end`. Omitted: `total_steps`
     /// (the whole run, as Schaul et al. and Rainbow anneal it); extending a run with `--resume`
     /// writes the original span here, so that β keeps its schedule.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -328,6 +335,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("rainbow", include_str!("../../../configs/rainbow.toml")),
     ("c51", include_str!("../../../configs/c51.toml")),
     ("der", include_str!("../../../configs/der.toml")),
+    ("der-dopamine", include_str!("../../../configs/der-dopamine.toml")),
 ];
 
 /// The preset a plain `atari-dqn train` uses: the report's first full run.
@@ -399,6 +407,7 @@ const KEY_NAMES: &[&str] = &[
     "prioritized",
     "priority_alpha",
     "priority_beta",
+    "priority_beta_end",
     "priority_beta_steps",
     "priority_eps",
     "distributional",
@@ -452,6 +461,7 @@ const OPTIONAL_KEYS: &[&str] = &[
 const OPTIONAL_FLOAT_KEYS: &[&str] = &[
     "priority_alpha",
     "priority_beta",
+    "priority_beta_end",
     "priority_eps",
     "v_min",
     "v_max",
@@ -489,6 +499,7 @@ const DEFAULTED_KEYS: &[&str] = &[
     "prioritized",
     "priority_alpha",
     "priority_beta",
+    "priority_beta_end",
     "priority_eps",
     "distributional",
     "atoms",
@@ -530,6 +541,7 @@ defaults! {
     usize: default_n_step, is_default_n_step = 1;
     f64: default_priority_alpha, is_default_priority_alpha = 0.5;
     f64: default_priority_beta, is_default_priority_beta = 0.4;
+    f64: default_priority_beta_end, is_default_priority_beta_end = 1.0;
     f64: default_priority_eps, is_default_priority_eps = 1e-6;
     usize: default_atoms, is_default_atoms = 51;
     f64: default_v_min, is_default_v_min = -10.0;
@@ -963,6 +975,13 @@ impl Config {
                 self.priority_beta
             )));
         }
+        if !(0.0..=1.0).contains(&self.priority_beta_end) {
+            return Err(config_err(format!(
+                "`priority_beta_end` is the importance-sampling exponent at the end of its \
+                 schedule, in [0, 1]; got {}",
+                self.priority_beta_end
+            )));
+        }
         if self.priority_beta_steps == Some(0) {
             return Err(config_err("`priority_beta_steps` must be at least 1"));
         }
@@ -1055,12 +1074,13 @@ impl Config {
         }
     }
 
-    /// β of prioritized replay at step `t`: `priority_beta` at step 0, rising linearly to 1 at
-    /// `priority_beta_steps` (omitted: `total_steps`; Schaul et al. 2016, Rainbow).
+    /// β of prioritized replay at step `t`: `priority_beta` at step 0, moving linearly to
+    /// `priority_beta_end` (1 unless set) at `priority_beta_steps` (omitted: `total_steps`;
+    /// Schaul et al. 2016, Rainbow).
     pub fn priority_beta_at(&self, t: u64) -> f64 {
         let span = self.priority_beta_steps.unwrap_or(self.total_steps).max(1);
         let progress = (t as f64 / span as f64).min(1.0);
-        self.priority_beta + (1.0 - self.priority_beta) * progress
+        self.priority_beta + (self.priority_beta_end - self.priority_beta) * progress
     }
 
     /// Settings that are valid but probably not what was meant, each with its consequence.
@@ -1582,12 +1602,19 @@ mod tests {
         c.apply_overrides(&["priority_beta_steps=1000"]).unwrap();
         assert_eq!((c.priority_beta_at(500), c.priority_beta_at(1001)), (0.75, 1.0));
         assert_eq!(Config::from_toml(&c.to_toml()).unwrap(), c);
+        // A fixed β (Dopamine's 0.5): its end equal to its start.
+        let mut fixed = c.clone();
+        fixed.apply_overrides(&["priority_beta_end=0.5"]).unwrap();
+        assert_eq!((fixed.priority_beta_at(0), fixed.priority_beta_at(10_000_000)), (0.5, 0.5));
+        assert_eq!(Config::from_toml(&fixed.to_toml()).unwrap(), fixed);
+        assert!(!c.to_toml().contains("priority_beta_end"), "the default is left out");
         c.apply_overrides(&["priority_beta_steps=none"]).unwrap();
         let w = c.warnings();
         assert!(w.is_empty(), "{w:?}");
         for (bad, says) in [
             ("n_step=0", "`n_step` must be in 1..="),
             ("priority_beta=2", "`priority_beta`"),
+            ("priority_beta_end=-0.5", "`priority_beta_end`"),
             ("priority_eps=0", "`priority_eps` must be positive"),
             ("atoms=1", "`atoms` must be in 2..="),
             ("v_max=-5", "v_min < v_max"),
@@ -1653,7 +1680,17 @@ mod tests {
             (base.repeat_action_probability, base.max_num_frames_per_episode),
             (0.0, Some(108_000))
         );
-        for name in ["rainbow", "c51", "der"] {
+        // Dopamine's DER: n = 10, the Nature torso with 512 hidden units, beta fixed at 0.5,
+        // and everything else `der`'s.
+        let dd = Config::preset("der-dopamine").unwrap();
+        assert_eq!((dd.n_step, dd.network), (10, NetworkKind::Nature));
+        assert_eq!((dd.priority_beta_at(0), dd.priority_beta_at(dd.total_steps)), (0.5, 0.5));
+        let mut same = dd.clone();
+        same.apply_overrides(&["n_step=20", "network=data_efficient", "priority_beta=0.4"])
+            .unwrap();
+        same.priority_beta_end = 1.0;
+        assert_eq!(same, d);
+        for name in ["rainbow", "c51", "der", "der-dopamine"] {
             assert!(Config::preset(name).unwrap().warnings().is_empty(), "{name}");
         }
     }
