@@ -21,9 +21,10 @@ class Env:
     def ram(self) -> bytearray: ...
 
 class VectorEnv:
-    """Environments stepped on Rust threads with next-step autoreset; every output goes into
-    the bytearrays of ``outputs()`` (obs, rewards float64, terminated, truncated, lives,
-    episode_frame_number, frame_number int64)."""
+    """Environments stepped on Rust threads (``wrappers``: "gymnasium", next-step autoreset,
+    or "sb3", same-step); every output goes into the bytearrays of ``outputs()`` (obs, rewards
+    float64, terminated, truncated, lives, episode_frame_number, frame_number int64, the
+    terminal observations, episode_return float64, episode_length int64, episode_ended)."""
 
     def __init__(
         self, game: str, settings: dict[str, str], wrappers: str, num_envs: int, num_threads: int
@@ -33,6 +34,7 @@ class VectorEnv:
     @property
     def num_actions(self) -> int: ...
     def outputs(self) -> list[bytearray]: ...
+    def action_meanings(self) -> list[str]: ...
     def reset(self, seed: Optional[int]) -> None: ...
     def step(self, actions: bytearray) -> None: ...
 

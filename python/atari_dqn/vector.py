@@ -5,6 +5,7 @@ references: ``wrappers="gymnasium"`` is Gymnasium's ``AtariPreprocessing`` +
 from __future__ import annotations
 
 import os
+import time
 from typing import Any, Sequence
 
 import gymnasium
@@ -182,16 +183,15 @@ def make_vec(
     cores (at most one per env); ``seed`` seeds the first reset (env i with seed + i).
     """
     _, spec = resolve(id)
-    unknown = set(kwargs) - {
-        "mode",
-        "difficulty",
-        "repeat_action_probability",
-        "full_action_space",
-        "max_num_frames_per_episode",
-        "frameskip",
-    }
+    unknown = set(kwargs) - _BASE_KEYS
     if unknown:
         raise TypeError(f"make_vec() got unexpected keyword arguments {sorted(unknown)}")
+    if wrappers != "gymnasium":
+        raise ValueError(
+            f"wrappers must be \"gymnasium\" for a Gymnasium vector env, got {wrappers!r}; SB3's "
+            "stack (make_atari_env + VecFrameStack) is atari_dqn.sb3.make_atari_env, an SB3 "
+            "VecEnv, or atari_dqn.vector.Sb3Batch without SB3"
+        )
     values = {**spec, **kwargs}
     values.pop("game")
     if wrappers == "gymnasium":
@@ -208,3 +208,101 @@ def make_vec(
     if seed is not None:
         env.reset(seed=seed)
     return env
+
+
+class Sb3Batch:
+    """SB3's ``VecFrameStack(make_atari_env(env_id, n_envs), 4)`` as SB3's ``VecEnv`` steps it
+    (``reset()`` -> obs; ``step(actions)`` -> obs, rewards, dones, infos), without SB3
+    itself: :class:`atari_dqn.sb3.AtariVecEnv` is this batch under SB3's ``VecEnv`` class."""
+
+    def __init__(self, env_id: str, n_envs: int, *, num_threads: int | None = None, **kwargs: Any):
+        if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)):
+            raise TypeError(f"n_envs must be an int, got {n_envs!r}")
+        _, spec = resolve(env_id)
+        spec.pop("game")
+        unknown = set(kwargs) - _BASE_KEYS
+        if unknown:
+            raise TypeError(f"unexpected keyword arguments for the env {sorted(unknown)}")
+        settings = {k: _setting_text(k, v) for k, v in {**spec, **kwargs}.items()}
+        if num_threads is None:
+            num_threads = max(1, min(int(n_envs), os.cpu_count() or 1))
+        self._venv = _atari_dqn.VectorEnv(env_id, settings, "sb3", int(n_envs), int(num_threads))
+        n = self.num_envs = int(n_envs)
+        shape = tuple(self._venv.obs_shape)
+        self.observation_space = spaces.Box(0, 255, shape, np.uint8)
+        self.action_space = spaces.Discrete(self._venv.num_actions)
+        b = self._buffers = self._venv.outputs()
+        self._obs = np.frombuffer(b[0], dtype=np.uint8).reshape(n, *shape)
+        self._rewards = np.frombuffer(b[1], dtype=np.float64)
+        self._terminated = np.frombuffer(b[2], dtype=np.bool_)
+        self._truncated = np.frombuffer(b[3], dtype=np.bool_)
+        self._lives = np.frombuffer(b[4], dtype=np.int64)
+        self._episode_frame_number = np.frombuffer(b[5], dtype=np.int64)
+        self._frame_number = np.frombuffer(b[6], dtype=np.int64)
+        self._terminal = np.frombuffer(b[7], dtype=np.uint8).reshape(n, *shape)
+        self._episode_return = np.frombuffer(b[8], dtype=np.float64)
+        self._episode_length = np.frombuffer(b[9], dtype=np.int64)
+        self._episode_ended = np.frombuffer(b[10], dtype=np.bool_)
+        self._actions_buffer = bytearray(8 * n)
+        self._actions = np.frombuffer(self._actions_buffer, dtype=np.int64)
+        self._started = False
+        # Monitor's clock, for its "t" (seconds since the env was made).
+        self._t_start = time.time()
+
+    def action_meanings(self) -> list[str]:
+        return list(self._venv.action_meanings())
+
+    def reset(self, seed: int | None = None) -> np.ndarray:
+        if seed is not None and not 0 <= seed <= _MAX_SEED - (self.num_envs - 1):
+            raise ValueError(f"seed {seed} must be a non-negative int below 2**64 - n_envs")
+        self._venv.reset(seed)
+        self._started = True
+        return self._obs.copy()
+
+    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        if not self._started:
+            raise error.ResetNeeded("call reset() before step()")
+        a = np.asarray(actions)
+        if a.size == self.num_envs:
+            a = a.reshape(self.num_envs)
+        if a.shape != (self.num_envs,) or not np.issubdtype(a.dtype, np.integer):
+            raise ValueError(
+                f"actions must be {self.num_envs} integers in {self.action_space}, got {a!r}"
+            )
+        self._actions[:] = a
+        self._venv.step(self._actions_buffer)
+        dones = self._terminated | self._truncated
+        infos = []
+        for i in range(self.num_envs):
+            # The keys in the order SB3's envs give them: the ALE's, Monitor's at a game's
+            # end, then DummyVecEnv's.
+            info: dict[str, Any] = {
+                "lives": int(self._lives[i]),
+                "episode_frame_number": int(self._episode_frame_number[i]),
+                "frame_number": int(self._frame_number[i]),
+            }
+            if self._episode_ended[i]:
+                info["episode"] = {
+                    "r": round(float(self._episode_return[i]), 6),
+                    "l": int(self._episode_length[i]),
+                    "t": round(time.time() - self._t_start, 6),
+                }
+            info["TimeLimit.truncated"] = bool(self._truncated[i] and not self._terminated[i])
+            if dones[i]:
+                info["terminal_observation"] = self._terminal[i].copy()
+            infos.append(info)
+        return self._obs.copy(), self._rewards.astype(np.float32), dones, infos
+
+    def close(self) -> None:
+        self._started = False
+
+
+#: The base env's keyword arguments a vector env takes.
+_BASE_KEYS = {
+    "mode",
+    "difficulty",
+    "repeat_action_probability",
+    "full_action_space",
+    "max_num_frames_per_episode",
+    "frameskip",
+}

@@ -101,6 +101,8 @@ def test_bad_input_is_an_exception_with_what_to_do():
         atari_dqn.make_vec("ALE/Breakout-v5", 2, num_threads=3)
     with pytest.raises(ValueError, match="wrappers must be"):
         atari_dqn.make_vec("ALE/Breakout-v5", 2, wrappers="envpool")
+    with pytest.raises(ValueError, match="atari_dqn.sb3.make_atari_env"):
+        atari_dqn.make_vec("ALE/Breakout-v5", 2, wrappers="sb3")
     with pytest.raises(ValueError, match="frameskip=1"):
         atari_dqn.make_vec("ALE/Breakout-v5", 2, frameskip=4)
     with pytest.raises(TypeError, match="unexpected keyword"):

@@ -26,6 +26,7 @@ pub mod observe;
 pub mod pipeline;
 pub mod seeding;
 mod state;
+pub mod vec_frame_stack;
 pub mod vector;
 pub mod wrappers;
 
@@ -34,6 +35,7 @@ pub use ale::Palette;
 pub use atari::{AtariConfig, AtariEnv, Frameskip, Info, ObsType, RomImage};
 pub use error::EnvError;
 pub use pipeline::{EnvPreset, Pipeline};
+pub use vec_frame_stack::VecFrameStack;
 pub use vector::{Autoreset, BatchView, VectorEnv};
 
 /// What one step returns besides the observation.

@@ -241,11 +241,7 @@ impl EnvPreset {
     pub fn env(self, rom: &RomImage, base: &AtariConfig) -> Result<Box<dyn Env>, EnvError> {
         let env = RecordEpisodeStatistics::new(AtariEnv::new(rom, base.clone())?);
         Ok(match self {
-            EnvPreset::Sb3 => {
-                let env = sb3_core(env)?;
-                let env = ClipReward::new(WarpFrame::new(env, 84, 84)?);
-                Box::new(FrameStackObservation::new(env, 4)?)
-            }
+            EnvPreset::Sb3 => Box::new(FrameStackObservation::new(sb3_atari_wrapper(env)?, 4)?),
             EnvPreset::CleanRl => {
                 let env = ClipReward::new(sb3_core(env)?);
                 let env = GrayscaleObservation::new(ResizeObservation::new(env, (84, 84))?)?;
@@ -315,6 +311,23 @@ impl EnvPreset {
         let on_reset = !matches!(self, EnvPreset::Sb3 | EnvPreset::CleanRl);
         Ok(Pipeline::new(Box::new(FireOnLifeLoss::new(env, on_reset)?)))
     }
+}
+
+/// SB3's `AtariWrapper` (with its defaults: 30 no-ops, skip 4 with the max of the last two
+/// frames, life loss as the episode's end, FIRE reset, 84x84 grayscale, clipped rewards) on
+/// `env`: what `make_atari_env` builds for each environment before `VecFrameStack` stacks them,
+/// with `(84, 84, 1)` observations.
+fn sb3_atari_wrapper<E: Env + 'static>(
+    env: E,
+) -> Result<ClipReward<WarpFrame<Box<dyn Env>>>, EnvError> {
+    Ok(ClipReward::new(WarpFrame::new(sb3_core(env)?, 84, 84)?))
+}
+
+/// [`sb3_atari_wrapper`] on the base env `base` of `rom`, under the episode statistics SB3's
+/// `Monitor` keeps (below the AtariWrapper, as `make_atari_env` puts it).
+pub fn sb3_make_atari_env(rom: &RomImage, base: &AtariConfig) -> Result<Pipeline, EnvError> {
+    let env = RecordEpisodeStatistics::new(AtariEnv::new(rom, base.clone())?);
+    Ok(Pipeline::new(Box::new(sb3_atari_wrapper(env)?)))
 }
 
 /// The wrappers SB3's `AtariWrapper` and CleanRL share, up to the observation transform.

@@ -6,7 +6,9 @@
 //! input, `RuntimeError` (as `atari_dqn.Error`'s base) for what the environment refuses. A
 //! panic never crosses the boundary: PyO3 turns one into `pyo3_runtime.PanicException`.
 
-use atari_env::{AtariConfig, AtariEnv, Autoreset, Env, EnvError, EnvPreset, RomImage, VectorEnv};
+use atari_env::{
+    AtariConfig, AtariEnv, Autoreset, Env, EnvError, EnvPreset, RomImage, VecFrameStack, VectorEnv,
+};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyDict};
@@ -140,17 +142,24 @@ impl PyEnv {
 /// buffers' sizes cannot overflow.
 const MAX_NUM_ENVS: usize = 4096;
 
-/// A batch of environments stepped together on Rust threads, with Gymnasium's next-step
-/// autoreset: `VectorEnv(game, settings, wrappers, num_envs, num_threads)`. Each step writes
+/// A batch of environments stepped together on Rust threads:
+/// `VectorEnv(game, settings, wrappers, num_envs, num_threads)`. `wrappers="gymnasium"`:
+/// Gymnasium's `AtariPreprocessing` + `FrameStackObservation(4)` with its next-step
+/// autoreset; `"sb3"`: SB3's `make_atari_env` (its `Monitor` and `AtariWrapper`) +
+/// `VecFrameStack(4)`, with same-step autoreset and the terminal observation. Each step writes
 /// every output into bytearrays made once (`obs`, `rewards` as float64, `terminated` and
-/// `truncated` as bool, `lives`, `episode_frame_number` and `frame_number` as int64), which
-/// the Python class views as numpy arrays: nothing is allocated per step, and the GIL is
-/// released while the environments step.
+/// `truncated` as bool, `lives`, `episode_frame_number` and `frame_number` as int64; for
+/// `"sb3"` also the terminal observations, and the ended games' `episode_return` (float64),
+/// `episode_length` (int64) and `episode_ended` (bool)), which the Python class views as numpy
+/// arrays: nothing is allocated per step, and the GIL is released while the environments step.
 #[pyclass(module = "atari_dqn._atari_dqn", name = "VectorEnv")]
 struct PyVectorEnv {
     venv: VectorEnv,
     actions: Vec<usize>,
+    /// SB3's frame stack, over the batch (`"sb3"` only).
+    stack: Option<VecFrameStack>,
     outputs: Outputs,
+    action_meanings: Vec<&'static str>,
 }
 
 /// The bytearrays a [`PyVectorEnv`] writes its outputs into.
@@ -162,6 +171,10 @@ struct Outputs {
     lives: Py<PyByteArray>,
     episode_frame_number: Py<PyByteArray>,
     frame_number: Py<PyByteArray>,
+    terminal_obs: Py<PyByteArray>,
+    episode_return: Py<PyByteArray>,
+    episode_length: Py<PyByteArray>,
+    episode_ended: Py<PyByteArray>,
 }
 
 /// Writes `fill`'s bytes into the bytearray `target`.
@@ -206,38 +219,56 @@ impl PyVectorEnv {
                 "num_threads must be 1 to num_envs ({num_envs}), got {num_threads}"
             )));
         }
-        let preset = match wrappers {
-            "gymnasium" => EnvPreset::Gymnasium,
+        let sb3 = match wrappers {
+            "gymnasium" => false,
+            "sb3" => true,
             other => {
                 return Err(PyValueError::new_err(format!(
                     "wrappers must be \"gymnasium\" (AtariPreprocessing + \
-                     FrameStackObservation(4)), got {other:?}"
+                     FrameStackObservation(4)) or \"sb3\" (make_atari_env + VecFrameStack(4)), \
+                     got {other:?}"
                 )))
             }
         };
         let (rom, _, config) = base_env(game, settings)?;
         let pipelines = (0..num_envs)
-            .map(|_| preset.build(&rom, &config))
+            .map(|_| match sb3 {
+                false => EnvPreset::Gymnasium.build(&rom, &config),
+                true => atari_env::pipeline::sb3_make_atari_env(&rom, &config),
+            })
             .collect::<Result<Vec<_>, _>>()
             .map_err(env_error)?;
-        let venv = VectorEnv::with_autoreset(pipelines, num_threads, Autoreset::NextStep)
-            .map_err(env_error)?;
+        let action_meanings = pipelines[0].action_meanings();
+        let autoreset = if sb3 { Autoreset::SameStep } else { Autoreset::NextStep };
+        let venv =
+            VectorEnv::with_autoreset(pipelines, num_threads, autoreset).map_err(env_error)?;
+        let stack = sb3.then(|| VecFrameStack::new(num_envs, venv.obs_len(), 4));
+        let obs_len = stack.as_ref().map_or(venv.obs_len(), VecFrameStack::stacked_len);
         let bytes = |n: usize| PyByteArray::new(py, &vec![0; n]).unbind();
         let outputs = Outputs {
-            obs: bytes(num_envs * venv.obs_len()),
+            obs: bytes(num_envs * obs_len),
             rewards: bytes(num_envs * 8),
             terminated: bytes(num_envs),
             truncated: bytes(num_envs),
             lives: bytes(num_envs * 8),
             episode_frame_number: bytes(num_envs * 8),
             frame_number: bytes(num_envs * 8),
+            terminal_obs: bytes(if sb3 { num_envs * obs_len } else { 0 }),
+            episode_return: bytes(num_envs * 8),
+            episode_length: bytes(num_envs * 8),
+            episode_ended: bytes(num_envs),
         };
-        Ok(PyVectorEnv { venv, actions: vec![0; num_envs], outputs })
+        Ok(PyVectorEnv { venv, actions: vec![0; num_envs], stack, outputs, action_meanings })
     }
 
+    /// One environment's observation shape: SB3's stacks have their frames on the last axis.
     #[getter]
     fn obs_shape(&self) -> Vec<usize> {
-        self.venv.obs_shape().to_vec()
+        let mut shape = self.venv.obs_shape().to_vec();
+        if let (Some(stack), Some(last)) = (&self.stack, shape.last_mut()) {
+            *last *= stack.stacked_len() / self.venv.obs_len();
+        }
+        shape
     }
 
     #[getter]
@@ -245,20 +276,33 @@ impl PyVectorEnv {
         self.venv.num_actions()
     }
 
+    /// `get_action_meanings()` of every environment's game.
+    fn action_meanings(&self) -> Vec<&'static str> {
+        self.action_meanings.clone()
+    }
+
     /// The output bytearrays, in the order of the class's documentation.
     fn outputs<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyByteArray>> {
         let o = &self.outputs;
         [&o.obs, &o.rewards, &o.terminated, &o.truncated, &o.lives]
             .into_iter()
-            .chain([&o.episode_frame_number, &o.frame_number])
+            .chain([&o.episode_frame_number, &o.frame_number, &o.terminal_obs])
+            .chain([&o.episode_return, &o.episode_length, &o.episode_ended])
             .map(|b| b.bind(py).clone())
             .collect()
     }
 
     /// Resets every environment (environment `i` with `seed + i` when seeded).
     fn reset(&mut self, py: Python<'_>, seed: Option<u64>) -> PyResult<()> {
-        let venv = &mut self.venv;
-        py.detach(|| venv.reset(seed).map(drop)).map_err(env_error)?;
+        let (venv, stack) = (&mut self.venv, &mut self.stack);
+        py.detach(|| {
+            let batch = venv.reset(seed)?;
+            if let Some(stack) = stack {
+                stack.reset(&batch);
+            }
+            Ok::<_, EnvError>(())
+        })
+        .map_err(env_error)?;
         self.write_outputs(py)
     }
 
@@ -286,8 +330,15 @@ impl PyVectorEnv {
             }
             *slot = a as usize;
         }
-        let (venv, actions) = (&mut self.venv, &self.actions);
-        py.detach(|| venv.step(actions).map(drop)).map_err(env_error)?;
+        let (venv, actions, stack) = (&mut self.venv, &self.actions, &mut self.stack);
+        py.detach(|| {
+            let batch = venv.step(actions)?;
+            if let Some(stack) = stack {
+                stack.update(&batch);
+            }
+            Ok::<_, EnvError>(())
+        })
+        .map_err(env_error)?;
         self.write_outputs(py)
     }
 }
@@ -296,13 +347,28 @@ impl PyVectorEnv {
     fn write_outputs(&self, py: Python<'_>) -> PyResult<()> {
         let b = self.venv.batch();
         let n = self.actions.len();
-        let o = &self.outputs;
-        write_into(py, &o.obs, b.obs().len(), |out| out.copy_from_slice(b.obs()))?;
         let per_env = |out: &mut [u8], value: &dyn Fn(usize) -> [u8; 8]| {
             for (i, chunk) in out.chunks_exact_mut(8).enumerate() {
                 chunk.copy_from_slice(&value(i));
             }
         };
+        let o = &self.outputs;
+        let obs = self.stack.as_ref().map_or(b.obs(), VecFrameStack::stacked);
+        write_into(py, &o.obs, obs.len(), |out| out.copy_from_slice(obs))?;
+        if let Some(stack) = &self.stack {
+            let terminals = stack.terminals();
+            write_into(py, &o.terminal_obs, terminals.len(), |out| out.copy_from_slice(terminals))?;
+        }
+        let episodes = b.episodes();
+        write_into(py, &o.episode_ended, n, |out| {
+            out.iter_mut().zip(episodes).for_each(|(o, e)| *o = u8::from(e.is_some()))
+        })?;
+        write_into(py, &o.episode_return, 8 * n, |out| {
+            per_env(out, &|i| episodes[i].map_or(0.0, |e| e.total_reward).to_le_bytes())
+        })?;
+        write_into(py, &o.episode_length, 8 * n, |out| {
+            per_env(out, &|i| (episodes[i].map_or(0, |e| e.length) as i64).to_le_bytes())
+        })?;
         write_into(py, &o.rewards, 8 * n, |out| per_env(out, &|i| b.rewards()[i].to_le_bytes()))?;
         write_into(py, &o.terminated, n, |out| {
             out.iter_mut().zip(b.terminated()).for_each(|(o, &t)| *o = u8::from(t))
