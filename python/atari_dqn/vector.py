@@ -158,6 +158,28 @@ class AtariVectorEnv(gymnasium.vector.VectorEnv):
             self._infos(),
         )
 
+    #: What ``call`` and ``get_attr`` reach in each env, and how.
+    _PER_ENV = {
+        "lives": lambda self, i: self._venv.lives(i),
+        "ram": lambda self, i: np.frombuffer(self._venv.ram(i), dtype=np.uint8),
+        "get_action_meanings": lambda self, i: list(self._venv.action_meanings()),
+    }
+
+    def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
+        """Each env's ``lives``, ``ram`` (its console RAM now) or ``get_action_meanings``,
+        as ``SyncVectorEnv.call`` gathers them (a tuple, env by env)."""
+        self._check_open()
+        if name not in self._PER_ENV or args or kwargs:
+            raise AttributeError(
+                f"call reaches {sorted(self._PER_ENV)} of each env (without arguments), not "
+                f"{name!r}"
+            )
+        return tuple(self._PER_ENV[name](self, i) for i in range(self.num_envs))
+
+    def get_attr(self, name: str) -> tuple[Any, ...]:
+        """``call(name)``: the same per-env state."""
+        return self.call(name)
+
     def close_extras(self, **kwargs: Any) -> None:
         self.closed = True
 

@@ -77,6 +77,25 @@ def test_other_games_and_ids(env_id):
     assert_same_run(env_id, n=2, steps=200)
 
 
+def test_call_reaches_each_envs_lives_and_ram():
+    ours = atari_dqn.make_vec("ALE/Breakout-v5", 2, seed=4)
+    theirs = reference("ALE/Breakout-v5", 2)
+    theirs.reset(seed=4)
+    rng = np.random.default_rng(1)
+    for _ in range(60):
+        a = rng.integers(4, size=2)
+        ours.step(a)
+        theirs.step(a)
+    rams = theirs.call("get_wrapper_attr", "ale")
+    for got, ale in zip(ours.call("ram"), rams):
+        np.testing.assert_array_equal(got, ale.getRAM())
+    assert ours.call("lives") == tuple(ale.lives() for ale in rams)
+    assert ours.get_attr("lives") == ours.call("lives")
+    assert ours.call("get_action_meanings")[0] == ["NOOP", "FIRE", "RIGHT", "LEFT"]
+    with pytest.raises(AttributeError, match="call reaches"):
+        ours.call("seed")
+
+
 def test_observations_go_to_one_array_and_copies_are_optional():
     env = atari_dqn.make_vec("ALE/Breakout-v5", 2, copy=False, seed=1)
     first, *_ = env.step(np.array([1, 1]))

@@ -539,6 +539,12 @@ impl VectorEnv {
         Ok(())
     }
 
+    /// `f` of environment `i`'s pipeline as it is now (between steps), e.g. its RAM through
+    /// [`Pipeline::atari`]; `None` for an `i` out of range.
+    pub fn inspect<R>(&self, i: usize, f: impl FnOnce(&Pipeline) -> R) -> Option<R> {
+        self.shared.envs.get(i).map(|env| f(&lock(env)))
+    }
+
     /// The outputs of the last reset or step.
     pub fn batch(&self) -> BatchView<'_> {
         BatchView { batch: lock(&self.shared.batch) }

@@ -281,6 +281,27 @@ impl PyVectorEnv {
         self.action_meanings.clone()
     }
 
+    /// Environment `i`'s console RAM (128 bytes) now, a new bytearray.
+    fn ram<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyByteArray>> {
+        self.venv.inspect(i, |env| PyByteArray::new(py, env.atari().ale().ram())).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "env {i} does not exist: there are {} (0 to {})",
+                self.actions.len(),
+                self.actions.len() - 1
+            ))
+        })
+    }
+
+    /// Environment `i`'s lives now (ALE's `lives()`).
+    fn lives(&self, i: usize) -> PyResult<i32> {
+        self.venv.inspect(i, |env| env.atari().ale().lives()).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "env {i} does not exist: there are {}",
+                self.actions.len()
+            ))
+        })
+    }
+
     /// The output bytearrays, in the order of the class's documentation.
     fn outputs<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyByteArray>> {
         let o = &self.outputs;
