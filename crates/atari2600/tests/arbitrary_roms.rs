@@ -165,11 +165,19 @@ fn structured_code_that_hammers_the_tia_and_riot() {
 
 #[test]
 fn unsupported_images_are_errors() {
+    use atari2600::cart::CartError;
     let mut rng = SplitMix(1);
     for size in [0usize, 1, 100, 1000, 3000, 6000, 10240, 10495, 10496, 12288, 65536, 100_000] {
         let rom = rng.bytes(size);
-        if let Ok(mut c) = Console::new(&rom, "") {
-            c.run_frame();
+        match (size, Console::new(&rom, "")) {
+            // Pitfall II's DPC sizes are cartridges, whatever their bytes: they run.
+            (10240 | 10495 | 10496, Ok(mut c)) => c.run_frame(),
+            (0, Err(e)) => assert_eq!(e, CartError::Empty),
+            (12288, Err(e)) => {
+                assert_eq!(e, CartError::UnsupportedScheme { size, scheme: "FASC" })
+            }
+            (_, Err(e)) => assert_eq!(e, CartError::UnsupportedSize { size }, "{size} bytes"),
+            (_, Ok(_)) => panic!("{size} random bytes were taken as a cartridge"),
         }
     }
 }
