@@ -21,6 +21,29 @@ from .registry import resolve
 _MAX_SEED = 2**64 - 1
 
 
+class _Outputs:
+    """numpy views of the output buffers a Rust vector env writes every step (made once), and
+    the buffer the actions are handed over in."""
+
+    def __init__(self, venv: Any, num_envs: int, shape: tuple[int, ...]) -> None:
+        b = self._buffers = venv.outputs()
+        self.obs = np.frombuffer(b[0], dtype=np.uint8).reshape(num_envs, *shape)
+        self.rewards = np.frombuffer(b[1], dtype=np.float64)
+        self.terminated = np.frombuffer(b[2], dtype=np.bool_)
+        self.truncated = np.frombuffer(b[3], dtype=np.bool_)
+        self.lives = np.frombuffer(b[4], dtype=np.int64)
+        self.episode_frame_number = np.frombuffer(b[5], dtype=np.int64)
+        self.frame_number = np.frombuffer(b[6], dtype=np.int64)
+        self.terminal = np.frombuffer(b[7], dtype=np.uint8)
+        if self.terminal.size:
+            self.terminal = self.terminal.reshape(num_envs, *shape)
+        self.episode_return = np.frombuffer(b[8], dtype=np.float64)
+        self.episode_length = np.frombuffer(b[9], dtype=np.int64)
+        self.episode_ended = np.frombuffer(b[10], dtype=np.bool_)
+        self.actions_buffer = bytearray(8 * num_envs)
+        self.actions = np.frombuffer(self.actions_buffer, dtype=np.int64)
+
+
 class AtariVectorEnv(gymnasium.vector.VectorEnv):
     """``num_envs`` copies of one game under one wrapper stack, stepped on Rust threads.
 
@@ -60,17 +83,7 @@ class AtariVectorEnv(gymnasium.vector.VectorEnv):
         self.single_action_space = spaces.Discrete(self._venv.num_actions)
         self.action_space = spaces.MultiDiscrete(np.full(n, self._venv.num_actions))
         self.render_mode = None
-        buffers = self._venv.outputs()
-        self._buffers = buffers
-        self._obs = np.frombuffer(buffers[0], dtype=np.uint8).reshape(n, *shape)
-        self._rewards = np.frombuffer(buffers[1], dtype=np.float64)
-        self._terminated = np.frombuffer(buffers[2], dtype=np.bool_)
-        self._truncated = np.frombuffer(buffers[3], dtype=np.bool_)
-        self._lives = np.frombuffer(buffers[4], dtype=np.int64)
-        self._episode_frame_number = np.frombuffer(buffers[5], dtype=np.int64)
-        self._frame_number = np.frombuffer(buffers[6], dtype=np.int64)
-        self._actions_buffer = bytearray(8 * n)
-        self._actions = np.frombuffer(self._actions_buffer, dtype=np.int64)
+        self._o = _Outputs(self._venv, n, shape)
         self._started = False
         self.closed = False
 
@@ -83,11 +96,11 @@ class AtariVectorEnv(gymnasium.vector.VectorEnv):
         # a mask `_key` of the envs that reported it (all of them here).
         every = np.ones(self.num_envs, dtype=np.bool_)
         infos: dict[str, Any] = {
-            "lives": self._lives.copy(),
+            "lives": self._o.lives.copy(),
             "_lives": every.copy(),
-            "episode_frame_number": self._episode_frame_number.copy(),
+            "episode_frame_number": self._o.episode_frame_number.copy(),
             "_episode_frame_number": every.copy(),
-            "frame_number": self._frame_number.copy(),
+            "frame_number": self._o.frame_number.copy(),
             "_frame_number": every.copy(),
         }
         if seeds is not None:
@@ -133,7 +146,7 @@ class AtariVectorEnv(gymnasium.vector.VectorEnv):
             seeds = range(first, first + self.num_envs)
         self._venv.reset(first)
         self._started = True
-        return self._out(self._obs), self._infos(seeds)
+        return self._out(self._o.obs), self._infos(seeds)
 
     def step(
         self, actions: Any
@@ -148,13 +161,13 @@ class AtariVectorEnv(gymnasium.vector.VectorEnv):
             )
         if not np.issubdtype(a.dtype, np.integer):
             raise TypeError(f"actions must be integers in {self.single_action_space}, got {a.dtype}")
-        self._actions[:] = a
-        self._venv.step(self._actions_buffer)
+        self._o.actions[:] = a
+        self._venv.step(self._o.actions_buffer)
         return (
-            self._out(self._obs),
-            self._rewards.copy(),
-            self._terminated.copy(),
-            self._truncated.copy(),
+            self._out(self._o.obs),
+            self._o.rewards.copy(),
+            self._o.terminated.copy(),
+            self._o.truncated.copy(),
             self._infos(),
         )
 
@@ -253,20 +266,7 @@ class Sb3Batch:
         shape = tuple(self._venv.obs_shape)
         self.observation_space = spaces.Box(0, 255, shape, np.uint8)
         self.action_space = spaces.Discrete(self._venv.num_actions)
-        b = self._buffers = self._venv.outputs()
-        self._obs = np.frombuffer(b[0], dtype=np.uint8).reshape(n, *shape)
-        self._rewards = np.frombuffer(b[1], dtype=np.float64)
-        self._terminated = np.frombuffer(b[2], dtype=np.bool_)
-        self._truncated = np.frombuffer(b[3], dtype=np.bool_)
-        self._lives = np.frombuffer(b[4], dtype=np.int64)
-        self._episode_frame_number = np.frombuffer(b[5], dtype=np.int64)
-        self._frame_number = np.frombuffer(b[6], dtype=np.int64)
-        self._terminal = np.frombuffer(b[7], dtype=np.uint8).reshape(n, *shape)
-        self._episode_return = np.frombuffer(b[8], dtype=np.float64)
-        self._episode_length = np.frombuffer(b[9], dtype=np.int64)
-        self._episode_ended = np.frombuffer(b[10], dtype=np.bool_)
-        self._actions_buffer = bytearray(8 * n)
-        self._actions = np.frombuffer(self._actions_buffer, dtype=np.int64)
+        self._o = _Outputs(self._venv, n, shape)
         self._started = False
         # Monitor's clock, for its "t" (seconds since the env was made).
         self._t_start = time.time()
@@ -279,7 +279,7 @@ class Sb3Batch:
             raise ValueError(f"seed {seed} must be a non-negative int below 2**64 - n_envs")
         self._venv.reset(seed)
         self._started = True
-        return self._obs.copy()
+        return self._o.obs.copy()
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         if not self._started:
@@ -291,29 +291,29 @@ class Sb3Batch:
             raise ValueError(
                 f"actions must be {self.num_envs} integers in {self.action_space}, got {a!r}"
             )
-        self._actions[:] = a
-        self._venv.step(self._actions_buffer)
-        dones = self._terminated | self._truncated
+        self._o.actions[:] = a
+        self._venv.step(self._o.actions_buffer)
+        dones = self._o.terminated | self._o.truncated
         infos = []
         for i in range(self.num_envs):
             # The keys in the order SB3's envs give them: the ALE's, Monitor's at a game's
             # end, then DummyVecEnv's.
             info: dict[str, Any] = {
-                "lives": int(self._lives[i]),
-                "episode_frame_number": int(self._episode_frame_number[i]),
-                "frame_number": int(self._frame_number[i]),
+                "lives": int(self._o.lives[i]),
+                "episode_frame_number": int(self._o.episode_frame_number[i]),
+                "frame_number": int(self._o.frame_number[i]),
             }
-            if self._episode_ended[i]:
+            if self._o.episode_ended[i]:
                 info["episode"] = {
-                    "r": round(float(self._episode_return[i]), 6),
-                    "l": int(self._episode_length[i]),
+                    "r": round(float(self._o.episode_return[i]), 6),
+                    "l": int(self._o.episode_length[i]),
                     "t": round(time.time() - self._t_start, 6),
                 }
-            info["TimeLimit.truncated"] = bool(self._truncated[i] and not self._terminated[i])
+            info["TimeLimit.truncated"] = bool(self._o.truncated[i] and not self._o.terminated[i])
             if dones[i]:
-                info["terminal_observation"] = self._terminal[i].copy()
+                info["terminal_observation"] = self._o.terminal[i].copy()
             infos.append(info)
-        return self._obs.copy(), self._rewards.astype(np.float32), dones, infos
+        return self._o.obs.copy(), self._o.rewards.astype(np.float32), dones, infos
 
     def close(self) -> None:
         self._started = False

@@ -224,42 +224,35 @@ impl Shared {
         }
     }
 
+    /// Resets environment `i` (its lock held as `env`) and writes the new episode's first
+    /// observation and info into the batch, with reward 0 and neither flag.
+    fn reset_one(&self, i: usize, env: &mut Pipeline, seed: Option<u64>) -> Result<(), EnvError> {
+        env.reset(seed)?;
+        let info = env.info();
+        let obs = env.observation();
+        let mut b = lock(&self.batch);
+        let len = b.obs_len;
+        b.obs[i * len..(i + 1) * len].copy_from_slice(obs);
+        b.rewards[i] = 0.0;
+        b.terminated[i] = false;
+        b.truncated[i] = false;
+        b.infos[i] = info;
+        b.obs_infos[i] = info;
+        b.episodes[i] = None;
+        b.pending_reset[i] = false;
+        Ok(())
+    }
+
     /// Runs one environment and writes its outputs into the batch.
     fn run(&self, i: usize, command: Command) -> Result<(), EnvError> {
         let mut env = lock(&self.envs[i]);
         match command {
+            // Next-step autoreset: this step only starts the next episode.
             Command::Step if lock(&self.batch).pending_reset[i] => {
-                // Next-step autoreset: this step only starts the next episode.
-                env.reset(None)?;
-                let info = env.info();
-                let obs = env.observation();
-                let mut b = lock(&self.batch);
-                let len = b.obs_len;
-                b.obs[i * len..(i + 1) * len].copy_from_slice(obs);
-                b.rewards[i] = 0.0;
-                b.terminated[i] = false;
-                b.truncated[i] = false;
-                b.infos[i] = info;
-                b.obs_infos[i] = info;
-                b.episodes[i] = None;
-                b.pending_reset[i] = false;
+                self.reset_one(i, &mut env, None)?
             }
-            Command::Reset(seed) => {
-                // The caller checked that these sums fit.
-                env.reset(seed.map(|s| s + i as u64))?;
-                let info = env.info();
-                let obs = env.observation();
-                let mut b = lock(&self.batch);
-                let len = b.obs_len;
-                b.obs[i * len..(i + 1) * len].copy_from_slice(obs);
-                b.rewards[i] = 0.0;
-                b.terminated[i] = false;
-                b.truncated[i] = false;
-                b.infos[i] = info;
-                b.obs_infos[i] = info;
-                b.episodes[i] = None;
-                b.pending_reset[i] = false;
-            }
+            // The caller checked that these sums fit.
+            Command::Reset(seed) => self.reset_one(i, &mut env, seed.map(|s| s + i as u64))?,
             Command::Step => {
                 let action = lock(&self.batch).actions[i];
                 let step = env.step(action)?;
