@@ -156,11 +156,16 @@ impl VideoCapture {
         seed: u64,
         stop: &AtomicBool,
     ) -> TrainingVideo {
+        // Staged: whatever happens, nothing stays half-written (the evaluation removes its
+        // temporary file, and the folder goes with anything in it when `staged` is dropped);
+        // a folder a killed process left is emptied first.
         let partial = self.dir.join(RECORDING_DIR);
-        let result = self.record_into(&partial, net, step, seed, stop);
-        // Whatever happened, nothing stays half-written: the evaluation removed its temporary
-        // file, and the folder goes with anything in it.
-        let _ = std::fs::remove_dir_all(&partial);
+        let result = durable::StagedDir::create(&partial)
+            .map_err(|e| match e {
+                durable::StageError::Io { path, source } => DqnError::Io { path, source },
+                in_use => DqnError::Config(format!("capture_video: {in_use}")),
+            })
+            .and_then(|staged| self.record_into(staged.path(), net, step, seed, stop));
         match result {
             Ok(Some((path, score, frames))) => TrainingVideo::Written { step, path, score, frames },
             Ok(None) => TrainingVideo::Abandoned { step },
@@ -176,7 +181,6 @@ impl VideoCapture {
         seed: u64,
         stop: &AtomicBool,
     ) -> Result<Option<(PathBuf, f64, u64)>, DqnError> {
-        self.remove_leftovers()?;
         let eval = EvalConfig { seed, ..self.eval.clone() };
         let recording = Recording {
             video: Some((partial.to_path_buf(), VideoFormat::Mp4)),
