@@ -283,23 +283,12 @@ impl PyVectorEnv {
 
     /// Environment `i`'s console RAM (128 bytes) now, a new bytearray.
     fn ram<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyByteArray>> {
-        self.venv.inspect(i, |env| PyByteArray::new(py, env.atari().ale().ram())).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "env {i} does not exist: there are {} (0 to {})",
-                self.actions.len(),
-                self.actions.len() - 1
-            ))
-        })
+        self.inspect(i, |env| PyByteArray::new(py, env.atari().ale().ram()))
     }
 
     /// Environment `i`'s lives now (ALE's `lives()`).
     fn lives(&self, i: usize) -> PyResult<i32> {
-        self.venv.inspect(i, |env| env.atari().ale().lives()).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "env {i} does not exist: there are {}",
-                self.actions.len()
-            ))
-        })
+        self.inspect(i, |env| env.atari().ale().lives())
     }
 
     /// The output bytearrays, in the order of the class's documentation.
@@ -365,6 +354,14 @@ impl PyVectorEnv {
 }
 
 impl PyVectorEnv {
+    /// [`VectorEnv::inspect`], with an error naming the envs there are.
+    fn inspect<R>(&self, i: usize, f: impl FnOnce(&atari_env::Pipeline) -> R) -> PyResult<R> {
+        let n = self.actions.len();
+        self.venv.inspect(i, f).ok_or_else(|| {
+            PyValueError::new_err(format!("env {i} does not exist: there are {n} (0 to {})", n - 1))
+        })
+    }
+
     fn write_outputs(&self, py: Python<'_>) -> PyResult<()> {
         let b = self.venv.batch();
         let n = self.actions.len();
