@@ -16,19 +16,23 @@ from typing import Any
 import gymnasium
 
 from . import _atari_dqn, roms
+from .agent import Agent, load, untrained
 from .env import AtariEnv
 from .registry import NAMESPACE, register, registered_ids, resolve
 from .vector import AtariVectorEnv, make_vec
 
 __all__ = [
     "ALE_PY_VERSION",
+    "Agent",
     "AtariEnv",
     "AtariVectorEnv",
     "NAMESPACE",
     "make",
     "make_vec",
+    "load",
     "registered_ids",
     "roms",
+    "untrained",
 ]
 
 #: The ale-py release whose environments these equal.

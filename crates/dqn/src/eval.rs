@@ -42,7 +42,8 @@ pub const MAX_EPISODE_FRAMES: u32 = 108_000;
 pub const MAX_EPISODES: usize = 1_000_000;
 
 /// The generator stream of the ε decisions (the trainer's streams are 0 to 3).
-const EPSILON_STREAM: u64 = 4;
+/// The random stream of ε-greedy decisions (random draws and actions), seeded by `seed`.
+pub const EPSILON_STREAM: u64 = 4;
 
 /// How the games of an evaluation are played.
 #[derive(Clone, Debug, PartialEq)]

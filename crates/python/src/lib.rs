@@ -407,6 +407,198 @@ impl PyVectorEnv {
     }
 }
 
+fn dqn_error(e: dqn::DqnError) -> PyErr {
+    match e {
+        dqn::DqnError::Config(_) => PyValueError::new_err(e.to_string()),
+        dqn::DqnError::Io { .. } => pyo3::exceptions::PyOSError::new_err(e.to_string()),
+        other => PyRuntimeError::new_err(other.to_string()),
+    }
+}
+
+/// A trained (or freshly initialised) Q-network acting as `atari-dqn eval` acts: the greedy
+/// action of the network (noisy layers at their mean weights), or with probability ε a uniform
+/// random one, the decisions drawn from the ε stream seeded by `seed` as `eval --seed` draws
+/// them. Observations are the training preset's stacks (`obs_shape`, uint8).
+#[pyclass(module = "atari_dqn._atari_dqn", name = "Agent")]
+struct PyAgent {
+    net: qnet::QNet,
+    shape: [usize; 3],
+    action_meanings: Vec<&'static str>,
+    rng: dqn::Rng,
+    q: Vec<f32>,
+    greedy: Vec<usize>,
+}
+
+/// The observation shape (stack, height, width) and actions the networks of `config` act on:
+/// those of its evaluation environment, as `atari-dqn eval` builds it.
+fn acting_env(config: &dqn::Config) -> PyResult<([usize; 3], Vec<&'static str>)> {
+    let rom = atari_roms::RomDir::default_location()
+        .load_or_install(&config.game, |msg| eprintln!("note: {msg}"))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let eval = dqn::eval::EvalConfig::for_training(config).map_err(dqn_error)?;
+    let env = eval.pipeline(&RomImage::from(&rom)).map_err(dqn_error)?;
+    // SB3's WarpFrame keeps a channel axis of 1: the same bytes as [stack, height, width].
+    let (&[c, h, w] | &[c, h, w, 1]) = env.obs_shape() else {
+        return Err(PyValueError::new_err(format!(
+            "the {} preset's observations ({:?}) are not image stacks",
+            config.env_preset,
+            env.obs_shape()
+        )));
+    };
+    Ok(([c, h, w], env.action_meanings()))
+}
+
+/// The training configuration of `preset` on `game`.
+fn preset_on(game: &str, preset: Option<&str>) -> PyResult<dqn::Config> {
+    let id = atari_roms::parse_game_id(game).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let mut config =
+        dqn::Config::preset(preset.unwrap_or(dqn::DEFAULT_PRESET)).map_err(dqn_error)?;
+    config.game = id.rom.id.to_string();
+    Ok(config)
+}
+
+impl PyAgent {
+    fn with(net: qnet::QNet, shape: [usize; 3], actions: Vec<&'static str>, seed: u64) -> PyAgent {
+        PyAgent {
+            net,
+            shape,
+            action_meanings: actions,
+            rng: dqn::Rng::new(seed, dqn::eval::EPSILON_STREAM),
+            q: Vec::new(),
+            greedy: Vec::new(),
+        }
+    }
+
+    /// How many observations `obs` holds, or the error saying what it should hold.
+    fn batch_of(&self, obs: &[u8]) -> PyResult<usize> {
+        let len: usize = self.shape.iter().product();
+        if obs.is_empty() || !obs.len().is_multiple_of(len) {
+            return Err(PyValueError::new_err(format!(
+                "{} bytes are not whole observations of shape {:?} (uint8, {len} bytes each)",
+                obs.len(),
+                self.shape
+            )));
+        }
+        Ok(obs.len() / len)
+    }
+}
+
+#[pymethods]
+impl PyAgent {
+    /// The network of a run directory (its `best.safetensors`) or of a model file; a file
+    /// outside a run needs `game`, and takes its environment from `preset` (default: the
+    /// default preset's).
+    #[staticmethod]
+    #[pyo3(signature = (path, game=None, preset=None, seed=0))]
+    fn load(path: &str, game: Option<&str>, preset: Option<&str>, seed: u64) -> PyResult<PyAgent> {
+        let source = dqn::eval::locate_model(std::path::Path::new(path)).map_err(dqn_error)?;
+        let config = match source.run_config {
+            Some(_) if preset.is_some() => {
+                return Err(PyValueError::new_err(format!(
+                    "{path} comes with its run directory's config.toml; leave out preset"
+                )))
+            }
+            Some(config) => {
+                if let Some(asked) = game.map(|g| preset_on(g, None)).transpose()? {
+                    if asked.game != config.game {
+                        return Err(PyValueError::new_err(format!(
+                            "{path} was trained on {}, not {}; leave out game",
+                            config.game, asked.game
+                        )));
+                    }
+                }
+                config
+            }
+            None => match game {
+                Some(g) => preset_on(g, preset)?,
+                None => {
+                    return Err(PyValueError::new_err(format!(
+                        "{path} is a model file outside a run directory: give the game it \
+                         plays (game=\"breakout\") and the preset it was trained with \
+                         (preset=...)"
+                    )))
+                }
+            },
+        };
+        let (shape, actions) = acting_env(&config)?;
+        let net = dqn::eval::load_trained_network(
+            &source.model,
+            shape,
+            &config.game,
+            &actions,
+            Some(&config),
+        )
+        .map_err(dqn_error)?;
+        Ok(PyAgent::with(net, shape, actions, seed))
+    }
+
+    /// A network of `preset` on `game` as a run starts it (seeded with `seed`), untrained.
+    #[staticmethod]
+    #[pyo3(signature = (game, preset=None, seed=0))]
+    fn untrained(game: &str, preset: Option<&str>, seed: u64) -> PyResult<PyAgent> {
+        let config = preset_on(game, preset)?;
+        let (shape, actions) = acting_env(&config)?;
+        let layout = dqn::ObsLayout {
+            stack: shape[0],
+            height: shape[1],
+            width: shape[2],
+            planes_per_step: 1,
+        };
+        let spec = dqn::network_spec(&config, layout).map_err(dqn_error)?;
+        let net = qnet::QNet::new(&spec, actions.len(), seed)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        Ok(PyAgent::with(net, shape, actions, seed))
+    }
+
+    /// Saves the network (safetensors, PyTorch `state_dict` names), atomically.
+    fn save(&self, path: &str) -> PyResult<()> {
+        self.net
+            .save(std::path::Path::new(path))
+            .map(drop)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
+    #[getter]
+    fn obs_shape(&self) -> Vec<usize> {
+        self.shape.to_vec()
+    }
+
+    fn action_meanings(&self) -> Vec<&'static str> {
+        self.action_meanings.clone()
+    }
+
+    /// The Q-values (float32, little-endian, `[batch, actions]`) of `obs`, whole observations
+    /// one after another; for a distributional network, each action's mean.
+    fn q_values<'py>(&mut self, py: Python<'py>, obs: &[u8]) -> PyResult<Bound<'py, PyByteArray>> {
+        let batch = self.batch_of(obs)?;
+        self.q.resize(batch * self.action_meanings.len(), 0.0);
+        let (net, q) = (&mut self.net, &mut self.q);
+        py.detach(|| net.q_values(obs, batch, q))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let bytes: Vec<u8> = self.q.iter().flat_map(|v| v.to_le_bytes()).collect();
+        Ok(PyByteArray::new(py, &bytes))
+    }
+
+    /// One action per observation of `obs`, as `eval` chooses them with this ε.
+    fn act(&mut self, py: Python<'_>, obs: &[u8], epsilon: f64) -> PyResult<Vec<usize>> {
+        if !(0.0..=1.0).contains(&epsilon) {
+            return Err(PyValueError::new_err(format!("epsilon must be in [0, 1], got {epsilon}")));
+        }
+        let batch = self.batch_of(obs)?;
+        self.greedy.resize(batch, 0);
+        let (net, greedy) = (&mut self.net, &mut self.greedy);
+        py.detach(|| net.greedy_actions(obs, batch, greedy))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let n = self.action_meanings.len() as u64;
+        // `eval`'s rule, observation by observation: a draw, then the random or greedy action.
+        Ok(self
+            .greedy
+            .iter()
+            .map(|&g| if self.rng.unit() < epsilon { self.rng.below(n) as usize } else { g })
+            .collect())
+    }
+}
+
 /// The seeds ale-py's `seed_game(seed)` gives its generator and ALE (what its `info["seeds"]`
 /// reports after `reset(seed=seed)`).
 #[pyfunction]
@@ -472,6 +664,7 @@ fn rom_dir() -> String {
 fn _atari_dqn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyEnv>()?;
     m.add_class::<PyVectorEnv>()?;
+    m.add_class::<PyAgent>()?;
     m.add_function(wrap_pyfunction!(registered_ids, m)?)?;
     m.add_function(wrap_pyfunction!(seeds_of, m)?)?;
     m.add_function(wrap_pyfunction!(registered_settings, m)?)?;
