@@ -97,21 +97,44 @@ fn emulator_takes_every_id_form_and_named_sets() {
 }
 
 /// `bench train --preset` times any training preset (Rainbow's and DER's print their own
-/// steps/s, without the DQN reference loop) and refuses an unknown one before measuring.
+/// steps/s, without the DQN reference loop) on any game (`--game`), breaks a step's time into
+/// the loop's parts, and refuses an unknown preset or game before measuring.
 #[test]
 fn train_times_the_rainbow_and_der_presets() {
-    for preset in ["rainbow", "der"] {
-        let args =
-            ["bench", "train", "--preset", preset, "--steps", "40", "--learning-starts", "40"];
+    for (preset, game) in [("rainbow", "breakout"), ("der", "road_runner")] {
+        let args = [
+            "bench",
+            "train",
+            "--preset",
+            preset,
+            "--game",
+            game,
+            "--steps",
+            "40",
+            "--learning-starts",
+            "40",
+        ];
         let (ok, out, err) = atari_dqn(&[&args[..], &["--json"]].concat());
         assert!(ok, "{preset}: {err}");
         let line = out.lines().last().unwrap();
         let v: serde_json::Value = serde_json::from_str(line).unwrap();
-        assert_eq!(v["preset"], preset, "{line}");
-        assert!(v["steps_per_s"].as_f64().unwrap() > 0.0, "{line}");
+        assert_eq!((&v["preset"], &v["game"]), (&preset.into(), &game.into()), "{line}");
+        let rate = v["steps_per_s"].as_f64().unwrap();
+        assert!(rate > 0.0, "{line}");
         assert!(v.get("cleanrl_steps_per_s").is_none(), "{line}");
         assert!(err.contains("timed alone"), "{err}");
+        // The parts of a step add up to the step's time (the rest is "other").
+        let parts = v["ms_per_step"].as_object().unwrap();
+        let keys: Vec<&str> = parts.keys().map(String::as_str).collect();
+        for k in ["act", "env", "sample", "update", "priorities", "other"] {
+            assert!(keys.contains(&k), "{k} in {line}");
+        }
+        let sum: f64 = parts.values().map(|x| x.as_f64().unwrap()).sum();
+        assert!((sum - 1e3 / rate).abs() < 0.01 * 1e3 / rate + 1e-3, "{sum} vs {rate}: {line}");
+        assert!(parts["update"].as_f64().unwrap() > 0.0, "{line}");
     }
+    let (ok, _, err) = atari_dqn(&["bench", "train", "--game", "breakot", "--no-reference"]);
+    assert!(!ok && err.contains("did you mean"), "{err}");
     let start = Instant::now();
     let (ok, _, err) = atari_dqn(&["bench", "train", "--preset", "rainbw", "--no-reference"]);
     assert!(!ok && err.contains("unknown preset `rainbw`") && err.contains("rainbow"), "{err}");

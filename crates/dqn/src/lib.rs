@@ -57,4 +57,4 @@ pub use replay::{
     Compression, ObsLayout, PriorityOptions, ReplayMemory, ReplayOptions, SampleBuffers,
 };
 pub use rng::Rng;
-pub use trainer::{claim_run_dir, network_spec, Finish, Summary, Trainer};
+pub use trainer::{claim_run_dir, network_spec, Finish, StepTimes, Summary, Trainer};

@@ -107,7 +107,7 @@ pub fn run(args: ReportArgs) -> Result<()> {
         args.train_steps,
         args.learning_starts
     );
-    let train_ours = training_rate(
+    let (train_ours, _) = training_rate(
         &rom,
         "report-run1",
         &["fire_starts=0"],

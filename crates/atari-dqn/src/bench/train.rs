@@ -37,6 +37,9 @@ pub struct TrainBenchArgs {
     /// Rounds (1 to 100); each runs ours and the reference back to back.
     #[arg(long, default_value_t = 1, value_parser = super::rounds, allow_negative_numbers = true)]
     rounds: usize,
+    /// The game trained on (an ALE id); the CleanRL reference loop runs Breakout only.
+    #[arg(long, default_value = "breakout", value_name = "ID")]
+    game: String,
     /// The training preset timed (`cleanrl`, the one the reference loop matches, or any other:
     /// `rainbow`, `der`, ... are then timed alone, as the CleanRL loop has none of their
     /// components).
@@ -50,20 +53,42 @@ pub struct TrainBenchArgs {
     json: bool,
 }
 
-fn ours(rom: &RomImage, preset: &str, learning_starts: u64, steps: u64) -> Result<f64> {
+fn ours(
+    rom: &RomImage,
+    preset: &str,
+    learning_starts: u64,
+    steps: u64,
+) -> Result<(f64, dqn::StepTimes)> {
     training_rate(rom, preset, &[], learning_starts, steps)
+}
+
+/// Milliseconds per step of each part of `times`, over `steps` steps, and what is left of
+/// `1 / rate` (logs, checkpoints' bookkeeping, the loop).
+fn breakdown(times: &dqn::StepTimes, steps: u64, rate: f64) -> Vec<(&'static str, f64)> {
+    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3 / steps as f64;
+    let parts = [
+        ("act", ms(times.act)),
+        ("env", ms(times.env)),
+        ("sample", ms(times.sample)),
+        ("update", ms(times.update)),
+        ("priorities", ms(times.priorities)),
+    ];
+    let total = 1e3 / rate;
+    let rest = total - parts.iter().map(|p| p.1).sum::<f64>();
+    parts.into_iter().chain([("other", rest.max(0.0))]).collect()
 }
 
 /// Steps per second of our trainer with preset `preset` (and `overrides`) on one environment,
 /// timed over `steps` steps after `learning_starts` steps of filling a `BUFFER`-sized memory,
-/// with ε already at its final value, and no checkpoint on the way.
+/// with ε already at its final value, and no checkpoint on the way; and where the timed
+/// steps' time went.
 pub(super) fn training_rate(
     rom: &RomImage,
     preset: &str,
     overrides: &[&str],
     learning_starts: u64,
     steps: u64,
-) -> Result<f64> {
+) -> Result<(f64, dqn::StepTimes)> {
     let mut config = Config::preset(preset)?;
     let mut settings = vec![
         format!("learning_starts={learning_starts}"),
@@ -87,9 +112,19 @@ pub(super) fn training_rate(
         let stop = AtomicBool::new(false);
         let mut quiet = ProgressBar::with(false);
         trainer.train_until(learning_starts, &stop, &mut quiet)?;
+        let before = trainer.step_times();
         let started = Instant::now();
         trainer.train_until(learning_starts + steps, &stop, &mut quiet)?;
-        Ok::<f64, dqn::DqnError>(steps as f64 / started.elapsed().as_secs_f64())
+        let rate = steps as f64 / started.elapsed().as_secs_f64();
+        let after = trainer.step_times();
+        let times = dqn::StepTimes {
+            act: after.act - before.act,
+            env: after.env - before.env,
+            sample: after.sample - before.sample,
+            update: after.update - before.update,
+            priorities: after.priorities - before.priorities,
+        };
+        Ok::<_, dqn::DqnError>((rate, times))
     })();
     let _ = std::fs::remove_dir_all(&dir);
     Ok(result?)
@@ -98,15 +133,21 @@ pub(super) fn training_rate(
 pub fn run(args: TrainBenchArgs) -> Result<()> {
     // A bad ATARI_DQN_KERNELS is refused before anything is measured.
     qnet::kernels::select()?;
-    let rom = atari_roms::RomDir::default_location()
-        .load_or_install("breakout", |m| say!("note: {m}"))?;
+    let id = atari_roms::parse_game_id(&args.game)?;
+    let game = id.rom.id;
+    let rom =
+        atari_roms::RomDir::default_location().load_or_install(game, |m| say!("note: {m}"))?;
     let rom = RomImage::from(&rom);
     // An unknown preset is refused before anything is measured.
     Config::preset(&args.preset)?;
     let modules = "torch, stable_baselines3, gymnasium, ale_py";
-    let comparable = args.preset == "cleanrl";
+    let comparable = args.preset == "cleanrl" && game == "breakout";
     if !comparable && !args.no_reference {
-        say!("note: the CleanRL reference loop is DQN's; preset {} is timed alone", args.preset);
+        say!(
+            "note: the CleanRL reference loop is DQN's on Breakout; preset {} on {game} is timed \
+             alone",
+            args.preset
+        );
     }
     let with_reference = comparable && !args.no_reference && reference::has_module(modules);
     if !with_reference && comparable && !args.no_reference {
@@ -115,11 +156,12 @@ pub fn run(args: TrainBenchArgs) -> Result<()> {
             reference::python().to_string_lossy()
         );
     }
-    let (mut mine, mut theirs) = (Vec::new(), Vec::new());
+    let (mut mine, mut theirs, mut parts) = (Vec::new(), Vec::new(), Vec::new());
     for round in 1..=args.rounds {
-        let rate = ours(&rom, &args.preset, args.learning_starts, args.steps)?;
+        let (rate, times) = ours(&rom, &args.preset, args.learning_starts, args.steps)?;
         say!("round {round}: ours {rate:.1} steps/s");
         mine.push(rate);
+        parts.push(breakdown(&times, args.steps, rate));
         if with_reference {
             let argv = vec![
                 "--learning-starts".to_string(),
@@ -140,18 +182,23 @@ pub fn run(args: TrainBenchArgs) -> Result<()> {
         }
     }
     let ours_rate = super::median(mine.clone());
+    // Each part's median over the rounds, in ms per step.
+    let parts: Vec<(&str, f64)> = (0..parts[0].len())
+        .map(|k| (parts[0][k].0, super::median(parts.iter().map(|p| p[k].1).collect())))
+        .collect();
     let reference_rate = (!theirs.is_empty()).then(|| super::median(theirs.clone()));
     let ratio = reference_rate.map(|r| ours_rate / r);
     let text = if args.json {
         let list = |v: &[f64]| v.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(", ");
         let mut line = format!(
-            "{{\"game\": \"breakout\", \"preset\": \"{}\", \"kernels\": \"{}\", \"learning_starts\": {}, \"steps\": {}, \"rounds\": {}, \"steps_per_s\": {ours_rate:.2}, \"steps_per_s_rounds\": [{}]",
+            "{{\"game\": \"{game}\", \"preset\": \"{}\", \"kernels\": \"{}\", \"learning_starts\": {}, \"steps\": {}, \"rounds\": {}, \"steps_per_s\": {ours_rate:.2}, \"steps_per_s_rounds\": [{}], \"ms_per_step\": {{{}}}",
             args.preset,
             qnet::kernels::active(),
             args.learning_starts,
             args.steps,
             args.rounds,
-            list(&mine)
+            list(&mine),
+            parts.iter().map(|(k, v)| format!("\"{k}\": {v:.4}")).collect::<Vec<_>>().join(", ")
         );
         if let (Some(r), Some(x)) = (reference_rate, ratio) {
             line += &format!(
@@ -162,10 +209,16 @@ pub fn run(args: TrainBenchArgs) -> Result<()> {
         line + "}\n"
     } else {
         let mut t = format!(
-            "Training (preset {}) on Breakout, 1 env, after {} steps of filling, {} steps timed, median of {} round(s), {} matrix products\n",
+            "Training (preset {}) on {game}, 1 env, after {} steps of filling, {} steps timed, median of {} round(s), {} matrix products\n",
             args.preset, args.learning_starts, args.steps, args.rounds, qnet::kernels::active()
         );
         t += &format!("  ours:          {ours_rate:8.1} steps/s\n");
+        t += "  where a step's time goes (ms per step, medians):";
+        for (k, v) in &parts {
+            t += &format!(" {k} {v:.3},");
+        }
+        t.pop();
+        t.push('\n');
         if let (Some(r), Some(x)) = (reference_rate, ratio) {
             t += &format!("  CleanRL loop:  {r:8.1} steps/s\n  ratio:         {x:8.2}x\n");
         }

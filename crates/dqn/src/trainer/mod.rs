@@ -122,6 +122,22 @@ pub struct Summary {
     pub checkpoint: PathBuf,
 }
 
+/// Where a run's time went since it started (or was resumed), by the loop's parts: what
+/// `bench train` breaks a step into. Reading the clock costs some 20 ns a part.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepTimes {
+    /// Step 1: choosing the actions (forward passes, exploration).
+    pub act: std::time::Duration,
+    /// Step 2: stepping the environments and storing the transitions.
+    pub env: std::time::Duration,
+    /// Step 4: drawing minibatches (and fresh noise for noisy networks).
+    pub sample: std::time::Duration,
+    /// Step 4: the learner's updates (forward, backward, optimizer) and target syncs.
+    pub update: std::time::Duration,
+    /// Step 4: setting the sampled transitions' priorities (prioritized replay).
+    pub priorities: std::time::Duration,
+}
+
 /// The best mean score over `best_window` games so far, and when it was reached.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 struct Best {
@@ -143,6 +159,7 @@ struct Stats {
     row_updates: u64,
     row_start: Instant,
     row_step: u64,
+    times: StepTimes,
 }
 
 impl Stats {
@@ -352,6 +369,7 @@ impl<E: TrainingEnv> Trainer<E> {
                 q_sum: 0.0,
                 row_updates: 0,
                 row_start: Instant::now(),
+                times: StepTimes::default(),
                 row_step: 0,
             },
             best_net,
@@ -455,6 +473,11 @@ impl<E: TrainingEnv> Trainer<E> {
     }
 
     /// Environment steps taken.
+    /// Where the time of this trainer's steps went ([`StepTimes`]).
+    pub fn step_times(&self) -> StepTimes {
+        self.stats.times
+    }
+
     pub fn step(&self) -> u64 {
         self.step
     }
@@ -533,15 +556,22 @@ impl<E: TrainingEnv> Trainer<E> {
             if stop.load(Ordering::Relaxed) {
                 return Ok(Finish::Interrupted);
             }
+            let t0 = Instant::now();
             self.act()?;
+            let t1 = Instant::now();
             self.env_step()?;
+            let t2 = Instant::now();
+            self.stats.times.act += t1 - t0;
+            self.stats.times.env += t2 - t1;
             for s in self.step..self.step + n {
                 if s > self.learn_base + self.config.learning_starts {
                     if s.is_multiple_of(self.config.train_frequency) {
                         self.update(s)?;
                     }
                     if s.is_multiple_of(self.config.target_update) {
+                        let t = Instant::now();
                         self.learner.sync_target();
+                        self.stats.times.update += t.elapsed();
                     }
                 }
             }
@@ -678,6 +708,7 @@ impl<E: TrainingEnv> Trainer<E> {
     /// networks with noise, fresh noise for the online and target networks first); a `train`
     /// row every `log_every_updates`.
     fn update(&mut self, s: u64) -> Result<(), DqnError> {
+        let t0 = Instant::now();
         if self.config.prioritized {
             self.replay.set_priority_beta(self.config.priority_beta_at(s));
         }
@@ -685,15 +716,21 @@ impl<E: TrainingEnv> Trainer<E> {
         if self.config.noisy {
             self.learner.resample_noise(&mut normals(&mut self.noise_rng));
         }
+        let t1 = Instant::now();
         let st = self.learner.update(
             &self.sample.batch(),
             self.config.gamma as f32,
             self.loss,
             self.rule,
         )?;
+        let t2 = Instant::now();
         if self.config.prioritized {
             self.replay.update_priorities(&self.sample, self.learner.priorities())?;
         }
+        let t3 = Instant::now();
+        self.stats.times.sample += t1 - t0;
+        self.stats.times.update += t2 - t1;
+        self.stats.times.priorities += t3 - t2;
         self.stats.loss_sum += f64::from(st.loss);
         self.stats.q_sum += f64::from(st.mean_q);
         self.stats.row_updates += 1;
