@@ -703,10 +703,9 @@ pub fn evaluate_agent(
                 interrupted = true;
                 break 'games;
             }
-            let action = if rng.unit() < config.epsilon {
-                rng.below(n_actions) as usize
-            } else {
-                net.greedy_action(env.observation())?
+            let action = match rng.explore(config.epsilon, n_actions) {
+                Some(random) => random,
+                None => net.greedy_action(env.observation())?,
             };
             // The map of the observation the action was chosen on, drawn over the frames
             // that action plays.
@@ -877,8 +876,8 @@ pub fn mean_score<E: TrainingEnv>(
     while count < games {
         net.greedy_actions(&obs, n, &mut actions)?;
         for a in actions.iter_mut() {
-            if rng.unit() < epsilon {
-                *a = rng.below(env.num_actions() as u64) as usize;
+            if let Some(random) = rng.explore(epsilon, env.num_actions() as u64) {
+                *a = random;
             }
         }
         let out = env.step(&actions)?;

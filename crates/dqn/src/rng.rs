@@ -55,6 +55,14 @@ impl Rng {
         (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
     }
 
+    /// One ε-greedy decision's draws: with probability `epsilon` (a [`Rng::unit`] draw) a
+    /// uniform random action of `0..n` ([`Rng::below`]), else `None`, for the greedy action.
+    /// Every acting path (training, `eval`, saliency, the Python agent) draws through it, so
+    /// that the same seed gives the same decisions everywhere.
+    pub fn explore(&mut self, epsilon: f64, n: u64) -> Option<usize> {
+        (self.unit() < epsilon).then(|| self.below(n) as usize)
+    }
+
     /// Uniform integer in `0..n`, without bias (Lemire's multiply-and-reject). `n > 0`.
     pub fn below(&mut self, n: u64) -> u64 {
         debug_assert!(n > 0);

@@ -17,11 +17,9 @@ use qnet::{argmax, QNet, Saliency, SaliencyConfig};
 use video::{VideoConfig, VideoFormat, VideoSummary, VideoWriter};
 
 use crate::eval::EvalConfig;
+use crate::eval::EPSILON_STREAM;
 use crate::rng::Rng;
 use crate::DqnError;
-
-/// The ε decisions' generator stream, the same as `eval`'s, so that a seed plays alike.
-const EPSILON_STREAM: u64 = 4;
 
 /// Colour channel the map tints: blue, as the paper draws the maps of the policy (red is its
 /// value function's); a DQN acts by the argmax of the Q-values the map measures.
@@ -157,8 +155,8 @@ pub fn play_with_saliency(
             return Ok(step);
         }
         maps.compute(net, env.observation())?;
-        let random = rng.unit() < config.epsilon;
-        let action = if random { rng.below(n_actions) as usize } else { argmax(maps.q_values()) };
+        let random = rng.explore(config.epsilon, n_actions);
+        let action = random.unwrap_or_else(|| argmax(maps.q_values()));
         {
             let (screen, palette) = env.atari_mut().screen_and_palette();
             palette.rgb_into(screen, &mut rgb);
@@ -169,7 +167,7 @@ pub fn play_with_saliency(
             step,
             episode,
             action,
-            random,
+            random: random.is_some(),
             q_values: maps.q_values(),
             coarse: maps.coarse(),
             grid: maps.grid(),

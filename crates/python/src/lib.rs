@@ -590,12 +590,8 @@ impl PyAgent {
         py.detach(|| net.greedy_actions(obs, batch, greedy))
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
         let n = self.action_meanings.len() as u64;
-        // `eval`'s rule, observation by observation: a draw, then the random or greedy action.
-        Ok(self
-            .greedy
-            .iter()
-            .map(|&g| if self.rng.unit() < epsilon { self.rng.below(n) as usize } else { g })
-            .collect())
+        // `eval`'s rule and draws, observation by observation.
+        Ok(self.greedy.iter().map(|&g| self.rng.explore(epsilon, n).unwrap_or(g)).collect())
     }
 }
 

@@ -604,11 +604,15 @@ impl<E: TrainingEnv> Trainer<E> {
         let mut any_greedy = false;
         for i in 0..self.num_envs {
             let eps = self.config.acting_epsilon(self.step + i as u64);
-            self.explore[i] = self.rng.unit() < eps;
-            if self.explore[i] {
-                self.actions[i] = self.rng.below(self.num_actions as u64) as usize;
-            } else {
-                any_greedy = true;
+            match self.rng.explore(eps, self.num_actions as u64) {
+                Some(random) => {
+                    self.explore[i] = true;
+                    self.actions[i] = random;
+                }
+                None => {
+                    self.explore[i] = false;
+                    any_greedy = true;
+                }
             }
         }
         if any_greedy {
