@@ -35,8 +35,9 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 }
 
 /// Opens a saved state; its version changes whenever the layout does, so that a state of
-/// another version is refused as such (2: `obs_infos` added).
-const STATE_TAG: &str = "VectorEnv/2";
+/// another version is refused as such (2: `obs_infos` added; 3: each game's shared status
+/// saved before its own fields).
+const STATE_TAG: &str = "VectorEnv/3";
 
 /// When an environment whose episode ended starts its next one.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -1,19 +1,12 @@
 //! Adventure: no score; the only reward is 1 once the chalice ($B9) reaches the yellow castle,
 //! which ends the game, as does being eaten ($E0 = 2). ALE always reports one life.
 
-use super::{Game, ModeControl, ModeUnreachable, Ram, MAX_MODE_PRESSES};
+use super::{Game, ModeControl, ModeUnreachable, Ram, Status, MAX_MODE_PRESSES};
 use crate::action::Action;
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Adventure {
-    reward: i32,
-    terminal: bool,
-}
-
-impl Adventure {
-    pub fn new() -> Self {
-        Adventure { reward: 0, terminal: false }
-    }
+    status: Status,
 }
 
 /// The game number (0-2) lives in bits 1-2 of $DD.
@@ -29,22 +22,13 @@ impl Game for Adventure {
         let chalice_home = ram.read(0xb9) == 0x12;
         // The reward is never cleared: it stays 1 from the winning frame on, as in ALE.
         if chalice_home {
-            self.reward = 1;
+            self.status.reward = 1;
         }
         let eaten = ram.read(0xe0) == 2;
-        self.terminal = eaten || chalice_home;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
+        self.status.terminal = eaten || chalice_home;
     }
     fn lives(&self) -> i32 {
         1
-    }
-    fn reset(&mut self) {
-        *self = Adventure::new();
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -70,9 +54,6 @@ impl Game for Adventure {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Adventure { reward, terminal });
+super::game_state!(Adventure { status });

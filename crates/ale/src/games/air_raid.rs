@@ -1,20 +1,12 @@
 //! Air Raid: six-digit BCD score at $AA/$A9/$A8; the game is over once $A7 (the lives counter)
 //! drops to $FF. The mode menu opens on a long SELECT press, so ALE holds it for 20 frames first.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::{Action, Input};
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct AirRaid {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-}
-
-impl AirRaid {
-    pub fn new() -> Self {
-        AirRaid { reward: 0, score: 0, terminal: false }
-    }
+    status: Status,
 }
 
 impl Game for AirRaid {
@@ -23,25 +15,8 @@ impl Game for AirRaid {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0xaa, 0xa9, 0xa8);
-        self.reward = score - self.score;
-        self.score = score;
-        self.terminal = ram.read(0xa7) == 0xff;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            1
-        }
-    }
-    fn reset(&mut self) {
-        *self = AirRaid::new();
+        self.status.set_score(score);
+        self.status.terminal = ram.read(0xa7) == 0xff;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -66,9 +41,6 @@ impl Game for AirRaid {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(AirRaid { reward, score, terminal });
+super::game_state!(AirRaid { status });

@@ -1,20 +1,17 @@
 //! Assault: six BCD score digits at $80-$82 and the lives counter at $E5; the game has no
 //! separate game-over flag, so it ends when the counter reaches zero.
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct Assault {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl Assault {
-    pub fn new() -> Self {
-        Assault { reward: 0, score: 0, terminal: false, lives: 4 }
+impl Default for Assault {
+    fn default() -> Self {
+        Assault { status: Status::with_lives(4) }
     }
 }
 
@@ -24,26 +21,9 @@ impl Game for Assault {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0x82, 0x81, 0x80);
-        self.reward = score - self.score;
-        self.score = score;
-        self.lives = ram.read(0xe5);
-        self.terminal = self.lives == 0;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = Assault::new();
+        self.status.set_score(score);
+        self.status.lives = ram.read(0xe5);
+        self.status.terminal = self.status.lives == 0;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -57,9 +37,6 @@ impl Game for Assault {
                 | Action::LeftFire
         )
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Assault { reward, score, terminal, lives });
+super::game_state!(Assault { status });

@@ -1,19 +1,12 @@
 //! Backgammon: the board is $80-$9B (borne-off counters at $80 and $8E, the player's pieces
 //! negative); the computer uses it as scratch, so a win only counts when both sides add to 15.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Backgammon {
-    reward: i32,
-    terminal: bool,
-}
-
-impl Backgammon {
-    pub fn new() -> Self {
-        Backgammon { reward: 0, terminal: false }
-    }
+    status: Status,
 }
 
 /// A board cell as a signed count: the player's pieces are stored negative.
@@ -43,29 +36,13 @@ impl Game for Backgammon {
             && player_in as i32 + player_out as i32 == 15;
         if valid {
             if player_out == 15 {
-                self.terminal = true;
-                self.reward = 1;
+                self.status.terminal = true;
+                self.status.reward = 1;
             } else if computer_out == 15 {
-                self.terminal = true;
-                self.reward = -1;
+                self.status.terminal = true;
+                self.status.reward = -1;
             }
         }
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            1
-        }
-    }
-    fn reset(&mut self) {
-        *self = Backgammon::new();
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(a, Action::Fire | Action::Right | Action::Left)
@@ -83,9 +60,6 @@ impl Game for Backgammon {
     fn paddle_max(&self) -> Option<i32> {
         Some(1_000_000)
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Backgammon { reward, terminal });
+super::game_state!(Backgammon { status });

@@ -1,20 +1,17 @@
 //! Bank Heist: six BCD score digits at $D8-$DA, lives at $D5. The lives byte alone reads 0
 //! while the last car still drives, so the end also waits for the death timer at $CE.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{select_mode, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::{Action, ALL_ACTIONS};
 
 #[derive(Debug, Clone)]
 pub struct BankHeist {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl BankHeist {
-    pub fn new() -> Self {
-        BankHeist { reward: 0, score: 0, terminal: false, lives: 5 }
+impl Default for BankHeist {
+    fn default() -> Self {
+        BankHeist { status: Status::with_lives(5) }
     }
 }
 
@@ -24,27 +21,10 @@ impl Game for BankHeist {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0xda, 0xd9, 0xd8);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let death_timer = ram.read(0xce);
-        self.lives = ram.read(0xd5);
-        self.terminal = death_timer == 0x01 && self.lives == 0x00;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = BankHeist::new();
+        self.status.lives = ram.read(0xd5);
+        self.status.terminal = death_timer == 0x01 && self.status.lives == 0x00;
     }
     fn is_minimal(&self, a: Action) -> bool {
         ALL_ACTIONS.contains(&a)
@@ -56,13 +36,8 @@ impl Game for BankHeist {
         vec![0, 1, 2, 3]
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
-        press_select_until(ctl, self, 0x80, mode as i32, 1)?;
-        ctl.soft_reset(self);
-        Ok(())
-    }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
+        select_mode(ctl, self, 0x80, mode as i32, 1)
     }
 }
 
-atari2600::persist_fields!(BankHeist { reward, score, terminal, lives });
+super::game_state!(BankHeist { status });

@@ -1,20 +1,12 @@
 //! Basic Math: the score (correct answers) is one BCD byte at $84; $86 turns non-zero on the
 //! final score screen, which ends the game without missing the last answer's point.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{select_mode, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct BasicMath {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-}
-
-impl BasicMath {
-    pub fn new() -> Self {
-        BasicMath { reward: 0, score: 0, terminal: false }
-    }
+    status: Status,
 }
 
 impl Game for BasicMath {
@@ -23,25 +15,8 @@ impl Game for BasicMath {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd1(0x84);
-        self.reward = score - self.score;
-        self.score = score;
-        self.terminal = ram.bcd1(0x86) != 0;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            1
-        }
-    }
-    fn reset(&mut self) {
-        *self = BasicMath::new();
+        self.status.set_score(score);
+        self.status.terminal = ram.bcd1(0x86) != 0;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -56,13 +31,8 @@ impl Game for BasicMath {
         vec![0, 2, 3]
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
-        press_select_until(ctl, self, 0xc5, mode as i32, 2)?;
-        ctl.soft_reset(self);
-        Ok(())
-    }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
+        select_mode(ctl, self, 0xc5, mode as i32, 2)
     }
 }
 
-atari2600::persist_fields!(BasicMath { reward, score, terminal });
+super::game_state!(BasicMath { status });

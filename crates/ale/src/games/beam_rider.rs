@@ -2,20 +2,17 @@
 //! animation ends, since the counter blinks), game over when $85 reads $FF. ALE presses RIGHT
 //! after each reset.
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::{Action, Input};
 
 #[derive(Debug, Clone)]
 pub struct BeamRider {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl BeamRider {
-    pub fn new() -> Self {
-        BeamRider { reward: 0, score: 0, terminal: false, lives: 3 }
+impl Default for BeamRider {
+    fn default() -> Self {
+        BeamRider { status: Status::with_lives(3) }
     }
 }
 
@@ -25,33 +22,16 @@ impl Game for BeamRider {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(9, 10, 11);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let new_lives = ram.read(0x85) + 1;
-        if new_lives == self.lives - 1 {
+        if new_lives == self.status.lives - 1 {
             if ram.read(0x8c) == 0x01 {
-                self.lives = new_lives;
+                self.status.lives = new_lives;
             }
         } else {
-            self.lives = new_lives;
+            self.status.lives = new_lives;
         }
-        self.terminal = ram.read(5) == 255;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = BeamRider::new();
+        self.status.terminal = ram.read(5) == 255;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -73,9 +53,6 @@ impl Game for BeamRider {
     fn difficulties(&self) -> Vec<u32> {
         vec![0, 1]
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(BeamRider { reward, score, terminal, lives });
+super::game_state!(BeamRider { status });

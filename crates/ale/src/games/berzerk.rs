@@ -1,20 +1,17 @@
 //! Berzerk: six-digit BCD score at $DF/$DE/$DD; $DA counts spare lives and wraps to $FF when
 //! the last one is lost. Modes are BCD game numbers, and the menu needs 20 idle frames first.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct Berzerk {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl Berzerk {
-    pub fn new() -> Self {
-        Berzerk { reward: 0, score: 0, terminal: false, lives: 3 }
+impl Default for Berzerk {
+    fn default() -> Self {
+        Berzerk { status: Status::with_lives(3) }
     }
 }
 
@@ -24,27 +21,10 @@ impl Game for Berzerk {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(95, 94, 93);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let lives_byte = ram.read(0xda);
-        self.terminal = lives_byte == 0xff;
-        self.lives = lives_byte + 1;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = Berzerk::new();
+        self.status.terminal = lives_byte == 0xff;
+        self.status.lives = lives_byte + 1;
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -62,9 +42,6 @@ impl Game for Berzerk {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Berzerk { reward, score, terminal, lives });
+super::game_state!(Berzerk { status });

@@ -1,19 +1,17 @@
 //! Boxing: each boxer's points are two BCD digits ($92 ours, $93 theirs), $C0 meaning a
 //! knock-out; the reward is the point difference. The bout ends on a KO or when the clock runs out.
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::{Action, ALL_ACTIONS};
 
 #[derive(Debug, Clone)]
 pub struct Boxing {
-    reward: i32,
-    score: i32,
-    terminal: bool,
+    status: Status,
 }
 
-impl Boxing {
-    pub fn new() -> Self {
-        Boxing { reward: 0, score: 0, terminal: false }
+impl Default for Boxing {
+    fn default() -> Self {
+        Boxing { status: Status::with_lives(0) }
     }
 }
 
@@ -31,27 +29,14 @@ impl Game for Boxing {
             theirs = 100;
         }
         let score = mine - theirs;
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         if mine == 100 || theirs == 100 {
-            self.terminal = true;
+            self.status.terminal = true;
         } else {
             let minutes = ram.read(0x90) >> 4;
             let seconds = (ram.read(0x91) & 0xf) + (ram.read(0x91) >> 4) * 10;
-            self.terminal = minutes == 0 && seconds == 0;
+            self.status.terminal = minutes == 0 && seconds == 0;
         }
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        0
-    }
-    fn reset(&mut self) {
-        *self = Boxing::new();
     }
     fn is_minimal(&self, a: Action) -> bool {
         ALL_ACTIONS.contains(&a)
@@ -59,9 +44,6 @@ impl Game for Boxing {
     fn difficulties(&self) -> Vec<u32> {
         vec![0, 1, 2, 3]
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Boxing { reward, score, terminal });
+super::game_state!(Boxing { status });

@@ -1,20 +1,17 @@
 //! Breakout: BCD score at $CD (ones, tens) and $CC (hundreds); lives at $B9. A paddle game.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{select_mode, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct Breakout {
-    reward: i32,
-    score: i32,
-    terminal: bool,
+    status: Status,
     started: bool,
-    lives: i32,
 }
 
-impl Breakout {
-    pub fn new() -> Self {
-        Breakout { reward: 0, score: 0, terminal: false, started: false, lives: 5 }
+impl Default for Breakout {
+    fn default() -> Self {
+        Breakout { status: Status::with_lives(5), started: false }
     }
 }
 
@@ -26,31 +23,14 @@ impl Game for Breakout {
         let x = ram.read(77);
         let y = ram.read(76);
         let score = (x & 0x0f) + 10 * ((x & 0xf0) >> 4) + 100 * (y & 0x0f);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         // The lives byte reads 0 before the game starts, so only count it once it showed 5.
         let lives = ram.read(57);
         if !self.started && lives == 5 {
             self.started = true;
         }
-        self.terminal = self.started && lives == 0;
-        self.lives = lives;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = Breakout::new();
+        self.status.terminal = self.started && lives == 0;
+        self.status.lives = lives;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(a, Action::Noop | Action::Fire | Action::Right | Action::Left)
@@ -62,13 +42,8 @@ impl Game for Breakout {
         vec![0, 1]
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
-        press_select_until(ctl, self, 0xb2, mode as i32, 1)?;
-        ctl.soft_reset(self);
-        Ok(())
-    }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
+        select_mode(ctl, self, 0xb2, mode as i32, 1)
     }
 }
 
-atari2600::persist_fields!(Breakout { reward, score, terminal, started, lives });
+super::game_state!(Breakout { status, started });

@@ -1,20 +1,12 @@
 //! Casino: the chip count is four BCD digits at $95/$8C. In the poker game ($D4 = 3) the
 //! episode ends once winnings are paid ($9E = $AA); in the others, when broke or a bet is locked.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{select_mode, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::{Action, Input};
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Casino {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-}
-
-impl Casino {
-    pub fn new() -> Self {
-        Casino { reward: 0, score: 0, terminal: false }
-    }
+    status: Status,
 }
 
 impl Game for Casino {
@@ -26,34 +18,18 @@ impl Game for Casino {
         let game_mode = ram.read(0xd4);
         if game_mode == 3 {
             let finished_awarding = ram.read(0x9e) == 0xaa;
-            self.reward = score - self.score;
-            self.terminal = score > 0 && finished_awarding;
+            self.status.reward = score - self.status.score;
+            self.status.terminal = score > 0 && finished_awarding;
         } else {
             // While input is disabled the reward keeps its last value, as in ALE.
             let input_disabled = ram.read(0xd3) & 0x80 != 0;
             if !input_disabled {
-                self.reward = score - self.score;
+                self.status.reward = score - self.status.score;
             }
             let bet = ram.bcd1(0x9e);
-            self.terminal = score == 0 || (bet > 0 && input_disabled);
+            self.status.terminal = score == 0 || (bet > 0 && input_disabled);
         }
-        self.score = score;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            1
-        }
-    }
-    fn reset(&mut self) {
-        *self = Casino::new();
+        self.status.score = score;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(a, Action::Noop | Action::Fire | Action::Up | Action::Down)
@@ -70,13 +46,8 @@ impl Game for Casino {
         vec![0, 1, 2, 3]
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
-        press_select_until(ctl, self, 0xd4, mode as i32, 2)?;
-        ctl.soft_reset(self);
-        Ok(())
-    }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
+        select_mode(ctl, self, 0xd4, mode as i32, 2)
     }
 }
 
-atari2600::persist_fields!(Casino { reward, score, terminal });
+super::game_state!(Casino { status });

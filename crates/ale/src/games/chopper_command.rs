@@ -1,21 +1,18 @@
 //! Chopper Command: BCD score at $EE/$EC in hundreds; lives in the low nibble of $E4. The game
 //! counts as started once bit 0 of $C2 (chopper facing right) has been seen.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{select_mode, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct ChopperCommand {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
     started: bool,
 }
 
-impl ChopperCommand {
-    pub fn new() -> Self {
-        ChopperCommand { reward: 0, score: 0, terminal: false, lives: 3, started: false }
+impl Default for ChopperCommand {
+    fn default() -> Self {
+        ChopperCommand { status: Status::with_lives(3), started: false }
     }
 }
 
@@ -25,24 +22,17 @@ impl Game for ChopperCommand {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd2(0xee, 0xec) * 100;
-        self.reward = score - self.score;
-        self.score = score;
-        self.lives = ram.read(0xe4) & 0xf;
-        self.terminal = self.lives == 0;
+        self.status.set_score(score);
+        self.status.lives = ram.read(0xe4) & 0xf;
+        self.status.terminal = self.status.lives == 0;
         // The chopper faces left on the title screen and right once play begins.
         self.started |= ram.read(0xc2) & 1 != 0;
     }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
     fn is_terminal(&self) -> bool {
-        self.started && self.terminal
+        self.started && self.status.terminal
     }
     fn lives(&self) -> i32 {
-        self.lives
-    }
-    fn reset(&mut self) {
-        *self = ChopperCommand::new();
+        self.status.lives
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -54,13 +44,8 @@ impl Game for ChopperCommand {
         vec![0, 1]
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
-        press_select_until(ctl, self, 0xe0, mode as i32, 2)?;
-        ctl.soft_reset(self);
-        Ok(())
-    }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
+        select_mode(ctl, self, 0xe0, mode as i32, 2)
     }
 }
 
-atari2600::persist_fields!(ChopperCommand { reward, score, terminal, lives, started });
+super::game_state!(ChopperCommand { status, started });

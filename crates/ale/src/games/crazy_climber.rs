@@ -1,20 +1,17 @@
 //! Crazy Climber: one decimal digit per byte at $82-$85, in hundreds; the score can drop
 //! between buildings, so a negative reward is clipped to 0. Lives at $AA, over at 0.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{select_mode, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct CrazyClimber {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl CrazyClimber {
-    pub fn new() -> Self {
-        CrazyClimber { reward: 0, score: 0, terminal: false, lives: 5 }
+impl Default for CrazyClimber {
+    fn default() -> Self {
+        CrazyClimber { status: Status::with_lives(5) }
     }
 }
 
@@ -28,26 +25,10 @@ impl Game for CrazyClimber {
         score += 100 * ram.read(0x84);
         score += 1000 * ram.read(0x85);
         score *= 100;
-        self.reward = (score - self.score).max(0);
-        self.score = score;
-        self.lives = ram.read(0xaa);
-        self.terminal = self.lives == 0;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = CrazyClimber::new();
+        self.status.reward = (score - self.status.score).max(0);
+        self.status.score = score;
+        self.status.lives = ram.read(0xaa);
+        self.status.terminal = self.status.lives == 0;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -70,13 +51,8 @@ impl Game for CrazyClimber {
         vec![0, 1]
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
-        press_select_until(ctl, self, 0x80, mode as i32, 2)?;
-        ctl.soft_reset(self);
-        Ok(())
-    }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
+        select_mode(ctl, self, 0x80, mode as i32, 2)
     }
 }
 
-atari2600::persist_fields!(CrazyClimber { reward, score, terminal, lives });
+super::game_state!(CrazyClimber { status });

@@ -1,20 +1,12 @@
 //! Crossbow: six BCD score digits at $8B-$8D (on the title screen $8D shows the variation
 //! plus one). Lives are not readable, so only the game-over screen ($E7 = $82) ends it.
 
-use super::{Game, ModeControl, ModeUnreachable, Ram, MAX_MODE_PRESSES};
+use super::{Game, ModeControl, ModeUnreachable, Ram, Status, MAX_MODE_PRESSES};
 use crate::action::{Action, ALL_ACTIONS};
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Crossbow {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-}
-
-impl Crossbow {
-    pub fn new() -> Self {
-        Crossbow { reward: 0, score: 0, terminal: false }
-    }
+    status: Status,
 }
 
 impl Game for Crossbow {
@@ -23,25 +15,8 @@ impl Game for Crossbow {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0x8d, 0x8c, 0x8b);
-        self.reward = score - self.score;
-        self.score = score;
-        self.terminal = ram.read(0xe7) == 0x82;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            1
-        }
-    }
-    fn reset(&mut self) {
-        *self = Crossbow::new();
+        self.status.set_score(score);
+        self.status.terminal = ram.read(0xe7) == 0x82;
     }
     fn is_minimal(&self, a: Action) -> bool {
         ALL_ACTIONS.contains(&a)
@@ -66,9 +41,6 @@ impl Game for Crossbow {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Crossbow { reward, score, terminal });
+super::game_state!(Crossbow { status });

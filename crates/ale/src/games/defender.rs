@@ -1,20 +1,17 @@
 //! Defender: six score digits, one per byte in the low nibbles of $9C-$A1 (ones first, $A for
 //! a blank); $C2 counts the lives and the game ends when it reaches 0.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{select_mode, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct Defender {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl Defender {
-    pub fn new() -> Self {
-        Defender { reward: 0, score: 0, terminal: false, lives: 3 }
+impl Default for Defender {
+    fn default() -> Self {
+        Defender { status: Status::with_lives(3) }
     }
 }
 
@@ -33,26 +30,9 @@ impl Game for Defender {
             score += v * mult;
             mult *= 10;
         }
-        self.reward = score - self.score;
-        self.score = score;
-        self.lives = ram.read(0xc2);
-        self.terminal = self.lives == 0;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = Defender::new();
+        self.status.set_score(score);
+        self.status.lives = ram.read(0xc2);
+        self.status.terminal = self.status.lives == 0;
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -67,13 +47,8 @@ impl Game for Defender {
         vec![0, 1]
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
-        press_select_until(ctl, self, 0x9b, mode as i32, 2)?;
-        ctl.soft_reset(self);
-        Ok(())
-    }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
+        select_mode(ctl, self, 0x9b, mode as i32, 2)
     }
 }
 
-atari2600::persist_fields!(Defender { reward, score, terminal, lives });
+super::game_state!(Defender { status });

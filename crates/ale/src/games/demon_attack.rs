@@ -1,21 +1,18 @@
 //! Demon Attack: BCD score at $85/$83/$81, whose power-on garbage $EA/$CD/$AB counts as 0; lives
 //! at $F2. Game over is no lives with $F1 = $BD, not on the first frame after a mode change.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct DemonAttack {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
     level_change: bool,
 }
 
-impl DemonAttack {
-    pub fn new() -> Self {
-        DemonAttack { reward: 0, score: 0, terminal: false, lives: 4, level_change: false }
+impl Default for DemonAttack {
+    fn default() -> Self {
+        DemonAttack { status: Status::with_lives(4), level_change: false }
     }
 }
 
@@ -28,29 +25,12 @@ impl Game for DemonAttack {
         if ram.read(0x81) == 0xab && ram.read(0x83) == 0xcd && ram.read(0x85) == 0xea {
             score = 0;
         }
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let lives_displayed = ram.read(0xf2);
         let display_flag = ram.read(0xf1);
-        self.terminal = lives_displayed == 0 && display_flag == 0xbd && !self.level_change;
-        self.lives = lives_displayed + 1;
+        self.status.terminal = lives_displayed == 0 && display_flag == 0xbd && !self.level_change;
+        self.status.lives = lives_displayed + 1;
         self.level_change = false;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = DemonAttack::new();
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -76,9 +56,6 @@ impl Game for DemonAttack {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(DemonAttack { reward, score, terminal, lives, level_change });
+super::game_state!(DemonAttack { status, level_change });

@@ -1,21 +1,21 @@
 //! Double Dunk: the two teams' BCD scores at $F6 (ours) and $F7; the game is over once a team
 //! has 24 and $FE shows $E7 (the end screen). Modes are four yes/no options of a menu.
 
-use super::{Game, ModeControl, ModeUnreachable, Ram, MAX_MODE_PRESSES};
+use super::{Game, ModeControl, ModeUnreachable, Ram, Status, MAX_MODE_PRESSES};
 use crate::action::{Action, Input};
 
 #[derive(Debug, Clone)]
 pub struct DoubleDunk {
-    reward: i32,
-    score: i32,
-    terminal: bool,
+    status: Status,
+}
+
+impl Default for DoubleDunk {
+    fn default() -> Self {
+        DoubleDunk { status: Status::with_lives(0) }
+    }
 }
 
 impl DoubleDunk {
-    pub fn new() -> Self {
-        DoubleDunk { reward: 0, score: 0, terminal: false }
-    }
-
     /// Moves the menu cursor ($B0) to the next option.
     fn go_down(&mut self, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
         let previous = ctl.read_ram(0xb0);
@@ -64,22 +64,9 @@ impl Game for DoubleDunk {
         let mine = ram.bcd1(0xf6);
         let theirs = ram.bcd1(0xf7);
         let score = mine - theirs;
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let screen = ram.read(0xfe);
-        self.terminal = (mine >= 24 || theirs >= 24) && screen == 0xe7;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        0
-    }
-    fn reset(&mut self) {
-        *self = DoubleDunk::new();
+        self.status.terminal = (mine >= 24 || theirs >= 24) && screen == 0xe7;
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -108,9 +95,6 @@ impl Game for DoubleDunk {
         ctl.act(Action::Noop, self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(DoubleDunk { reward, score, terminal });
+super::game_state!(DoubleDunk { status });

@@ -1,20 +1,17 @@
 //! Elevator Action: six-digit BCD score at $89/$88/$87, lives at $83. $81 reads 0 on the start
 //! screen, where the lives byte is 0 too, so the game is only over off that screen.
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::{Action, Input};
 
 #[derive(Debug, Clone)]
 pub struct ElevatorAction {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl ElevatorAction {
-    pub fn new() -> Self {
-        ElevatorAction { reward: 0, score: 0, terminal: false, lives: 4 }
+impl Default for ElevatorAction {
+    fn default() -> Self {
+        ElevatorAction { status: Status::with_lives(4) }
     }
 }
 
@@ -24,27 +21,10 @@ impl Game for ElevatorAction {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0x89, 0x88, 0x87);
-        self.reward = score - self.score;
-        self.score = score;
-        self.lives = ram.read(0x83);
+        self.status.set_score(score);
+        self.status.lives = ram.read(0x83);
         let start_screen = ram.read(0x81) == 0x00;
-        self.terminal = self.lives == 0 && !start_screen;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = ElevatorAction::new();
+        self.status.terminal = self.status.lives == 0 && !start_screen;
     }
     fn is_minimal(&self, _a: Action) -> bool {
         true
@@ -52,9 +32,6 @@ impl Game for ElevatorAction {
     fn starting_actions(&self) -> Vec<Input> {
         vec![Input::Play(Action::Fire); 16]
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(ElevatorAction { reward, score, terminal, lives });
+super::game_state!(ElevatorAction { status });

@@ -1,19 +1,17 @@
 //! Enduro: the reward counts cars passed (from the cars-left counter and the day number);
 //! the game ends when $AF reads $FF. No lives. ALE presses FIRE after each reset.
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::{Action, Input};
 
 #[derive(Debug, Clone)]
 pub struct Enduro {
-    reward: i32,
-    score: i32,
-    terminal: bool,
+    status: Status,
 }
 
-impl Enduro {
-    pub fn new() -> Self {
-        Enduro { reward: 0, score: 0, terminal: false }
+impl Default for Enduro {
+    fn default() -> Self {
+        Enduro { status: Status::with_lives(0) }
     }
 }
 
@@ -33,21 +31,8 @@ impl Game for Enduro {
             }
             score += passed;
         }
-        self.reward = score - self.score;
-        self.score = score;
-        self.terminal = ram.read(0xaf) == 0xff;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        0
-    }
-    fn reset(&mut self) {
-        *self = Enduro::new();
+        self.status.set_score(score);
+        self.status.terminal = ram.read(0xaf) == 0xff;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -66,9 +51,6 @@ impl Game for Enduro {
     fn starting_actions(&self) -> Vec<Input> {
         vec![Input::Play(Action::Fire)]
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Enduro { reward, score, terminal });
+super::game_state!(Enduro { status });

@@ -1,25 +1,17 @@
 //! E.T.: six-digit BCD score at $E1/$E0/$DF, paid out only between rounds; $E5 counts revivals
 //! left and wraps to $FF, so game over is no revivals with the title screen ($80 = 8) showing.
 
-use super::{Game, ModeControl, ModeUnreachable, Ram};
+use super::{Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
 /// SELECT presses ALE tries before giving up on a mode.
 const MODE_ATTEMPTS: usize = 100;
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Et {
-    reward: i32,
-    score: i32,
+    status: Status,
     // ALE keeps this in a `char`: $E5 + 1 wraps to 0 when $E5 is $FF.
     lives: i8,
-    terminal: bool,
-}
-
-impl Et {
-    pub fn new() -> Self {
-        Et { reward: 0, score: 0, lives: 0, terminal: false }
-    }
 }
 
 impl Game for Et {
@@ -28,27 +20,17 @@ impl Game for Et {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0xe1, 0xe0, 0xdf);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         self.lives = (ram.read(0xe5) + 1) as i8;
         let game_state = ram.read(0x80);
-        self.terminal = self.lives == 0 && game_state == 8;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
+        self.status.terminal = self.lives == 0 && game_state == 8;
     }
     fn lives(&self) -> i32 {
-        if self.terminal {
+        if self.status.terminal {
             0
         } else {
             self.lives as i32
         }
-    }
-    fn reset(&mut self) {
-        *self = Et::new();
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -75,9 +57,6 @@ impl Game for Et {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Et { reward, score, lives, terminal });
+super::game_state!(Et { status, lives });

@@ -1,19 +1,17 @@
 //! Fishing Derby: each player's catch is BCD at $BD (ours) and $BE (the opponent's); the reward
 //! is the change in the difference, and the first to reach 99 ends the game. No lives.
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct FishingDerby {
-    reward: i32,
-    score: i32,
-    terminal: bool,
+    status: Status,
 }
 
-impl FishingDerby {
-    pub fn new() -> Self {
-        FishingDerby { reward: 0, score: 0, terminal: false }
+impl Default for FishingDerby {
+    fn default() -> Self {
+        FishingDerby { status: Status::with_lives(0) }
     }
 }
 
@@ -25,23 +23,10 @@ impl Game for FishingDerby {
         let mine = ram.bcd1(0xbd).max(0);
         let theirs = ram.bcd1(0xbe).max(0);
         let score = mine - theirs;
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let mine_byte = ram.read(0xbd);
         let theirs_byte = ram.read(0xbe);
-        self.terminal = mine_byte == 0x99 || theirs_byte == 0x99;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        0
-    }
-    fn reset(&mut self) {
-        *self = FishingDerby::new();
+        self.status.terminal = mine_byte == 0x99 || theirs_byte == 0x99;
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -49,9 +34,6 @@ impl Game for FishingDerby {
     fn difficulties(&self) -> Vec<u32> {
         (0..4).collect()
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(FishingDerby { reward, score, terminal });
+super::game_state!(FishingDerby { status });

@@ -1,20 +1,17 @@
 //! Frogger: a four-digit BCD score at $CE/$CC, lives at $D0, which reads $FF once the last frog
 //! is lost. Modes are the one-player variations, stored at $DD as the odd numbers.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct Frogger {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl Frogger {
-    pub fn new() -> Self {
-        Frogger { reward: 0, score: 0, terminal: false, lives: 4 }
+impl Default for Frogger {
+    fn default() -> Self {
+        Frogger { status: Status::with_lives(4) }
     }
 }
 
@@ -24,26 +21,9 @@ impl Game for Frogger {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd2(0xce, 0xcc);
-        self.reward = score - self.score;
-        self.score = score;
-        self.lives = ram.read(0xd0);
-        self.terminal = ram.read(0xd0) == 0xff;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = Frogger::new();
+        self.status.set_score(score);
+        self.status.lives = ram.read(0xd0);
+        self.status.terminal = ram.read(0xd0) == 0xff;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(a, Action::Noop | Action::Up | Action::Right | Action::Left | Action::Down)
@@ -60,9 +40,6 @@ impl Game for Frogger {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Frogger { reward, score, terminal, lives });
+super::game_state!(Frogger { status });

@@ -1,20 +1,17 @@
 //! Frostbite: six-digit BCD score at $CA/$C9/$C8; the low nibble of $CC is the spare lives,
 //! and the game is over once it is 0 and bit 7 of $F1 is set.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{select_mode, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct Frostbite {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl Frostbite {
-    pub fn new() -> Self {
-        Frostbite { reward: 0, score: 0, terminal: false, lives: 4 }
+impl Default for Frostbite {
+    fn default() -> Self {
+        Frostbite { status: Status::with_lives(4) }
     }
 }
 
@@ -24,28 +21,11 @@ impl Game for Frostbite {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0xca, 0xc9, 0xc8);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let lives_byte = ram.read(0xcc) & 0xf;
         let flag = ram.read(0xf1) & 0x80;
-        self.terminal = lives_byte == 0 && flag != 0;
-        self.lives = lives_byte + 1;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = Frostbite::new();
+        self.status.terminal = lives_byte == 0 && flag != 0;
+        self.status.lives = lives_byte + 1;
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -54,13 +34,8 @@ impl Game for Frostbite {
         vec![0, 2]
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
-        press_select_until(ctl, self, 0x80, mode as i32, 1)?;
-        ctl.soft_reset(self);
-        Ok(())
-    }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
+        select_mode(ctl, self, 0x80, mode as i32, 1)
     }
 }
 
-atari2600::persist_fields!(Frostbite { reward, score, terminal, lives });
+super::game_state!(Frostbite { status });

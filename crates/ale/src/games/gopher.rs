@@ -1,7 +1,7 @@
 //! Gopher: six-digit BCD score at $B2/$B1/$B0; the low three bits of $B4 are the carrots still
 //! planted (one bit each), which serve as lives. ALE presses FIRE after each reset.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::{Action, Input};
 
 /// Lives for each carrot bit pattern: the number of bits set.
@@ -9,15 +9,12 @@ const LIVES_FROM_CARROTS: [i32; 8] = [0, 1, 1, 2, 1, 2, 2, 3];
 
 #[derive(Debug, Clone)]
 pub struct Gopher {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl Gopher {
-    pub fn new() -> Self {
-        Gopher { reward: 0, score: 0, terminal: false, lives: 3 }
+impl Default for Gopher {
+    fn default() -> Self {
+        Gopher { status: Status::with_lives(3) }
     }
 }
 
@@ -27,27 +24,10 @@ impl Game for Gopher {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0xb2, 0xb1, 0xb0);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let carrots = ram.read(0xb4) & 0x7;
-        self.terminal = carrots == 0;
-        self.lives = LIVES_FROM_CARROTS[carrots as usize];
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = Gopher::new();
+        self.status.terminal = carrots == 0;
+        self.status.lives = LIVES_FROM_CARROTS[carrots as usize];
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -77,9 +57,6 @@ impl Game for Gopher {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Gopher { reward, score, terminal, lives });
+super::game_state!(Gopher { status });

@@ -1,20 +1,17 @@
 //! Gravitar: six-digit BCD score at $89/$88/$87; $81 is the screen (1: game over, 0: the
 //! title, when the lives are the mode's full count), lives are $84 + 1.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::{Action, Input};
 
 #[derive(Debug, Clone)]
 pub struct Gravitar {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl Gravitar {
-    pub fn new() -> Self {
-        Gravitar { reward: 0, score: 0, terminal: false, lives: 6 }
+impl Default for Gravitar {
+    fn default() -> Self {
+        Gravitar { status: Status::with_lives(6) }
     }
 }
 
@@ -24,27 +21,10 @@ impl Game for Gravitar {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(9, 8, 7);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let screen = ram.read(0x81);
-        self.terminal = screen == 0x01;
-        self.lives = if screen == 0 { 6 } else { ram.read(0x84) + 1 };
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = Gravitar::new();
+        self.status.terminal = screen == 0x01;
+        self.status.lives = if screen == 0 { 6 } else { ram.read(0x84) + 1 };
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -57,7 +37,7 @@ impl Game for Gravitar {
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
         press_select_until(ctl, self, 0x80, mode as i32, 10)?;
-        self.lives = match mode {
+        self.status.lives = match mode {
             1 => 15,
             3 => 100,
             4 => 25,
@@ -66,9 +46,6 @@ impl Game for Gravitar {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Gravitar { reward, score, terminal, lives });
+super::game_state!(Gravitar { status });

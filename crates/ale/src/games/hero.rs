@@ -1,20 +1,17 @@
 //! H.E.R.O.: six-digit BCD score at $B9/$B8/$B7; $B3 counts the lives and the game ends when
 //! it reaches 0.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{select_mode, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct Hero {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl Hero {
-    pub fn new() -> Self {
-        Hero { reward: 0, score: 0, terminal: false, lives: 4 }
+impl Default for Hero {
+    fn default() -> Self {
+        Hero { status: Status::with_lives(4) }
     }
 }
 
@@ -24,26 +21,9 @@ impl Game for Hero {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0xb9, 0xb8, 0xb7);
-        self.reward = score - self.score;
-        self.score = score;
-        self.lives = ram.read(0xb3);
-        self.terminal = self.lives == 0;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = Hero::new();
+        self.status.set_score(score);
+        self.status.lives = ram.read(0xb3);
+        self.status.terminal = self.status.lives == 0;
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -52,13 +32,8 @@ impl Game for Hero {
         (0..5).collect()
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
-        press_select_until(ctl, self, 0x80, mode as i32, 1)?;
-        ctl.soft_reset(self);
-        Ok(())
-    }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
+        select_mode(ctl, self, 0x80, mode as i32, 1)
     }
 }
 
-atari2600::persist_fields!(Hero { reward, score, terminal, lives });
+super::game_state!(Hero { status });

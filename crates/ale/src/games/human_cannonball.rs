@@ -1,21 +1,13 @@
 //! Human Cannonball: BCD hits at $B6 and misses at $B7; seven of either ends the game. No lives.
 //! Before a game the same two bytes show the game number and the player count.
 
-use super::{Game, ModeControl, ModeUnreachable, Ram, MAX_MODE_PRESSES};
+use super::{Game, ModeControl, ModeUnreachable, Ram, Status, MAX_MODE_PRESSES};
 use crate::action::Action;
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct HumanCannonball {
-    reward: i32,
-    score: i32,
+    status: Status,
     misses: i32,
-    terminal: bool,
-}
-
-impl HumanCannonball {
-    pub fn new() -> Self {
-        HumanCannonball { reward: 0, score: 0, misses: 0, terminal: false }
-    }
 }
 
 impl Game for HumanCannonball {
@@ -24,26 +16,9 @@ impl Game for HumanCannonball {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd1(0xb6);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         self.misses = ram.bcd1(0xb7);
-        self.terminal = score == 7 || self.misses == 7;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            1
-        }
-    }
-    fn reset(&mut self) {
-        *self = HumanCannonball::new();
+        self.status.terminal = score == 7 || self.misses == 7;
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -74,9 +49,6 @@ impl Game for HumanCannonball {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(HumanCannonball { reward, score, misses, terminal });
+super::game_state!(HumanCannonball { status, misses });

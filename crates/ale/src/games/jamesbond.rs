@@ -1,20 +1,17 @@
 //! James Bond 007: six-digit BCD score at $DC/$DD/$DE, lives in the low nibble of $86 (plus
 //! one); the game is over when none are left and $8C shows the end screen ($68).
 
-use super::{Game, ModeControl, ModeUnreachable, Ram, MAX_MODE_PRESSES};
+use super::{Game, ModeControl, ModeUnreachable, Ram, Status, MAX_MODE_PRESSES};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct JamesBond {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl JamesBond {
-    pub fn new() -> Self {
-        JamesBond { reward: 0, score: 0, terminal: false, lives: 6 }
+impl Default for JamesBond {
+    fn default() -> Self {
+        JamesBond { status: Status::with_lives(6) }
     }
 }
 
@@ -24,28 +21,11 @@ impl Game for JamesBond {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0xdc, 0xdd, 0xde);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let lives_byte = ram.read(0x86) & 0xf;
         let screen = ram.read(0x8c);
-        self.terminal = lives_byte == 0 && screen == 0x68;
-        self.lives = lives_byte + 1;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = JamesBond::new();
+        self.status.terminal = lives_byte == 0 && screen == 0x68;
+        self.status.lives = lives_byte + 1;
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -71,9 +51,6 @@ impl Game for JamesBond {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(JamesBond { reward, score, terminal, lives });
+super::game_state!(JamesBond { status });

@@ -1,20 +1,17 @@
 //! Kangaroo: four BCD digits at $A8/$A7 count hundreds of points; the low three bits of $AD
 //! are the spare lives, and $AD reads $FF once the game is over.
 
-use super::{Game, ModeControl, ModeUnreachable, Ram, MAX_MODE_PRESSES};
+use super::{Game, ModeControl, ModeUnreachable, Ram, Status, MAX_MODE_PRESSES};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct Kangaroo {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl Kangaroo {
-    pub fn new() -> Self {
-        Kangaroo { reward: 0, score: 0, terminal: false, lives: 3 }
+impl Default for Kangaroo {
+    fn default() -> Self {
+        Kangaroo { status: Status::with_lives(3) }
     }
 }
 
@@ -24,27 +21,10 @@ impl Game for Kangaroo {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd2(0xa8, 0xa7) * 100;
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let lives_byte = ram.read(0xad);
-        self.terminal = lives_byte == 0xff;
-        self.lives = (lives_byte & 0x7) + 1;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = Kangaroo::new();
+        self.status.terminal = lives_byte == 0xff;
+        self.status.lives = (lives_byte & 0x7) + 1;
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -70,9 +50,6 @@ impl Game for Kangaroo {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Kangaroo { reward, score, terminal, lives });
+super::game_state!(Kangaroo { status });

@@ -1,20 +1,17 @@
 //! Keystone Kapers: four-digit BCD score at $9C/$9B; lives at $96. Losing the last life is not
 //! yet the end: the game is over only once $88 also reads 0.
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::{Action, Input};
 
 #[derive(Debug, Clone)]
 pub struct KeystoneKapers {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl KeystoneKapers {
-    pub fn new() -> Self {
-        KeystoneKapers { reward: 0, score: 0, terminal: false, lives: 3 }
+impl Default for KeystoneKapers {
+    fn default() -> Self {
+        KeystoneKapers { status: Status::with_lives(3) }
     }
 }
 
@@ -24,26 +21,9 @@ impl Game for KeystoneKapers {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd2(0x9c, 0x9b);
-        self.reward = score - self.score;
-        self.score = score;
-        self.lives = ram.read(0x96);
-        self.terminal = self.lives == 0 && ram.read(0x88) == 0x00;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = KeystoneKapers::new();
+        self.status.set_score(score);
+        self.status.lives = ram.read(0x96);
+        self.status.terminal = self.status.lives == 0 && ram.read(0x88) == 0x00;
     }
     fn is_minimal(&self, a: Action) -> bool {
         !matches!(
@@ -54,9 +34,6 @@ impl Game for KeystoneKapers {
     fn starting_actions(&self) -> Vec<Input> {
         vec![Input::Reset]
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(KeystoneKapers { reward, score, terminal, lives });
+super::game_state!(KeystoneKapers { status });

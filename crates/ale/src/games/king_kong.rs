@@ -1,20 +1,17 @@
 //! King Kong: BCD score at $83/$82; lives at $EE, the game ending when none are left. The game
 //! number kept at $EC counts in steps of two, so mode m is game 2m there.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{select_mode, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct KingKong {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl KingKong {
-    pub fn new() -> Self {
-        KingKong { reward: 0, score: 0, terminal: false, lives: 3 }
+impl Default for KingKong {
+    fn default() -> Self {
+        KingKong { status: Status::with_lives(3) }
     }
 }
 
@@ -24,26 +21,9 @@ impl Game for KingKong {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd2(0x83, 0x82);
-        self.reward = score - self.score;
-        self.score = score;
-        self.lives = ram.read(0xee);
-        self.terminal = self.lives == 0;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = KingKong::new();
+        self.status.set_score(score);
+        self.status.lives = ram.read(0xee);
+        self.status.terminal = self.status.lives == 0;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -55,13 +35,8 @@ impl Game for KingKong {
         (0..4).collect()
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
-        press_select_until(ctl, self, 0xec, mode as i32 * 2, 2)?;
-        ctl.soft_reset(self);
-        Ok(())
-    }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
+        select_mode(ctl, self, 0xec, mode as i32 * 2, 2)
     }
 }
 
-atari2600::persist_fields!(KingKong { reward, score, terminal, lives });
+super::game_state!(KingKong { status });

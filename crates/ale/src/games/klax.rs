@@ -1,23 +1,21 @@
 //! Klax: score, misses, level and mode live in the cartridge's SuperChip RAM (read port
 //! $F080-$F0FF); the game ends on too many misses, a full bin ($B3-$CB), or level $99.
 
-use super::{Game, ModeControl, ModeUnreachable, Ram, MAX_MODE_PRESSES};
+use super::{Game, ModeControl, ModeUnreachable, Ram, Status, MAX_MODE_PRESSES};
 use crate::action::{Action, Input};
 
 #[derive(Debug, Clone)]
 pub struct Klax {
-    reward: i32,
-    score: i32,
-    terminal: bool,
+    status: Status,
     /// The mode byte at $F0EA as the last frame left it. `set_mode` needs it and the console
     /// control can only read the RIOT RAM, so each step reads it first (the read has no side
     /// effect the later ones do not override). Not part of ALE's state; kept across resets.
     mode_seen: i32,
 }
 
-impl Klax {
-    pub fn new() -> Self {
-        Klax { reward: 0, score: 0, terminal: false, mode_seen: -1 }
+impl Default for Klax {
+    fn default() -> Self {
+        Klax { status: Status::default(), mode_seen: -1 }
     }
 }
 
@@ -32,8 +30,7 @@ impl Game for Klax {
             let v = ram.read_mapped(addr);
             score += scale * (10 * (v >> 4) + (v & 0xf));
         }
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let misses = ram.read_mapped(0xf0ee);
         let max_misses = ram.read_mapped(0xf0e9);
         let game_active = ram.read(0xa8) == 4;
@@ -45,25 +42,12 @@ impl Game for Klax {
             }
         }
         let level = ram.read_mapped(0xf09d);
-        self.terminal = (max_misses > 0 && misses == max_misses)
+        self.status.terminal = (max_misses > 0 && misses == max_misses)
             || (game_active && blocks == 25)
             || level == 0x99;
     }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            1
-        }
-    }
     fn reset(&mut self) {
-        *self = Klax { mode_seen: self.mode_seen, ..Klax::new() };
+        *self = Klax { mode_seen: self.mode_seen, ..Klax::default() };
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -87,9 +71,6 @@ impl Game for Klax {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Klax { reward, score, terminal, mode_seen });
+super::game_state!(Klax { status, mode_seen });

@@ -1,20 +1,17 @@
 //! Krull: six-digit BCD score at $9E/$9D/$9C, spare lives in the low bits of $9F. No lives
 //! left is not enough to end it: $A2 = 3 and $80 = $80 mark the game-over state.
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct Krull {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl Krull {
-    pub fn new() -> Self {
-        Krull { reward: 0, score: 0, terminal: false, lives: 3 }
+impl Default for Krull {
+    fn default() -> Self {
+        Krull { status: Status::with_lives(3) }
     }
 }
 
@@ -24,36 +21,16 @@ impl Game for Krull {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0x9e, 0x9d, 0x9c);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let lives = ram.read(0x9f);
         let byte1 = ram.read(0xa2);
         let byte2 = ram.read(0x80);
-        self.terminal = lives == 0 && byte1 == 0x03 && byte2 == 0x80;
-        self.lives = (lives & 0x7) + 1;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = Krull::new();
+        self.status.terminal = lives == 0 && byte1 == 0x03 && byte2 == 0x80;
+        self.status.lives = (lives & 0x7) + 1;
     }
     fn is_minimal(&self, _a: Action) -> bool {
         true
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Krull { reward, score, terminal, lives });
+super::game_state!(Krull { status });

@@ -1,20 +1,17 @@
 //! Kung-Fu Master: six-digit BCD score at $9A/$99/$98; the low three bits of $9D are the spare
 //! lives, and $9D reads $FF once the game is over.
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct KungFuMaster {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl KungFuMaster {
-    pub fn new() -> Self {
-        KungFuMaster { reward: 0, score: 0, terminal: false, lives: 4 }
+impl Default for KungFuMaster {
+    fn default() -> Self {
+        KungFuMaster { status: Status::with_lives(4) }
     }
 }
 
@@ -24,27 +21,10 @@ impl Game for KungFuMaster {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0x9a, 0x99, 0x98);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let lives_byte = ram.read(0x9d);
-        self.terminal = lives_byte == 0xff;
-        self.lives = (lives_byte & 0x7) + 1;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = KungFuMaster::new();
+        self.status.terminal = lives_byte == 0xff;
+        self.status.lives = (lives_byte & 0x7) + 1;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -65,9 +45,6 @@ impl Game for KungFuMaster {
                 | Action::DownLeftFire
         )
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(KungFuMaster { reward, score, terminal, lives });
+super::game_state!(KungFuMaster { status });

@@ -1,20 +1,17 @@
 //! Lost Luggage: six-digit BCD score at $96/$95/$94, lives at $CA; with none left the game is
 //! over only once $C8 reads $0A and $A5, $A9 read 0. FIRE is illegal, yet starts each episode.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::{Action, Input};
 
 #[derive(Debug, Clone)]
 pub struct LostLuggage {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl LostLuggage {
-    pub fn new() -> Self {
-        LostLuggage { reward: 0, score: 0, terminal: false, lives: 3 }
+impl Default for LostLuggage {
+    fn default() -> Self {
+        LostLuggage { status: Status::with_lives(3) }
     }
 }
 
@@ -24,29 +21,12 @@ impl Game for LostLuggage {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0x96, 0x95, 0x94);
-        self.reward = score - self.score;
-        self.score = score;
-        self.lives = ram.read(0xca);
-        self.terminal = self.lives == 0
+        self.status.set_score(score);
+        self.status.lives = ram.read(0xca);
+        self.status.terminal = self.status.lives == 0
             && ram.read(0xc8) == 0x0a
             && ram.read(0xa5) == 0x00
             && ram.read(0xa9) == 0x00;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = LostLuggage::new();
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -91,9 +71,6 @@ impl Game for LostLuggage {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(LostLuggage { reward, score, terminal, lives });
+super::game_state!(LostLuggage { status });

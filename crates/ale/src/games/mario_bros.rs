@@ -1,20 +1,17 @@
 //! Mario Bros.: four BCD digits at $8A (low) and $89 (high) count hundreds of points; lives at
 //! $87, the game is over at 0.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{select_mode, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::{Action, Input};
 
 #[derive(Debug, Clone)]
 pub struct MarioBros {
-    reward: i32,
-    score: i32,
-    lives: i32,
-    terminal: bool,
+    status: Status,
 }
 
-impl MarioBros {
-    pub fn new() -> Self {
-        MarioBros { reward: 0, score: 0, lives: 0, terminal: false }
+impl Default for MarioBros {
+    fn default() -> Self {
+        MarioBros { status: Status::with_lives(0) }
     }
 }
 
@@ -24,26 +21,9 @@ impl Game for MarioBros {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd2(0x8a, 0x89) * 100;
-        self.reward = score - self.score;
-        self.score = score;
-        self.lives = ram.read(0x87);
-        self.terminal = self.lives == 0;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = MarioBros::new();
+        self.status.set_score(score);
+        self.status.lives = ram.read(0x87);
+        self.status.terminal = self.status.lives == 0;
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -57,13 +37,8 @@ impl Game for MarioBros {
         vec![0, 2, 4, 6]
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
-        press_select_until(ctl, self, 0x80, mode as i32, 5)?;
-        ctl.soft_reset(self);
-        Ok(())
-    }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
+        select_mode(ctl, self, 0x80, mode as i32, 5)
     }
 }
 
-atari2600::persist_fields!(MarioBros { reward, score, lives, terminal });
+super::game_state!(MarioBros { status });

@@ -1,13 +1,12 @@
 //! Miniature Golf: no score is shown, so each hole pays par minus the strokes it took, from
 //! the stroke counter at $87 (which wraps after 99) and the hole number at $AF (0 after the 9th).
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::{Action, ALL_ACTIONS};
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct MiniatureGolf {
-    reward: i32,
-    terminal: bool,
+    status: Status,
     level_number: i32,
     level_par: i32,
     /// Strokes lost to the counter wrapping around.
@@ -17,18 +16,6 @@ pub struct MiniatureGolf {
 }
 
 impl MiniatureGolf {
-    pub fn new() -> Self {
-        MiniatureGolf {
-            reward: 0,
-            terminal: false,
-            level_number: 0,
-            level_par: 0,
-            hits: 0,
-            left_status: 0,
-            hits_at_start_of_level: 0,
-        }
-    }
-
     fn finish_level(&mut self, level_number: i32) {
         if level_number == self.level_number {
             return;
@@ -36,10 +23,10 @@ impl MiniatureGolf {
         let total_hits = self.left_status + self.hits;
         let level_hits = total_hits - self.hits_at_start_of_level;
         if level_hits > 0 {
-            self.reward = self.level_par - level_hits;
+            self.status.reward = self.level_par - level_hits;
         }
         if level_number == 0 {
-            self.terminal = true;
+            self.status.terminal = true;
         }
         self.level_number = level_number;
         self.hits = 0;
@@ -52,7 +39,7 @@ impl Game for MiniatureGolf {
         "miniature_golf"
     }
     fn step(&mut self, ram: &mut Ram) {
-        self.reward = 0;
+        self.status.reward = 0;
         let left_status = ram.bcd1(0x87);
         let right_status = ram.bcd1(0x88);
         let level_number = ram.bcd1(0xaf);
@@ -67,39 +54,19 @@ impl Game for MiniatureGolf {
             self.left_status = left_status;
         }
     }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            1
-        }
-    }
-    fn reset(&mut self) {
-        *self = MiniatureGolf::new();
-    }
     fn is_minimal(&self, a: Action) -> bool {
         ALL_ACTIONS.contains(&a)
     }
     fn difficulties(&self) -> Vec<u32> {
         vec![0, 1]
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(MiniatureGolf {
-    reward,
-    terminal,
+super::game_state!(MiniatureGolf {
+    status,
     level_number,
     level_par,
     hits,
     left_status,
-    hits_at_start_of_level,
+    hits_at_start_of_level
 });

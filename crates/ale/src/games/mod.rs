@@ -2,7 +2,33 @@
 //! the end of the game from RAM, which actions make up the minimal set, and the game modes.
 //!
 //! Each game is one file, transcribed from the RAM addresses and rules of ALE 0.12.1's
-//! `src/ale/games/supported/<Game>.cpp`; the behaviour, not the code, is what is shared.
+//! `src/ale/games/supported/<Game>.cpp`; the behaviour, not the code, is what is shared. A
+//! game file holds only what is its own: how its frame is read ([`Game::step`] into its
+//! [`Status`] and its own fields), its action set and modes, and whatever it overrides of the
+//! defaults here, which follow ALE's `RomSettings` (reward, terminal and lives read from the
+//! status, reset to the power-on state, no modes). `template.rs` is the file to copy for a new
+//! game.
+
+/// Declares a game's saved fields, in order (the shared [`Status`] is the field `status`), and
+/// what follows from them: saving and loading its state, reading its status, cloning it and
+/// resetting it to its `Default` (the state at power-on).
+macro_rules! game_state {
+    ($t:ident { $($f:ident),* $(,)? }) => {
+        atari2600::persist_fields!($t { $($f),* });
+        impl $crate::games::GameBase for $t {
+            fn status(&self) -> &$crate::games::Status {
+                &self.status
+            }
+            fn clone_box(&self) -> Box<dyn $crate::games::Game> {
+                Box::new(self.clone())
+            }
+            fn power_on(&mut self) {
+                *self = Self::default();
+            }
+        }
+    };
+}
+use game_state;
 
 mod adventure;
 mod air_raid;
@@ -91,6 +117,8 @@ mod space_war;
 mod star_gunner;
 mod superman;
 mod surround;
+#[cfg(test)]
+mod template;
 mod tennis;
 mod tetris;
 mod tic_tac_toe_3d;
@@ -182,8 +210,22 @@ pub struct ModeUnreachable;
 /// SELECT presses tried before giving up on reaching a mode (ALE would loop forever).
 pub const MAX_MODE_PRESSES: usize = 256;
 
-/// The most common `setMode`: press SELECT (`frames` frames a press) until RAM at `offset`
-/// reads `value`. Does not soft-reset; the caller does, as ALE's games do.
+/// The most common `setMode`: SELECT pressed until RAM at `offset` reads `value`, then a soft
+/// reset ([`press_select_until`], then [`ModeControl::soft_reset`]).
+pub fn select_mode(
+    ctl: &mut dyn ModeControl,
+    game: &mut dyn Game,
+    offset: u8,
+    value: i32,
+    frames: usize,
+) -> Result<(), ModeUnreachable> {
+    press_select_until(ctl, game, offset, value, frames)?;
+    ctl.soft_reset(game);
+    Ok(())
+}
+
+/// Presses SELECT (`frames` frames a press) until RAM at `offset` reads `value`. Does not
+/// soft-reset; the caller does, as ALE's games do.
 pub fn press_select_until(
     ctl: &mut dyn ModeControl,
     game: &mut dyn Game,
@@ -204,20 +246,81 @@ pub fn press_select_until(
     }
 }
 
-/// The game-specific part of ALE (`RomSettings`).
+/// What ALE's `RomSettings` keep for every game: the reward of the last frame, the score it
+/// was computed from, whether the game is over, and the lives it reports while it is not.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Status {
+    pub reward: i32,
+    pub score: i32,
+    pub terminal: bool,
+    pub lives: i32,
+}
+
+impl Default for Status {
+    /// No reward, score 0, not over, and ALE's default of one life (`lives()` is
+    /// `isTerminal() ? 0 : 1` for a game that does not count them).
+    fn default() -> Self {
+        Status::with_lives(1)
+    }
+}
+
+impl Status {
+    /// The status at power-on of a game that starts with `lives` lives.
+    pub const fn with_lives(lives: i32) -> Self {
+        Status { reward: 0, score: 0, terminal: false, lives }
+    }
+
+    /// The same, for a game whose score does not start at 0 (Pitfall's 2,000 points).
+    pub const fn scoring_from(self, score: i32) -> Self {
+        Status { score, ..self }
+    }
+
+    /// A frame's score: the reward is its change since the last frame's.
+    pub fn set_score(&mut self, score: i32) {
+        self.reward = score - self.score;
+        self.score = score;
+    }
+}
+
+atari2600::persist_fields!(Status { reward, score, terminal, lives });
+
+/// What every game has from its fields, written for it by `game_state!`.
+pub trait GameBase {
+    /// The shared part of its state.
+    fn status(&self) -> &Status;
+    fn clone_box(&self) -> Box<dyn Game>;
+    /// Back to the state at power-on (the game's `Default`).
+    fn power_on(&mut self);
+}
+
+/// The game-specific part of ALE (`RomSettings`); the defaults are ALE's.
 /// `Persist` saves the game's own state (score, lives, ...) with the emulator's.
-pub trait Game: atari2600::state::Persist + Send + Sync + std::fmt::Debug {
+pub trait Game: GameBase + atari2600::state::Persist + Send + Sync + std::fmt::Debug {
     /// ALE's ROM id, e.g. `breakout`.
     fn id(&self) -> &'static str;
     /// Reads the frame's outcome from RAM (ALE calls this after every emulated frame).
     fn step(&mut self, ram: &mut Ram);
     /// Reward of the last frame.
-    fn reward(&self) -> i32;
-    fn is_terminal(&self) -> bool;
-    /// ALE's `lives()`; games that do not override it in ALE report `terminal ? 0 : 1`.
-    fn lives(&self) -> i32;
-    /// Forgets the score and terminal state (start of an episode).
-    fn reset(&mut self);
+    fn reward(&self) -> i32 {
+        self.status().reward
+    }
+    fn is_terminal(&self) -> bool {
+        self.status().terminal
+    }
+    /// ALE's `lives()`: none once the game is over, else the status's (for a game that does not
+    /// count lives, ALE's default of 1, or the 0 its `RomSettings` report).
+    fn lives(&self) -> i32 {
+        let status = self.status();
+        if status.terminal {
+            0
+        } else {
+            status.lives
+        }
+    }
+    /// Forgets the score and terminal state (start of an episode): by default, everything.
+    fn reset(&mut self) {
+        self.power_on();
+    }
     fn is_minimal(&self, action: Action) -> bool;
     /// `isLegal`: actions a game forbids are played as NOOP (ALE's default allows all).
     fn is_legal(&self, _action: Action) -> bool {
@@ -236,7 +339,8 @@ pub trait Game: atari2600::state::Persist + Send + Sync + std::fmt::Debug {
         vec![0]
     }
     /// ALE's `setMode`, called at every reset with a mode from [`Game::modes`] (the default
-    /// one included), between the two soft resets. The default does nothing, as ALE's.
+    /// one included), between the two soft resets. The default does nothing, as ALE's; most
+    /// games call [`select_mode`].
     fn set_mode(&mut self, _mode: u32, _ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
         Ok(())
     }
@@ -246,7 +350,6 @@ pub trait Game: atari2600::state::Persist + Send + Sync + std::fmt::Debug {
     fn paddle_max(&self) -> Option<i32> {
         None
     }
-    fn clone_box(&self) -> Box<dyn Game>;
 }
 
 impl Clone for Box<dyn Game> {
@@ -265,7 +368,7 @@ pub struct GameEntry {
 
 macro_rules! entry {
     ($id:literal, $md5:literal, $ty:ty) => {
-        GameEntry { id: $id, md5: $md5, new: || Box::new(<$ty>::new()) }
+        GameEntry { id: $id, md5: $md5, new: || Box::new(<$ty>::default()) }
     };
 }
 

@@ -1,20 +1,17 @@
 //! Mr. Do!: four BCD digits at $82/$83 (low byte first) count tens of points; $DB holds the
 //! lives and the game is over when $DA reads $40. ALE presses FIRE after each reset.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{select_mode, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::{Action, Input};
 
 #[derive(Debug, Clone)]
 pub struct MrDo {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl MrDo {
-    pub fn new() -> Self {
-        MrDo { reward: 0, score: 0, terminal: false, lives: 4 }
+impl Default for MrDo {
+    fn default() -> Self {
+        MrDo { status: Status::with_lives(4) }
     }
 }
 
@@ -24,26 +21,9 @@ impl Game for MrDo {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd2(0x82, 0x83) * 10;
-        self.reward = score - self.score;
-        self.score = score;
-        self.lives = ram.read(0xdb);
-        self.terminal = ram.read(0xda) == 0x40;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = MrDo::new();
+        self.status.set_score(score);
+        self.status.lives = ram.read(0xdb);
+        self.status.terminal = ram.read(0xda) == 0x40;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -67,13 +47,8 @@ impl Game for MrDo {
         vec![0, 1, 2, 3]
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
-        press_select_until(ctl, self, 0x80, mode as i32, 5)?;
-        ctl.soft_reset(self);
-        Ok(())
-    }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
+        select_mode(ctl, self, 0x80, mode as i32, 5)
     }
 }
 
-atari2600::persist_fields!(MrDo { reward, score, terminal, lives });
+super::game_state!(MrDo { status });

@@ -1,20 +1,17 @@
 //! Ms. Pac-Man: six-digit BCD score at $F8/$F9/$FA; spare lives in the low bits of $FB. The
 //! game is over with no spare lives once the death animation timer at $A7 reads $53.
 
-use super::{Game, ModeControl, ModeUnreachable, Ram, MAX_MODE_PRESSES};
+use super::{Game, ModeControl, ModeUnreachable, Ram, Status, MAX_MODE_PRESSES};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct MsPacman {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl MsPacman {
-    pub fn new() -> Self {
-        MsPacman { reward: 0, score: 0, terminal: false, lives: 3 }
+impl Default for MsPacman {
+    fn default() -> Self {
+        MsPacman { status: Status::with_lives(3) }
     }
 }
 
@@ -24,28 +21,11 @@ impl Game for MsPacman {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0xf8, 0xf9, 0xfa);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let lives_byte = ram.read(0xfb) & 0xf;
         let death_timer = ram.read(0xa7);
-        self.terminal = lives_byte == 0 && death_timer == 0x53;
-        self.lives = (lives_byte & 0x7) + 1;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = MsPacman::new();
+        self.status.terminal = lives_byte == 0 && death_timer == 0x53;
+        self.status.lives = (lives_byte & 0x7) + 1;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -82,9 +62,6 @@ impl Game for MsPacman {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(MsPacman { reward, score, terminal, lives });
+super::game_state!(MsPacman { status });

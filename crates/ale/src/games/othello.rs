@@ -1,21 +1,13 @@
 //! Othello: BCD disc counts at $CE (white, ours) and $D0 (black). The cartridge never says the
 //! game is over; it stops asking for a move, so 51 frames in a row with $C0 = 0 end it.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Othello {
-    reward: i32,
-    score: i32,
-    terminal: bool,
+    status: Status,
     no_input: i32,
-}
-
-impl Othello {
-    pub fn new() -> Self {
-        Othello { reward: 0, score: 0, terminal: false, no_input: 0 }
-    }
 }
 
 impl Game for Othello {
@@ -26,30 +18,13 @@ impl Game for Othello {
         let white = ram.bcd1(0xce);
         let black = ram.bcd1(0xd0);
         let score = white - black;
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         if ram.read(0xc0) == 0 {
             self.no_input += 1;
         } else {
             self.no_input = 0;
         }
-        self.terminal = self.no_input > 50;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            1
-        }
-    }
-    fn reset(&mut self) {
-        *self = Othello::new();
+        self.status.terminal = self.no_input > 50;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -78,9 +53,6 @@ impl Game for Othello {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Othello { reward, score, terminal, no_input });
+super::game_state!(Othello { status, no_input });

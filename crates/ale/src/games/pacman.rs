@@ -1,20 +1,17 @@
 //! Pac-Man: six BCD score digits at $CC, $CE, $D0 and the spare lives at $98; the last life
 //! is only over once the death animation counter at $E4 reaches $3F.
 
-use super::{Game, ModeControl, ModeUnreachable, Ram, MAX_MODE_PRESSES};
+use super::{Game, ModeControl, ModeUnreachable, Ram, Status, MAX_MODE_PRESSES};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct Pacman {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl Pacman {
-    pub fn new() -> Self {
-        Pacman { reward: 0, score: 0, terminal: false, lives: 4 }
+impl Default for Pacman {
+    fn default() -> Self {
+        Pacman { status: Status::with_lives(4) }
     }
 }
 
@@ -24,27 +21,10 @@ impl Game for Pacman {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0xcc, 0xce, 0xd0);
-        self.reward = score - self.score;
-        self.score = score;
-        self.lives = ram.read(0x98) + 1;
+        self.status.set_score(score);
+        self.status.lives = ram.read(0x98) + 1;
         let animation_counter = ram.read(0xe4);
-        self.terminal = self.lives == 1 && animation_counter == 0x3f;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = Pacman::new();
+        self.status.terminal = self.status.lives == 1 && animation_counter == 0x3f;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(a, Action::Noop | Action::Up | Action::Right | Action::Left | Action::Down)
@@ -74,9 +54,6 @@ impl Game for Pacman {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Pacman { reward, score, terminal, lives });
+super::game_state!(Pacman { status });

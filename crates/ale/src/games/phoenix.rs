@@ -1,20 +1,17 @@
 //! Phoenix: the score is BCD at $C8/$C9 plus one more digit in the high nibble of $C7, in tens;
 //! lives are the low bits of $CB and $CC reads $80 at game over.
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct Phoenix {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl Phoenix {
-    pub fn new() -> Self {
-        Phoenix { reward: 0, score: 0, terminal: false, lives: 5 }
+impl Default for Phoenix {
+    fn default() -> Self {
+        Phoenix { status: Status::with_lives(5) }
     }
 }
 
@@ -26,26 +23,9 @@ impl Game for Phoenix {
         let mut score = ram.bcd2(0xc8, 0xc9) * 10;
         score += ram.read(0xc7) >> 4;
         score *= 10;
-        self.reward = score - self.score;
-        self.score = score;
-        self.terminal = ram.read(0xcc) == 0x80;
-        self.lives = ram.read(0xcb) & 0x7;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = Phoenix::new();
+        self.status.set_score(score);
+        self.status.terminal = ram.read(0xcc) == 0x80;
+        self.status.lives = ram.read(0xcb) & 0x7;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -60,9 +40,6 @@ impl Game for Phoenix {
                 | Action::DownFire
         )
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Phoenix { reward, score, terminal, lives });
+super::game_state!(Phoenix { status });

@@ -1,20 +1,17 @@
 //! Pooyan: six-digit BCD score at $8A/$89/$88; the low three bits of $96 are the spare lives,
 //! and the game is over when $96 reads 0 while $98 reads 5.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct Pooyan {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl Pooyan {
-    pub fn new() -> Self {
-        Pooyan { reward: 0, score: 0, terminal: false, lives: 3 }
+impl Default for Pooyan {
+    fn default() -> Self {
+        Pooyan { status: Status::with_lives(3) }
     }
 }
 
@@ -24,28 +21,11 @@ impl Game for Pooyan {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0x8a, 0x89, 0x88);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let lives_byte = ram.read(0x96);
         let some_byte = ram.read(0x98);
-        self.terminal = lives_byte == 0x0 && some_byte == 0x05;
-        self.lives = (lives_byte & 0x7) + 1;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = Pooyan::new();
+        self.status.terminal = lives_byte == 0x0 && some_byte == 0x05;
+        self.status.lives = (lives_byte & 0x7) + 1;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -68,9 +48,6 @@ impl Game for Pooyan {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Pooyan { reward, score, terminal, lives });
+super::game_state!(Pooyan { status });

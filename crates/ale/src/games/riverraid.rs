@@ -1,22 +1,22 @@
 //! River Raid: each score digit is a sprite offset (digit * 8) at RAM 77..87, odd bytes; the
 //! lives byte at $C0 reads $58 before the first life and $59 on the last, so both end it.
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::{Action, ALL_ACTIONS};
 
 #[derive(Debug, Clone)]
 pub struct RiverRaid {
-    reward: i32,
-    score: i32,
-    terminal: bool,
+    status: Status,
     lives_byte: i32,
 }
 
-impl RiverRaid {
-    pub fn new() -> Self {
-        RiverRaid { reward: 0, score: 0, terminal: false, lives_byte: 0x58 }
+impl Default for RiverRaid {
+    fn default() -> Self {
+        RiverRaid { status: Status::default(), lives_byte: 0x58 }
     }
+}
 
+impl RiverRaid {
     fn numeric_lives(&self) -> i32 {
         match self.lives_byte {
             0x58 => 4,
@@ -45,27 +45,17 @@ impl Game for RiverRaid {
         {
             score += weight * digit(ram.read(addr));
         }
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let byte = ram.read(0xc0);
-        self.terminal = byte == 0x58 && self.lives_byte == 0x59;
+        self.status.terminal = byte == 0x58 && self.lives_byte == 0x59;
         self.lives_byte = byte;
     }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
     fn lives(&self) -> i32 {
-        if self.terminal {
+        if self.status.terminal {
             0
         } else {
             self.numeric_lives()
         }
-    }
-    fn reset(&mut self) {
-        *self = RiverRaid::new();
     }
     fn is_minimal(&self, a: Action) -> bool {
         ALL_ACTIONS.contains(&a)
@@ -73,9 +63,6 @@ impl Game for RiverRaid {
     fn difficulties(&self) -> Vec<u32> {
         vec![0, 1]
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(RiverRaid { reward, score, terminal, lives_byte });
+super::game_state!(RiverRaid { status, lives_byte });

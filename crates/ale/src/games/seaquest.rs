@@ -1,20 +1,17 @@
 //! Seaquest: six-digit BCD score at $BA/$B9/$B8, game over when $A3 is non-zero, lives are
 //! $BB + 1. Every one of the 18 actions is in the minimal set.
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct Seaquest {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl Seaquest {
-    pub fn new() -> Self {
-        Seaquest { reward: 0, score: 0, terminal: false, lives: 4 }
+impl Default for Seaquest {
+    fn default() -> Self {
+        Seaquest { status: Status::with_lives(4) }
     }
 }
 
@@ -24,26 +21,9 @@ impl Game for Seaquest {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0xba, 0xb9, 0xb8);
-        self.reward = score - self.score;
-        self.score = score;
-        self.terminal = ram.read(0xa3) != 0;
-        self.lives = ram.read(0xbb) + 1;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = Seaquest::new();
+        self.status.set_score(score);
+        self.status.terminal = ram.read(0xa3) != 0;
+        self.status.lives = ram.read(0xbb) + 1;
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -51,9 +31,6 @@ impl Game for Seaquest {
     fn difficulties(&self) -> Vec<u32> {
         vec![0, 1]
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Seaquest { reward, score, terminal, lives });
+super::game_state!(Seaquest { status });

@@ -1,19 +1,17 @@
 //! Skiing: the elapsed time is minutes at $E8 and BCD centiseconds at $EA/$E9, and each frame's
 //! reward is minus the time it added; $91 reads $FF at the finish. FIRE is illegal.
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::{Action, Input};
 
 #[derive(Debug, Clone)]
 pub struct Skiing {
-    reward: i32,
-    score: i32,
-    terminal: bool,
+    status: Status,
 }
 
-impl Skiing {
-    pub fn new() -> Self {
-        Skiing { reward: 0, score: 0, terminal: false }
+impl Default for Skiing {
+    fn default() -> Self {
+        Skiing { status: Status::with_lives(0) }
     }
 }
 
@@ -25,21 +23,9 @@ impl Game for Skiing {
         let centiseconds = ram.bcd2(0xea, 0xe9);
         let minutes = ram.read(0xe8);
         let score = minutes * 6000 + centiseconds;
-        self.reward = self.score - score;
-        self.score = score;
-        self.terminal = ram.read(0x91) == 0xff;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        0
-    }
-    fn reset(&mut self) {
-        *self = Skiing::new();
+        self.status.reward = self.status.score - score;
+        self.status.score = score;
+        self.status.terminal = ram.read(0x91) == 0xff;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(a, Action::Noop | Action::Right | Action::Left)
@@ -61,9 +47,6 @@ impl Game for Skiing {
     fn starting_actions(&self) -> Vec<Input> {
         vec![Input::Play(Action::Down); 16]
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Skiing { reward, score, terminal });
+super::game_state!(Skiing { status });

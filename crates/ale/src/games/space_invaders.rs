@@ -1,20 +1,17 @@
 //! Space Invaders: decimal score at $E8/$E6 (wrapping at 10000), lives at $C9, game over when
 //! bit 7 of $98 is set or no lives are left.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{select_mode, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct SpaceInvaders {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl SpaceInvaders {
-    pub fn new() -> Self {
-        SpaceInvaders { reward: 0, score: 0, terminal: false, lives: 3 }
+impl Default for SpaceInvaders {
+    fn default() -> Self {
+        SpaceInvaders { status: Status::with_lives(3) }
     }
 }
 
@@ -24,31 +21,15 @@ impl Game for SpaceInvaders {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd2(0xe8, 0xe6);
-        self.reward = score - self.score;
-        if self.reward < 0 {
+        self.status.reward = score - self.status.score;
+        if self.status.reward < 0 {
             // The score counter wrapped past its maximum.
-            self.reward = (10_000 - self.score) + score;
+            self.status.reward = (10_000 - self.status.score) + score;
         }
-        self.score = score;
-        self.lives = ram.read(0xc9);
+        self.status.score = score;
+        self.status.lives = ram.read(0xc9);
         let flags = ram.read(0x98);
-        self.terminal = flags & 0x80 != 0 || self.lives == 0;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = SpaceInvaders::new();
+        self.status.terminal = flags & 0x80 != 0 || self.status.lives == 0;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -68,13 +49,8 @@ impl Game for SpaceInvaders {
         vec![0, 1]
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
-        press_select_until(ctl, self, 0xdc, mode as i32, 2)?;
-        ctl.soft_reset(self);
-        Ok(())
-    }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
+        select_mode(ctl, self, 0xdc, mode as i32, 2)
     }
 }
 
-atari2600::persist_fields!(SpaceInvaders { reward, score, terminal, lives });
+super::game_state!(SpaceInvaders { status });

@@ -1,20 +1,12 @@
 //! Space War: player one's points are two BCD digits at $A7 (the variation number on the title
 //! screen); ten points or the ten-minute timer at $80 wrapping to 0 ends the game.
 
-use super::{Game, ModeControl, ModeUnreachable, Ram, MAX_MODE_PRESSES};
+use super::{Game, ModeControl, ModeUnreachable, Ram, Status, MAX_MODE_PRESSES};
 use crate::action::{Action, ALL_ACTIONS};
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct SpaceWar {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-}
-
-impl SpaceWar {
-    pub fn new() -> Self {
-        SpaceWar { reward: 0, score: 0, terminal: false }
-    }
+    status: Status,
 }
 
 impl Game for SpaceWar {
@@ -23,26 +15,9 @@ impl Game for SpaceWar {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd1(0xa7);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let timer = ram.read(0x80);
-        self.terminal = score == 10 || timer == 0;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            1
-        }
-    }
-    fn reset(&mut self) {
-        *self = SpaceWar::new();
+        self.status.terminal = score == 10 || timer == 0;
     }
     fn is_minimal(&self, a: Action) -> bool {
         ALL_ACTIONS.contains(&a)
@@ -66,9 +41,6 @@ impl Game for SpaceWar {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(SpaceWar { reward, score, terminal });
+super::game_state!(SpaceWar { status });

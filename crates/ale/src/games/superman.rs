@@ -2,23 +2,16 @@
 //! one reward, the time left of 99:59, comes when Clark Kent (bit 6 of $9F) is back at the
 //! Daily Planet (room pointer $80/$81 = $F2AC), which ends the episode.
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::Action;
 
 /// 99:59, the clock's limit, in seconds.
 const MAX_TIME_IN_SECONDS: i32 = 99 * 60 + 59;
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Superman {
-    reward: i32,
+    status: Status,
     time_in_seconds: i32,
-    terminal: bool,
-}
-
-impl Superman {
-    pub fn new() -> Self {
-        Superman { reward: 0, time_in_seconds: 0, terminal: false }
-    }
 }
 
 impl Game for Superman {
@@ -32,24 +25,9 @@ impl Game for Superman {
         let low = ram.read(0x80);
         let room_address = low + (ram.read(0x81) << 8);
         let is_clark_kent = ram.read(0x9f) & 0x40 != 0;
-        self.terminal = is_clark_kent && room_address == 0xf2ac;
-        self.reward = if self.terminal { MAX_TIME_IN_SECONDS - self.time_in_seconds } else { 0 };
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            1
-        }
-    }
-    fn reset(&mut self) {
-        *self = Superman::new();
+        self.status.terminal = is_clark_kent && room_address == 0xf2ac;
+        self.status.reward =
+            if self.status.terminal { MAX_TIME_IN_SECONDS - self.time_in_seconds } else { 0 };
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -57,9 +35,6 @@ impl Game for Superman {
     fn difficulties(&self) -> Vec<u32> {
         vec![0, 1, 2, 3]
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Superman { reward, time_in_seconds, terminal });
+super::game_state!(Superman { status, time_in_seconds });

@@ -1,20 +1,12 @@
 //! Surround: BCD scores at $F6 (computer) and $F7 (player); the reward is the change in their
 //! difference, and the first to 10 ends the game. No lives.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Surround {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-}
-
-impl Surround {
-    pub fn new() -> Self {
-        Surround { reward: 0, score: 0, terminal: false }
-    }
+    status: Status,
 }
 
 impl Game for Surround {
@@ -25,25 +17,8 @@ impl Game for Surround {
         let their_score = ram.bcd1(0xf6);
         let my_score = ram.bcd1(0xf7);
         let score = my_score - their_score;
-        self.reward = score - self.score;
-        self.score = score;
-        self.terminal = their_score == 10 || my_score == 10;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            1
-        }
-    }
-    fn reset(&mut self) {
-        *self = Surround::new();
+        self.status.set_score(score);
+        self.status.terminal = their_score == 10 || my_score == 10;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(a, Action::Noop | Action::Left | Action::Right | Action::Up | Action::Down)
@@ -60,9 +35,6 @@ impl Game for Surround {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(Surround { reward, score, terminal });
+super::game_state!(Surround { status });

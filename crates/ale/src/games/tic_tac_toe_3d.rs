@@ -1,19 +1,12 @@
 //! 3-D Tic-Tac-Toe: a win leaves return address $F310 on the stack ($FE-$FF) with the winner
 //! at $E1 ($08 for X, ours); a draw just stops, so a full board ($9A-$D9) also ends the game.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{select_mode, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct TicTacToe3d {
-    reward: i32,
-    terminal: bool,
-}
-
-impl TicTacToe3d {
-    pub fn new() -> Self {
-        TicTacToe3d { reward: 0, terminal: false }
-    }
+    status: Status,
 }
 
 impl Game for TicTacToe3d {
@@ -21,36 +14,20 @@ impl Game for TicTacToe3d {
         "tic_tac_toe_3d"
     }
     fn step(&mut self, ram: &mut Ram) {
-        self.reward = 0;
+        self.status.reward = 0;
         let address_lo = ram.read(0xfe);
         let address_hi = ram.read(0xff);
         let winner = ram.read(0xe1);
         if address_hi == 0xf3 && address_lo == 0x10 {
-            self.reward = if winner == 0x08 { 1 } else { -1 };
-            self.terminal = true;
+            self.status.reward = if winner == 0x08 { 1 } else { -1 };
+            self.status.terminal = true;
         }
         for cell in 0x9a..=0xd9 {
             if ram.read(cell) == 0 {
                 return;
             }
         }
-        self.terminal = true;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            1
-        }
-    }
-    fn reset(&mut self) {
-        *self = TicTacToe3d::new();
+        self.status.terminal = true;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -74,13 +51,8 @@ impl Game for TicTacToe3d {
         vec![0, 2]
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
-        press_select_until(ctl, self, 0x88, mode as i32, 2)?;
-        ctl.soft_reset(self);
-        Ok(())
-    }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
+        select_mode(ctl, self, 0x88, mode as i32, 2)
     }
 }
 
-atari2600::persist_fields!(TicTacToe3d { reward, terminal });
+super::game_state!(TicTacToe3d { status });

@@ -1,38 +1,34 @@
 //! Settings for a ROM ALE does not know (run only with `--allow-unknown-rom`): no reward, no
-//! lives, never terminal, every action allowed.
+//! lives, never terminal, every action allowed. It has no state, so it saves nothing and
+//! boxing it allocates nothing (the emulator holds one while a game sets its mode).
 
-use super::{Game, Ram};
+use super::{Game, GameBase, Ram, Status};
 use crate::action::Action;
 
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct Unknown;
+
+/// What an unknown ROM reports, always.
+static STATUS: Status = Status::with_lives(0);
+
+impl GameBase for Unknown {
+    fn status(&self) -> &Status {
+        &STATUS
+    }
+    fn clone_box(&self) -> Box<dyn Game> {
+        Box::new(Unknown)
+    }
+    fn power_on(&mut self) {}
+}
 
 impl Game for Unknown {
     fn id(&self) -> &'static str {
         "unknown"
     }
     fn step(&mut self, _: &mut Ram) {}
-    fn reward(&self) -> i32 {
-        0
-    }
-    fn is_terminal(&self) -> bool {
-        false
-    }
-    fn lives(&self) -> i32 {
-        0
-    }
-    fn reset(&mut self) {}
     fn is_minimal(&self, _: Action) -> bool {
         true
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-impl atari2600::state::Persist for Unknown {
-    fn save(&self, _: &mut Vec<u8>) {}
-    fn load(&mut self, _: &mut &[u8]) -> Result<(), atari2600::state::StateError> {
-        Ok(())
-    }
-}
+atari2600::persist_fields!(Unknown {});

@@ -1,20 +1,17 @@
 //! Up'n Down: six-digit BCD score at $82/$81/$80, lives in the low nibble of $86 (plus one);
 //! the game is over when none are left and the death timer at $94 has run past $40.
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::{Action, Input};
 
 #[derive(Debug, Clone)]
 pub struct UpNDown {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl UpNDown {
-    pub fn new() -> Self {
-        UpNDown { reward: 0, score: 0, terminal: false, lives: 5 }
+impl Default for UpNDown {
+    fn default() -> Self {
+        UpNDown { status: Status::with_lives(5) }
     }
 }
 
@@ -24,28 +21,11 @@ impl Game for UpNDown {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0x82, 0x81, 0x80);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let lives_byte = ram.read(0x86) & 0xf;
         let death_timer = ram.read(0x94);
-        self.terminal = death_timer > 0x40 && lives_byte == 0;
-        self.lives = lives_byte + 1;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = UpNDown::new();
+        self.status.terminal = death_timer > 0x40 && lives_byte == 0;
+        self.status.lives = lives_byte + 1;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -64,9 +44,6 @@ impl Game for UpNDown {
     fn difficulties(&self) -> Vec<u32> {
         (0..4).collect()
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(UpNDown { reward, score, terminal, lives });
+super::game_state!(UpNDown { status });

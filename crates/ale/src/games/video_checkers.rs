@@ -1,22 +1,15 @@
 //! Video Checkers: no score; the game ends when one side has no pieces left on the board (RAM
 //! $80..$A2), worth +1 or -1, reversed in the give-away modes (11..19, stored at $F6 as 17..25).
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct VideoCheckers {
-    reward: i32,
-    terminal: bool,
+    status: Status,
     /// Set by `set_mode`; as in ALE, `reset` keeps it (unlike ALE, a saved state includes it,
     /// so that a restored game plays on exactly).
     reverse_checkers: bool,
-}
-
-impl VideoCheckers {
-    pub fn new() -> Self {
-        VideoCheckers { reward: 0, terminal: false, reverse_checkers: false }
-    }
 }
 
 impl Game for VideoCheckers {
@@ -37,29 +30,16 @@ impl Game for VideoCheckers {
         }
         // The reward is kept, not cleared, on frames where the game goes on.
         if black == 0 {
-            self.reward = if self.reverse_checkers { 1 } else { -1 };
-            self.terminal = true;
+            self.status.reward = if self.reverse_checkers { 1 } else { -1 };
+            self.status.terminal = true;
         } else if white == 0 {
-            self.reward = if self.reverse_checkers { -1 } else { 1 };
-            self.terminal = true;
-        }
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            1
+            self.status.reward = if self.reverse_checkers { -1 } else { 1 };
+            self.status.terminal = true;
         }
     }
     fn reset(&mut self) {
-        self.reward = 0;
-        self.terminal = false;
+        self.status.reward = 0;
+        self.status.terminal = false;
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -77,9 +57,6 @@ impl Game for VideoCheckers {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(VideoCheckers { reward, terminal, reverse_checkers });
+super::game_state!(VideoCheckers { status, reverse_checkers });

@@ -2,19 +2,17 @@
 //! the game, read only on the player's turn ($E1 = $82) since the computer's search plays
 //! moves in RAM. The modes are the computer's first five levels, at $EA.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{select_mode, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct VideoChess {
-    reward: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl VideoChess {
-    pub fn new() -> Self {
-        VideoChess { reward: 0, terminal: false, lives: 1 }
+impl Default for VideoChess {
+    fn default() -> Self {
+        VideoChess { status: Status::with_lives(1) }
     }
 }
 
@@ -27,33 +25,17 @@ impl Game for VideoChess {
         "video_chess"
     }
     fn step(&mut self, ram: &mut Ram) {
-        self.reward = 0;
+        self.status.reward = 0;
         if ram.read(0xe1) == TURN_WHITE {
             let checkmate = ram.read(0xee);
             if checkmate == CHECKMATE_BLACK {
-                self.reward += 1;
-                self.terminal = true;
+                self.status.reward += 1;
+                self.status.terminal = true;
             } else if checkmate == CHECKMATE_WHITE {
-                self.reward -= 1;
-                self.terminal = true;
+                self.status.reward -= 1;
+                self.status.terminal = true;
             }
         }
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = VideoChess::new();
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -74,13 +56,8 @@ impl Game for VideoChess {
         (0..5).collect()
     }
     fn set_mode(&mut self, mode: u32, ctl: &mut dyn ModeControl) -> Result<(), ModeUnreachable> {
-        press_select_until(ctl, self, 0xea, mode as i32, 1)?;
-        ctl.soft_reset(self);
-        Ok(())
-    }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
+        select_mode(ctl, self, 0xea, mode as i32, 1)
     }
 }
 
-atari2600::persist_fields!(VideoChess { reward, terminal, lives });
+super::game_state!(VideoChess { status });

@@ -1,7 +1,7 @@
 //! Video Cube: the reward is each face ($A0 on, nine colour bytes a face) made one colour; the
 //! episode ends with all six, or when the timer $DB wraps from 255 to 0 (reward -1).
 
-use super::{Game, ModeControl, ModeUnreachable, Ram, MAX_MODE_PRESSES};
+use super::{Game, ModeControl, ModeUnreachable, Ram, Status, MAX_MODE_PRESSES};
 use crate::action::{Action, Input};
 
 const FACE_START: u8 = 0xa0;
@@ -14,18 +14,17 @@ const MAX_CUBE_FRAMES: usize = 64 * MAX_MODE_PRESSES;
 
 #[derive(Debug, Clone)]
 pub struct VideoCube {
-    terminal: bool,
+    status: Status,
     cube_number: i32,
     face_count: i32,
     /// The timer this frame and the last. ALE never clears it on reset (nor saves it; a saved
     /// state here does, so that a restored game plays on exactly).
     timer: [i32; 2],
-    reward: i32,
 }
 
-impl VideoCube {
-    pub fn new() -> Self {
-        VideoCube { terminal: false, cube_number: 1, face_count: 0, timer: [0, 0], reward: 0 }
+impl Default for VideoCube {
+    fn default() -> Self {
+        VideoCube { status: Status::default(), cube_number: 1, face_count: 0, timer: [0, 0] }
     }
 }
 
@@ -53,25 +52,12 @@ impl Game for VideoCube {
         self.timer[1] = self.timer[0];
         self.timer[0] = ram.read(0xdb);
         let timed_out = self.timer[0] == 0 && self.timer[1] == 255;
-        self.reward = if timed_out { -1 } else { complete - self.face_count };
+        self.status.reward = if timed_out { -1 } else { complete - self.face_count };
         self.face_count = complete;
-        self.terminal = timed_out || complete == 6;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            1
-        }
+        self.status.terminal = timed_out || complete == 6;
     }
     fn reset(&mut self) {
-        *self = VideoCube { timer: self.timer, ..VideoCube::new() };
+        *self = VideoCube { timer: self.timer, ..VideoCube::default() };
     }
     fn is_minimal(&self, _: Action) -> bool {
         true
@@ -121,10 +107,7 @@ impl Game for VideoCube {
         }
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
 // The timer is left out, as ALE's saveState leaves it out.
-atari2600::persist_fields!(VideoCube { cube_number, face_count, reward, terminal, timer });
+super::game_state!(VideoCube { cube_number, face_count, status, timer });

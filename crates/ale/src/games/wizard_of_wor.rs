@@ -1,20 +1,17 @@
 //! Wizard of Wor: BCD score at $86/$88 in hundreds (a leading 8 is a flag, not a digit); lives
 //! in the low nibble of $8D, taken only while bit 0 of $D7 is clear (between rounds).
 
-use super::{Game, Ram};
+use super::{Game, Ram, Status};
 use crate::action::Action;
 
 #[derive(Debug, Clone)]
 pub struct WizardOfWor {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl WizardOfWor {
-    pub fn new() -> Self {
-        WizardOfWor { reward: 0, score: 0, terminal: false, lives: 3 }
+impl Default for WizardOfWor {
+    fn default() -> Self {
+        WizardOfWor { status: Status::with_lives(3) }
     }
 }
 
@@ -28,31 +25,14 @@ impl Game for WizardOfWor {
             score -= 8000;
         }
         score *= 100;
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let new_lives = ram.read(0x8d) & 15;
         let byte1 = ram.read(0xf4);
         let waiting = ram.read(0xd7) & 0x1 == 0;
-        self.terminal = new_lives == 0 && byte1 == 0xf8;
+        self.status.terminal = new_lives == 0 && byte1 == 0xf8;
         if waiting {
-            self.lives = new_lives;
+            self.status.lives = new_lives;
         }
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = WizardOfWor::new();
     }
     fn is_minimal(&self, a: Action) -> bool {
         matches!(
@@ -72,9 +52,6 @@ impl Game for WizardOfWor {
     fn difficulties(&self) -> Vec<u32> {
         vec![0, 1]
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(WizardOfWor { reward, score, terminal, lives });
+super::game_state!(WizardOfWor { status });

@@ -1,20 +1,17 @@
 //! Yars' Revenge: six BCD score digits at $E0-$E2, lives in the high nibble of $9E (zero is
 //! the game's end). ALE presses FIRE after each reset; variations are selected at $E3.
 
-use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram};
+use super::{press_select_until, Game, ModeControl, ModeUnreachable, Ram, Status};
 use crate::action::{Action, Input, ALL_ACTIONS};
 
 #[derive(Debug, Clone)]
 pub struct YarsRevenge {
-    reward: i32,
-    score: i32,
-    terminal: bool,
-    lives: i32,
+    status: Status,
 }
 
-impl YarsRevenge {
-    pub fn new() -> Self {
-        YarsRevenge { reward: 0, score: 0, terminal: false, lives: 4 }
+impl Default for YarsRevenge {
+    fn default() -> Self {
+        YarsRevenge { status: Status::with_lives(4) }
     }
 }
 
@@ -24,27 +21,10 @@ impl Game for YarsRevenge {
     }
     fn step(&mut self, ram: &mut Ram) {
         let score = ram.bcd3(0xe2, 0xe1, 0xe0);
-        self.reward = score - self.score;
-        self.score = score;
+        self.status.set_score(score);
         let lives_byte = ram.read(0x9e) >> 4;
-        self.terminal = lives_byte == 0;
-        self.lives = lives_byte;
-    }
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-    fn lives(&self) -> i32 {
-        if self.terminal {
-            0
-        } else {
-            self.lives
-        }
-    }
-    fn reset(&mut self) {
-        *self = YarsRevenge::new();
+        self.status.terminal = lives_byte == 0;
+        self.status.lives = lives_byte;
     }
     fn is_minimal(&self, a: Action) -> bool {
         ALL_ACTIONS.contains(&a)
@@ -65,9 +45,6 @@ impl Game for YarsRevenge {
         ctl.soft_reset(self);
         Ok(())
     }
-    fn clone_box(&self) -> Box<dyn Game> {
-        Box::new(self.clone())
-    }
 }
 
-atari2600::persist_fields!(YarsRevenge { reward, score, terminal, lives });
+super::game_state!(YarsRevenge { status });

@@ -1,9 +1,8 @@
 //! Replays ale-py 0.12.1's compact traces of every game (tools/ale_traces.py --games): for each
 //! frame the reward, lives, game over and hashes of RAM and screen must equal ALE's, across a
 //! game over and ALE's reset, and what the game reports (action sets, modes, difficulties)
-//! must equal what ALE reports.
-//!
-//! `ALE_GAMES=alien,amidar cargo test --release -p ale --test games` replays only those.
+//! must equal what ALE reports. Each trace is a test of its own, `games::trace::<file name>`
+//! (made by build.rs): `cargo test --release -p ale --test suite breakout` replays Breakout's.
 
 use std::path::{Path, PathBuf};
 
@@ -117,53 +116,23 @@ fn replay(t: &Trace) -> Result<(usize, usize), String> {
     Ok((frames, resets))
 }
 
-fn selected(t: &Trace) -> bool {
-    match std::env::var("ALE_GAMES") {
-        Ok(list) if !list.is_empty() => {
-            list.split(',').any(|g| g == t.name || g == t.header["game"].as_str().unwrap())
+/// Replays the trace `tests/games/<name>.trace.z`, failing with the first difference.
+fn replay_named(name: &str) {
+    let t = load(&traces_dir().join(format!("{name}.trace.z")));
+    let id = t.header["game"].as_str().expect("the traced game's id");
+    assert!(games::for_id(id).is_some(), "{name}: no rules for {id}");
+    match replay(&t) {
+        Ok((frames, resets)) => {
+            eprintln!("{name}: {frames} frames, {resets} game overs identical to ALE")
         }
-        _ => true,
+        Err(e) => panic!("{name} differs from ALE: {e}"),
     }
 }
 
-/// Every trace replays exactly, on two threads (the traces are independent).
-#[test]
-fn every_game_replays_ales_traces() {
-    let traces: Vec<Trace> = all_traces().into_iter().filter(selected).collect();
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(4);
-    let chunk = traces.len().div_ceil(threads).max(1);
-    let failures: Vec<String> = std::thread::scope(|scope| {
-        let workers: Vec<_> = traces
-            .chunks(chunk)
-            .map(|part| {
-                scope.spawn(move || {
-                    let mut failures = Vec::new();
-                    for t in part {
-                        let id = t.header["game"].as_str().unwrap();
-                        if games::for_id(id).is_none() {
-                            failures.push(format!("{}: no rules for {id}", t.name));
-                            continue;
-                        }
-                        match replay(t) {
-                            Ok((frames, resets)) => eprintln!(
-                                "{}: {frames} frames, {resets} game overs identical to ALE",
-                                t.name
-                            ),
-                            Err(e) => failures.push(format!("{}: {e}", t.name)),
-                        }
-                    }
-                    failures
-                })
-            })
-            .collect();
-        workers.into_iter().flat_map(|w| w.join().expect("a replay thread")).collect()
-    });
-    assert!(
-        failures.is_empty(),
-        "{} traces differ from ALE:\n{}",
-        failures.len(),
-        failures.join("\n")
-    );
+/// One test per trace, `trace::<name>`.
+mod trace {
+    use super::replay_named;
+    include!(concat!(env!("OUT_DIR"), "/traces.rs"));
 }
 
 /// Every game ALE 0.12.1 registers has rules here and a trace that proves them, and at

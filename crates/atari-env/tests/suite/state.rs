@@ -122,7 +122,7 @@ fn a_state_of_another_environment_is_refused() {
     assert!(matches!(err, EnvError::Broken(_)), "a failed load leaves it unusable: {err}");
 
     // A state of the layout before version 2 (its tag without a version) is refused as such.
-    let tag = b"VectorEnv/2";
+    let tag = b"VectorEnv/3";
     let at = state.windows(tag.len()).position(|w| w == tag).expect("the versioned tag");
     assert_eq!(state[..at], (tag.len() as u64).to_le_bytes(), "a length-prefixed tag first");
     let mut older = 9u64.to_le_bytes().to_vec();
