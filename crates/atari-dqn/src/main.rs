@@ -49,6 +49,7 @@ enum Command {
     /// Play minimal-action-set indices through Gymnasium's AtariPreprocessing; write observation MD5s.
     Observe(observe::ObserveArgs),
     /// Train a DQN agent (presets from configs/; --resume continues a run).
+    #[command(after_long_help = dqn::config::keys_help())]
     Train(train::TrainArgs),
     /// Play whole games with a trained agent and print its score table (mean, std, min, max).
     Eval(eval::EvalArgs),

@@ -46,6 +46,7 @@ mod trainer;
 pub mod videos;
 
 pub use catch::{Catch, CatchBatch, CATCH_ACTIONS};
+pub use config::network_spec;
 pub use config::{
     Config, EnvPreset, LossKind, NetworkKind, OptimizerKind, DEFAULT_PRESET, PRESETS,
 };
@@ -56,4 +57,4 @@ pub use replay::{
     Compression, ObsLayout, PriorityOptions, ReplayMemory, ReplayOptions, SampleBuffers,
 };
 pub use rng::{stream, Rng};
-pub use trainer::{claim_run_dir, network_spec, Finish, StepTimes, Summary, Trainer};
+pub use trainer::{claim_run_dir, Finish, StepTimes, Summary, Trainer};

@@ -464,6 +464,24 @@ fn train_help_names_every_preset_file() {
     assert!(presets >= 14, "{presets} presets in {}", configs.display());
 }
 
+/// `train --help` lists every configuration key (from the keys' declaration), with what it
+/// holds and whether a resume may change it; `-h` stays short.
+#[test]
+fn train_help_lists_every_config_key() {
+    let out = atari_dqn(&["train", "--help"]).output().expect("the binary runs");
+    assert!(out.status.success());
+    let help = String::from_utf8_lossy(&out.stdout);
+    for key in dqn::config::keys() {
+        assert!(help.contains(&format!("\n  {key} (")), "--help omits the key {key}");
+    }
+    assert!(
+        help.contains("  seed (an integer; fixed on resume)\n      Seeds the network"),
+        "{help}"
+    );
+    let short = atari_dqn(&["train", "-h"]).output().expect("the binary runs");
+    assert!(!String::from_utf8_lossy(&short.stdout).contains("Configuration keys"));
+}
+
 #[test]
 fn a_game_without_fire_trains_on_the_default_preset_and_says_once_that_its_fire_starts_are_left_out(
 ) {

@@ -138,11 +138,11 @@ impl<E: TrainingEnv> Trainer<E> {
         let mut config = saved.clone();
         config.apply_overrides(overrides)?;
         let diff = config.differences(&saved);
-        if let Some(k) = diff.keys().find(|k| FIXED_ON_RESUME.contains(&k.as_str())) {
+        if let Some(k) = diff.keys().find(|k| config::key(k).is_some_and(|k| k.fixed_on_resume)) {
             return Err(DqnError::Config(format!(
                 "`{k}` cannot change when resuming (the saved state depends on it); keys fixed for \
                  a run: {}",
-                FIXED_ON_RESUME.join(", ")
+                config::fixed_on_resume().join(", ")
             )));
         }
         // A schedule given as a fraction of the run keeps the span it had: extending a run

@@ -78,14 +78,14 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
-use qnet::{Head, Learner, LearnerConfig, Loss, NetSpec, QNet, Support, TargetRule};
+use qnet::{Learner, LearnerConfig, Loss, QNet, TargetRule};
 use serde::{Deserialize, Serialize};
 
 use durable::DirLock;
 use rundir::RunDir;
 
 use crate::checkpoint::{self, FileDigest, Manifest};
-use crate::config::{Config, Exploration, LossKind, NetworkKind, FIXED_ON_RESUME};
+use crate::config::{self, network_spec, Config, Exploration, LossKind};
 use crate::env::{Outcome, TrainingEnv};
 use crate::files::{sync_dir, write_atomic, write_bytes_atomic};
 use crate::metrics::Metrics;
@@ -251,41 +251,6 @@ fn boltzmann_choice(q: &mut [f32], temperature: f64, u: f64) -> usize {
     }
     // Rounding left a sliver past the last action: it is the last with non-zero probability.
     q.iter().rposition(|&e| e > 0.0).unwrap_or(0)
-}
-
-/// The network a config describes for observations of `layout`: its torso and head, with
-/// noisy layers and a distributional output where the config asks for them.
-pub fn network_spec(config: &Config, layout: ObsLayout) -> Result<NetSpec, DqnError> {
-    let head = if config.dueling { Head::Dueling } else { Head::Standard };
-    let input = [layout.stack, layout.height, layout.width];
-    let mut spec = match config.network {
-        NetworkKind::Nature if input != [4, 84, 84] => {
-            return Err(DqnError::Config(format!(
-                "the nature network takes 4x84x84 stacks, the environment gives {input:?}; set \
-                 network = \"tiny\" or use an Atari preset"
-            )))
-        }
-        NetworkKind::DataEfficient if input[1] < 25 || input[2] < 25 => {
-            return Err(DqnError::Config(format!(
-                "the data_efficient network's two 5x5 stride-5 convolutions need images of at \
-                 least 25x25, the environment gives {input:?}; set network = \"tiny\""
-            )))
-        }
-        NetworkKind::Nature => NetSpec::nature(head),
-        NetworkKind::DataEfficient => {
-            let mut spec = NetSpec::data_efficient(head);
-            spec.input = input;
-            spec
-        }
-        NetworkKind::Tiny => NetSpec::tiny(input, head),
-    };
-    spec.noisy = config.noisy.then_some(config.noisy_sigma0 as f32);
-    spec.distribution = config.distributional.then_some(Support {
-        atoms: config.atoms,
-        v_min: config.v_min as f32,
-        v_max: config.v_max as f32,
-    });
-    Ok(spec)
 }
 
 /// The training videos of a run with `capture_video` on `env`, which must play an Atari game.

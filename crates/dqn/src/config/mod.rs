@@ -7,246 +7,212 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-use atari_env::{AtariConfig, Frameskip};
+use atari_env::Frameskip;
 use serde::{Deserialize, Serialize};
 
 use crate::DqnError;
 
-/// Every setting of a training run. A preset file sets all of them; the resolved config is
-/// written into the run directory as `config.toml`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Config {
+mod engine;
+mod keys;
+mod validate;
+
+pub use engine::network_spec;
+use keys::{key_default, key_fixed, key_presence, keys};
+pub use keys::{Key, KeyValue, Presence};
+
+keys! {
+    /// Every setting of a training run. A preset file sets all of them; the resolved config is
+    /// written into the run directory as `config.toml`.
+    struct Config;
+
     /// ALE ROM id of the game (`breakout`, `pong`, ...), or the ROM file's name for a ROM ALE
     /// does not know; ignored by the `catch` environment.
-    pub game: String,
+    game: String = required, fixed;
     /// The ROM file a run trains on when it was given as `--rom PATH`; omitted for games
     /// installed by id. A resume loads it again and checks it against `rom_md5`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rom: Option<String>,
+    rom: Option<String> = optional;
     /// MD5 of the ROM the run trains on (recorded with `rom`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rom_md5: Option<String>,
+    rom_md5: Option<String> = optional;
     /// The environment: an `atari-env` preset (`report`, `cleanrl`, `sb3`, `gymnasium`), which
     /// fixes the wrappers (no-op and FIRE resets, frame skip, life-loss episodes, resizing), or
     /// `catch`, the small built-in pixel game used by the learning test.
-    pub env_preset: EnvPreset,
+    env_preset: EnvPreset = required, fixed;
     /// The base env's frames per step instead of the preset's: an integer, or `"low..high"`
     /// for ale-py's stochastic `(low, high)` (a count drawn from `low` to `high - 1` at each
     /// step; the `-v0`/`-v4` ids' `"2..5"`). Omitted: the preset's. A Gymnasium `--game` id
     /// sets it, with the next two keys.
-    #[serde(default, skip_serializing_if = "Option::is_none", with = "frameskip_toml")]
-    pub frameskip: Option<Frameskip>,
+    #[serde(with = "frameskip_toml")]
+    frameskip: Option<Frameskip> = optional, fixed;
     /// The base env's sticky-action probability instead of the preset's (omitted: the
     /// preset's, 0.25 on v5, 0 on NoFrameskip-v4).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub repeat_action_probability: Option<f64>,
+    repeat_action_probability: Option<f64> = optional, fixed;
     /// The base env's frame limit per episode instead of the preset's (omitted: the preset's,
     /// 108,000 in every one).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_num_frames_per_episode: Option<u32>,
+    max_num_frames_per_episode: Option<u32> = optional, fixed;
     /// The game mode (ALE's `mode`, one of the game's modes); omitted: the game's default.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub mode: Option<u32>,
+    mode: Option<u32> = optional, fixed;
     /// The difficulty switches (ALE's `difficulty`, one of the game's); omitted: 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub difficulty: Option<u32>,
+    difficulty: Option<u32> = optional, fixed;
     /// After each new game, press FIRE a uniform random 1..=N times before the agent acts,
     /// without storing those steps (the report's loop: `for _ in range(random.randint(1, 30)):
     /// env.step(1)`). 0 turns it off. Only with `env_preset = "report"`. Games whose action 1
     /// is not FIRE (Ms. Pac-Man, Freeway, ...) start without them, as SB3's `FireResetEnv`
     /// decides, and the run says so when it starts.
-    pub fire_starts: u32,
+    fire_starts: u32 = required, fixed;
     /// Environment steps to train for, counted over all environments (CleanRL's
     /// `total_timesteps`, the report's `nb_epochs`). Resuming with a larger value extends a run.
-    pub total_steps: u64,
+    total_steps: u64 = required;
     /// Transitions the replay memory holds (the report's `buffer_size`, Table 4.3 "Replay Buffer
     /// Size"); split evenly between the environments.
-    pub buffer_size: usize,
+    buffer_size: usize = required, fixed;
     /// Steps before the first update (the report's `replay_start_size`, CleanRL's
     /// `learning_starts`): updates happen at step `t` when `t > learning_starts`.
-    pub learning_starts: u64,
+    learning_starts: u64 = required;
     /// One update every this many steps (the report's `train_frequency`).
-    pub train_frequency: u64,
+    train_frequency: u64 = required;
     /// Transitions per update (`batch_size`).
-    pub batch_size: usize,
+    batch_size: usize = required;
     /// Discount factor γ (`gamma`).
-    pub gamma: f64,
+    gamma: f64 = required;
     /// ε at step 0 (`epsilon_start`).
-    pub epsilon_start: f64,
+    epsilon_start: f64 = required;
     /// ε after the decay (`epsilon_end`).
-    pub epsilon_end: f64,
+    epsilon_end: f64 = required;
     /// Steps over which ε decays linearly from `epsilon_start` to `epsilon_end`
     /// (`exploration_steps`, the report's). Either this or `exploration_fraction` is set;
     /// setting one (`--set`, `--config`) removes the other.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub exploration_steps: Option<u64>,
+    exploration_steps: Option<u64> = optional;
     /// The decay as a fraction of `total_steps` (CleanRL's and SB3's `exploration_fraction`:
     /// ε reaches `epsilon_end` after `exploration_fraction * total_timesteps` steps), so that
     /// a shorter run anneals proportionally sooner.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub exploration_fraction: Option<f64>,
+    exploration_fraction: Option<f64> = optional;
     /// C: the target network is set to the online network every this many steps, once learning
     /// has started (the report's `C`, CleanRL's `target_network_frequency`).
-    pub target_update: u64,
+    target_update: u64 = required;
     /// The optimizer's learning rate (`learning_rate`).
-    pub learning_rate: f64,
+    learning_rate: f64 = required;
     /// `adam` (PyTorch's Adam), `rmsprop` (PyTorch's RMSprop) or `deepmind_rmsprop` (the
     /// Nature paper's RMSProp).
-    pub optimizer: OptimizerKind,
+    optimizer: OptimizerKind = required, fixed;
     /// Adam's or RMSprop's eps, or DeepMind RMSProp's min squared gradient; omitted: PyTorch's
     /// default (1e-8), or 0.01 for DeepMind RMSProp.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub optimizer_eps: Option<f64>,
+    optimizer_eps: Option<f64> = optional;
     /// RMSprop's alpha or DeepMind RMSProp's decay; omitted: 0.99 (PyTorch) or 0.95 (Nature).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub optimizer_decay: Option<f64>,
+    optimizer_decay: Option<f64> = optional;
     /// `huber` (smooth L1, the report's and SB3's; equal to the Nature paper's clipped error
     /// term) or `mse` (CleanRL's `dqn_atari.py`).
-    pub loss: LossKind,
+    loss: LossKind = required;
     /// Double DQN targets (van Hasselt et al. 2016) instead of the max over the target network.
-    pub double_dqn: bool,
+    double_dqn: bool = required;
     /// The dueling head (Wang et al. 2016) instead of the Nature head.
-    pub dueling: bool,
+    dueling: bool = required, fixed;
     /// `nature` (the Nature CNN, 4x84x84 input) or `tiny` (a small network for small images).
-    pub network: NetworkKind,
+    network: NetworkKind = required, fixed;
     /// Clip the gradient's global L2 norm to this (SB3's `max_grad_norm`); omitted: no clipping.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_grad_norm: Option<f64>,
+    max_grad_norm: Option<f64> = optional;
     /// Multi-step returns (Sutton 1988; one of Rainbow's components, Hessel et al. 2018): a
     /// transition's target sums its next `n_step` rewards, discounted, and bootstraps from the
     /// state `n_step` steps later with `gamma^n_step`; the sum stops at the end of an episode
     /// (a terminal or a life-loss terminal: no bootstrap; a truncation: bootstrap from the last
     /// state with `gamma^m`, m the steps taken). Omitted: 1, the one-step target of DQN.
-    #[serde(default = "default_n_step", skip_serializing_if = "is_default_n_step")]
-    pub n_step: usize,
+    n_step: usize = default(1), fixed;
     /// Prioritized experience replay, proportional variant (Schaul et al. 2016): transitions are
     /// drawn with probability `p_i^α / Σ p^α`, `p_i = |TD error| + priority_eps` (for the
     /// distributional loss, its cross-entropy), new ones at the largest priority so far; the
     /// loss of each is weighted by `(N · P(i))^-β`, normalised by the minibatch's largest.
     /// Omitted: false (uniform sampling).
-    #[serde(default, skip_serializing_if = "is_false")]
-    pub prioritized: bool,
+    prioritized: bool = default(false), fixed;
     /// α, how strongly priorities shape the sampling (0 is uniform). Omitted: 0.5 (Rainbow's ω).
-    #[serde(default = "default_priority_alpha", skip_serializing_if = "is_default_priority_alpha")]
-    pub priority_alpha: f64,
+    priority_alpha: f64 = default(0.5);
     /// β at step 0 of the importance-sampling correction, annealed linearly to 1 at
     /// `total_steps`. Omitted: 0.4 (Rainbow's).
-    #[serde(default = "default_priority_beta", skip_serializing_if = "is_default_priority_beta")]
-    pub priority_beta: f64,
+    priority_beta: f64 = default(0.4);
     /// β at the end of its schedule, reached at `priority_beta_steps`. Omitted: 1 (Schaul et al.
     /// and Rainbow anneal to 1); equal to `priority_beta`, β stays fixed (Dopamine's 0.5).
-    #[serde(
-        default = "default_priority_beta_end",
-        skip_serializing_if = "is_default_priority_beta_end"
-    )]
-    pub priority_beta_end: f64,
+    priority_beta_end: f64 = default(1.0);
     /// Steps over which β moves linearly from `priority_beta` to `priority_beta_end`. Omitted: `total_steps`
     /// (the whole run, as Schaul et al. and Rainbow anneal it); extending a run with `--resume`
     /// writes the original span here, so that β keeps its schedule.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub priority_beta_steps: Option<u64>,
+    priority_beta_steps: Option<u64> = optional;
     /// Added to |TD error| so that no transition's priority is zero. Omitted: 1e-6.
-    #[serde(default = "default_priority_eps", skip_serializing_if = "is_default_priority_eps")]
-    pub priority_eps: f64,
+    priority_eps: f64 = default(1e-6);
     /// The distributional network C51 (Bellemare et al. 2017): each action's return is a
     /// categorical distribution over `atoms` values evenly spaced in `[v_min, v_max]`, learned
     /// with the categorical projection of the target distribution and a cross-entropy loss
     /// (`loss` then does not apply); actions are chosen by the mean. Works with `dueling` (as
     /// in Rainbow) and `double_dqn` (the online network picks the next action). Omitted: false.
-    #[serde(default, skip_serializing_if = "is_false")]
-    pub distributional: bool,
+    distributional: bool = default(false), fixed;
     /// Atoms of the distributional network's support. Omitted: 51.
-    #[serde(default = "default_atoms", skip_serializing_if = "is_default_atoms")]
-    pub atoms: usize,
+    atoms: usize = default(51), fixed;
     /// Smallest value of the support. Omitted: -10.
-    #[serde(default = "default_v_min", skip_serializing_if = "is_default_v_min")]
-    pub v_min: f64,
+    v_min: f64 = default(-10.0), fixed;
     /// Largest value of the support. Omitted: 10.
-    #[serde(default = "default_v_max", skip_serializing_if = "is_default_v_max")]
-    pub v_max: f64,
+    v_max: f64 = default(10.0), fixed;
     /// Noisy nets (Fortunato et al. 2018): every fully connected layer of the head has
     /// factorised Gaussian noise on its weights with learned scales, resampled before each
     /// action choice and each update (online and target networks alike); exploration then comes
     /// from the noise (see `exploration`). Evaluation uses the mean weights. Omitted: false.
-    #[serde(default, skip_serializing_if = "is_false")]
-    pub noisy: bool,
+    noisy: bool = default(false), fixed;
     /// σ0 of the noisy layers: their noise scales start at `σ0 / sqrt(inputs)`. Omitted: 0.5.
-    #[serde(default = "default_noisy_sigma0", skip_serializing_if = "is_default_noisy_sigma0")]
-    pub noisy_sigma0: f64,
+    noisy_sigma0: f64 = default(0.5);
     /// How actions are explored: `epsilon` (ε-greedy with the schedule above), `boltzmann`
     /// (actions drawn with probability softmax(Q / T), T following the `temperature_*`
     /// schedule) or `noisy` (always the noisy network's greedy action; needs `noisy = true`).
     /// Omitted: `noisy` when `noisy = true`, else `epsilon`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub exploration: Option<Exploration>,
+    exploration: Option<Exploration> = optional;
     /// Boltzmann exploration's temperature at step 0. Omitted: 1.
-    #[serde(
-        default = "default_temperature_start",
-        skip_serializing_if = "is_default_temperature_start"
-    )]
-    pub temperature_start: f64,
+    temperature_start: f64 = default(1.0);
     /// The temperature after its linear decay. Omitted: 0.01.
-    #[serde(
-        default = "default_temperature_end",
-        skip_serializing_if = "is_default_temperature_end"
-    )]
-    pub temperature_end: f64,
+    temperature_end: f64 = default(0.01);
     /// Steps over which the temperature decays linearly. Omitted: the span of the ε schedule
     /// (`exploration_steps`, or `exploration_fraction` of `total_steps`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub temperature_steps: Option<u64>,
+    temperature_steps: Option<u64> = optional;
     /// How the replay memory stores its frames: `none`, or `lz4` (each 84x84 frame compressed,
     /// so that the report's 1M-transition presets, whose frames are not shared between steps,
     /// fit in memory; sampling decompresses them). Omitted: none.
-    #[serde(default = "default_compression", skip_serializing_if = "is_default_compression")]
-    pub replay_compression: ReplayCompression,
+    replay_compression: ReplayCompression = default(ReplayCompression::None), fixed;
     /// Store `sign(reward)` in the replay memory (the report's `np.sign(reward)`). The logged
     /// scores are always the raw game scores.
-    pub clip_rewards: bool,
+    clip_rewards: bool = required;
     /// A lost life ends bootstrapping (`done` in the replay memory) without resetting the game
     /// (the report's `done = info['lives'] < current_life`). The `cleanrl` and `sb3` presets
     /// already end their episodes on a lost life.
-    pub life_loss_terminal: bool,
+    life_loss_terminal: bool = required;
     /// Subtracted from the stored reward of a step that loses a life (after clipping): the
     /// report's `DQN_punish` variant, which makes the agent value survival. Omitted: 0.
-    #[serde(default, skip_serializing_if = "is_zero")]
-    pub life_loss_penalty: f64,
+    life_loss_penalty: f64 = default(0.0);
     /// Environments stepped together; each step of the vector env counts `num_envs` steps.
-    pub num_envs: usize,
+    num_envs: usize = required, fixed;
     /// Threads for updates and acting, and for stepping the environments.
-    pub threads: usize,
+    threads: usize = required;
     /// Seeds the network, the environments (environment i gets `seed + i`) and the trainer's
     /// random streams.
-    pub seed: u64,
+    seed: u64 = required, fixed;
     /// Write a checkpoint every this many steps (the report: 500,000).
-    pub checkpoint_every: u64,
+    checkpoint_every: u64 = required;
     /// How many of the newest checkpoints stay resumable (older ones keep only their network
     /// and state): a resume falls back to an older one when the newest is damaged. Omitted: 2.
-    #[serde(default = "default_keep_checkpoints")]
-    pub keep_checkpoints: usize,
+    keep_checkpoints: usize = written(2);
     /// The best model is the one with the highest mean raw score over the last `best_window`
     /// games (fewer before that many have been played); 1 keeps the single best game, as the
     /// report does.
-    pub best_window: usize,
+    best_window: usize = required;
     /// Write a row of mean loss, mean Q and steps/s every this many updates.
-    pub log_every_updates: u64,
+    log_every_updates: u64 = required;
     /// Save the replay memory in every checkpoint, so that a resumed run is exact (the files are
     /// as large as the memory).
-    pub save_replay: bool,
+    save_replay: bool = required;
     /// Record one evaluation game of the current online network as an MP4 every `video_every`
     /// steps, into the run directory's `videos/step-<t>.mp4` (CleanRL's `--capture-video`).
     /// The game is `eval`'s: whole (all lives), ε = 0.05, on its own environment and
     /// generators, so recording changes nothing in the run. Atari environments only. Omitted:
     /// false.
-    #[serde(default)]
-    pub capture_video: bool,
+    capture_video: bool = written(false);
     /// Steps between two training videos: one each time the step count passes a multiple of
     /// it (none at step 0). The presets set a tenth of their `total_steps`, ten videos a run;
     /// omitted: 500,000, ten in the report's 5M steps. Set it lower for a shorter run, e.g.
     /// `total_steps / 10`.
-    #[serde(default = "default_video_every")]
-    pub video_every: u64,
+    video_every: u64 = written(DEFAULT_VIDEO_EVERY);
 }
 
 macro_rules! named_enum {
@@ -268,6 +234,14 @@ macro_rules! named_enum {
         impl fmt::Display for $name {
             fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
                 f.write_str(self.name())
+            }
+        }
+
+        impl KeyValue for $name {
+            const KIND: &'static str = "one of its names";
+            const CHOICES: Option<&'static [&'static str]> = Some($name::NAMES);
+            fn placeholder() -> Self {
+                [$($name::$variant),+][0]
             }
         }
     };
@@ -321,160 +295,48 @@ impl EnvPreset {
 
 /// The presets shipped in `configs/`, by name.
 pub const PRESETS: &[(&str, &str)] = &[
-    ("report-run1", include_str!("../../../configs/report-run1.toml")),
-    ("report-run2", include_str!("../../../configs/report-run2.toml")),
-    ("report-deepmind", include_str!("../../../configs/report-deepmind.toml")),
-    ("report-experimental", include_str!("../../../configs/report-experimental.toml")),
-    ("report-more-replay", include_str!("../../../configs/report-more-replay.toml")),
-    ("report-no-frame-selection", include_str!("../../../configs/report-no-frame-selection.toml")),
-    ("report-no-target", include_str!("../../../configs/report-no-target.toml")),
-    ("report-punish", include_str!("../../../configs/report-punish.toml")),
-    ("nature", include_str!("../../../configs/nature.toml")),
-    ("cleanrl", include_str!("../../../configs/cleanrl.toml")),
-    ("sb3-zoo", include_str!("../../../configs/sb3-zoo.toml")),
-    ("rainbow", include_str!("../../../configs/rainbow.toml")),
-    ("c51", include_str!("../../../configs/c51.toml")),
-    ("der", include_str!("../../../configs/der.toml")),
-    ("der-dopamine", include_str!("../../../configs/der-dopamine.toml")),
+    ("report-run1", include_str!("../../../../configs/report-run1.toml")),
+    ("report-run2", include_str!("../../../../configs/report-run2.toml")),
+    ("report-deepmind", include_str!("../../../../configs/report-deepmind.toml")),
+    ("report-experimental", include_str!("../../../../configs/report-experimental.toml")),
+    ("report-more-replay", include_str!("../../../../configs/report-more-replay.toml")),
+    (
+        "report-no-frame-selection",
+        include_str!("../../../../configs/report-no-frame-selection.toml"),
+    ),
+    ("report-no-target", include_str!("../../../../configs/report-no-target.toml")),
+    ("report-punish", include_str!("../../../../configs/report-punish.toml")),
+    ("nature", include_str!("../../../../configs/nature.toml")),
+    ("cleanrl", include_str!("../../../../configs/cleanrl.toml")),
+    ("sb3-zoo", include_str!("../../../../configs/sb3-zoo.toml")),
+    ("rainbow", include_str!("../../../../configs/rainbow.toml")),
+    ("c51", include_str!("../../../../configs/c51.toml")),
+    ("der", include_str!("../../../../configs/der.toml")),
+    ("der-dopamine", include_str!("../../../../configs/der-dopamine.toml")),
 ];
 
 /// The preset a plain `atari-dqn train` uses: the report's first full run.
 pub const DEFAULT_PRESET: &str = "report-run1";
 
-/// Keys that cannot change when a run is resumed, because the saved state depends on them.
-pub const FIXED_ON_RESUME: &[&str] = &[
-    "game",
-    "env_preset",
-    "frameskip",
-    "repeat_action_probability",
-    "max_num_frames_per_episode",
-    "mode",
-    "difficulty",
-    "fire_starts",
-    "num_envs",
-    "buffer_size",
-    "network",
-    "dueling",
-    "optimizer",
-    "seed",
-    "n_step",
-    "prioritized",
-    "distributional",
-    "atoms",
-    "v_min",
-    "v_max",
-    "noisy",
-    "replay_compression",
-];
-
-/// Every key, in the order of [`Config`]'s fields.
-pub fn keys() -> Vec<&'static str> {
-    KEY_NAMES.to_vec()
+/// The key named `name`.
+pub fn key(name: &str) -> Option<&'static Key> {
+    KEYS.iter().find(|k| k.name == name)
 }
 
-const KEY_NAMES: &[&str] = &[
-    "game",
-    "rom",
-    "rom_md5",
-    "env_preset",
-    "frameskip",
-    "repeat_action_probability",
-    "max_num_frames_per_episode",
-    "mode",
-    "difficulty",
-    "fire_starts",
-    "total_steps",
-    "buffer_size",
-    "learning_starts",
-    "train_frequency",
-    "batch_size",
-    "gamma",
-    "epsilon_start",
-    "epsilon_end",
-    "exploration_steps",
-    "exploration_fraction",
-    "target_update",
-    "learning_rate",
-    "optimizer",
-    "optimizer_eps",
-    "optimizer_decay",
-    "loss",
-    "double_dqn",
-    "dueling",
-    "network",
-    "max_grad_norm",
-    "n_step",
-    "prioritized",
-    "priority_alpha",
-    "priority_beta",
-    "priority_beta_end",
-    "priority_beta_steps",
-    "priority_eps",
-    "distributional",
-    "atoms",
-    "v_min",
-    "v_max",
-    "noisy",
-    "noisy_sigma0",
-    "exploration",
-    "temperature_start",
-    "temperature_end",
-    "temperature_steps",
-    "replay_compression",
-    "clip_rewards",
-    "life_loss_terminal",
-    "life_loss_penalty",
-    "num_envs",
-    "threads",
-    "seed",
-    "checkpoint_every",
-    "keep_checkpoints",
-    "best_window",
-    "log_every_updates",
-    "save_replay",
-    "capture_video",
-    "video_every",
-];
+/// Every key's name, in the order of [`Config`]'s fields.
+pub fn keys() -> Vec<&'static str> {
+    KEYS.iter().map(|k| k.name).collect()
+}
 
-/// Keys that may be left out (meaning the default the field's doc names); `none` removes them.
-const OPTIONAL_KEYS: &[&str] = &[
-    "rom",
-    "rom_md5",
-    "frameskip",
-    "repeat_action_probability",
-    "max_num_frames_per_episode",
-    "mode",
-    "difficulty",
-    "exploration_steps",
-    "exploration_fraction",
-    "optimizer_eps",
-    "optimizer_decay",
-    "max_grad_norm",
-    "life_loss_penalty",
-    "exploration",
-    "temperature_steps",
-    "priority_beta_steps",
-];
+/// The keys a resume cannot change, because the saved state depends on them.
+pub fn fixed_on_resume() -> Vec<&'static str> {
+    KEYS.iter().filter(|k| k.fixed_on_resume).map(|k| k.name).collect()
+}
 
-/// The keys that hold a float and may be absent from a table (optional, or omitted at their
-/// default): an integer given for one is read as a float.
-const OPTIONAL_FLOAT_KEYS: &[&str] = &[
-    "priority_alpha",
-    "priority_beta",
-    "priority_beta_end",
-    "priority_eps",
-    "v_min",
-    "v_max",
-    "noisy_sigma0",
-    "temperature_start",
-    "temperature_end",
-    "repeat_action_probability",
-    "exploration_fraction",
-    "optimizer_eps",
-    "optimizer_decay",
-    "max_grad_norm",
-    "life_loss_penalty",
-];
+/// The key list `train --help` shows.
+pub fn keys_help() -> String {
+    keys::help(KEYS)
+}
 
 /// Keys of which a configuration holds exactly one: giving one replaces the other.
 const ALTERNATIVES: &[(&str, &str)] = &[("exploration_steps", "exploration_fraction")];
@@ -490,75 +352,6 @@ fn drop_alternative(table: &mut toml::Table, key: &str) {
     }
 }
 
-/// Keys that configurations written before them lack, read as their default.
-const DEFAULTED_KEYS: &[&str] = &[
-    "keep_checkpoints",
-    "capture_video",
-    "video_every",
-    "n_step",
-    "prioritized",
-    "priority_alpha",
-    "priority_beta",
-    "priority_beta_end",
-    "priority_eps",
-    "distributional",
-    "atoms",
-    "v_min",
-    "v_max",
-    "noisy",
-    "noisy_sigma0",
-    "temperature_start",
-    "temperature_end",
-    "replay_compression",
-];
-
-thread_local! {
-    /// Set while [`Config::to_toml_complete`] writes: keys at their default are written too.
-    static WRITE_DEFAULTS: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-/// Whether serde leaves out a key whose value is its default (`at_default`): always, except
-/// while [`Config::to_toml_complete`] writes.
-fn skipped_at_default(at_default: bool) -> bool {
-    at_default && !WRITE_DEFAULTS.get()
-}
-
-/// Defaults of the keys added with Rainbow's components: a function giving the value (serde's
-/// `default`) and one telling whether a value is it (so that a config at the default writes
-/// as it did before the key existed).
-macro_rules! defaults {
-    ($($t:ty: $get:ident, $is:ident = $v:expr;)+) => {$(
-        fn $get() -> $t {
-            $v
-        }
-        fn $is(x: &$t) -> bool {
-            skipped_at_default(*x == $v)
-        }
-    )+};
-}
-
-defaults! {
-    usize: default_n_step, is_default_n_step = 1;
-    f64: default_priority_alpha, is_default_priority_alpha = 0.5;
-    f64: default_priority_beta, is_default_priority_beta = 0.4;
-    f64: default_priority_beta_end, is_default_priority_beta_end = 1.0;
-    f64: default_priority_eps, is_default_priority_eps = 1e-6;
-    usize: default_atoms, is_default_atoms = 51;
-    f64: default_v_min, is_default_v_min = -10.0;
-    f64: default_v_max, is_default_v_max = 10.0;
-    f64: default_noisy_sigma0, is_default_noisy_sigma0 = 0.5;
-    f64: default_temperature_start, is_default_temperature_start = 1.0;
-    f64: default_temperature_end, is_default_temperature_end = 0.01;
-}
-
-fn is_false(x: &bool) -> bool {
-    skipped_at_default(!*x)
-}
-
-defaults! {
-    ReplayCompression: default_compression, is_default_compression = ReplayCompression::None;
-}
-
 /// The largest configuration file read (`--config`, a run's `config.toml`): 1 MiB, some
 /// thousand times a full one.
 pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
@@ -568,16 +361,8 @@ pub const MAX_N_STEP: usize = 1_000;
 /// The largest `atoms`.
 pub const MAX_ATOMS: usize = 1_001;
 
-fn default_keep_checkpoints() -> usize {
-    2
-}
-
 /// `video_every` when omitted: ten videos in the 5M steps of the report's runs.
 pub const DEFAULT_VIDEO_EVERY: u64 = 500_000;
-
-fn default_video_every() -> u64 {
-    DEFAULT_VIDEO_EVERY
-}
 
 /// The largest replay memory, minibatch and vector env accepted: far beyond any published
 /// setting (1M transitions, 32 to 512 per batch, 256 environments), and small enough that the
@@ -587,23 +372,6 @@ const MAX_BATCH_SIZE: usize = 65_536;
 const MAX_NUM_ENVS: usize = 4_096;
 /// Every FIRE start is a whole agent step; the report draws 1 to 30.
 pub const MAX_FIRE_STARTS: u32 = 1_000;
-
-fn is_zero(x: &f64) -> bool {
-    skipped_at_default(*x == 0.0)
-}
-
-/// Which values an enumerated key takes, for error messages.
-fn choices(key: &str) -> Option<&'static [&'static str]> {
-    match key {
-        "env_preset" => Some(EnvPreset::NAMES),
-        "optimizer" => Some(OptimizerKind::NAMES),
-        "loss" => Some(LossKind::NAMES),
-        "network" => Some(NetworkKind::NAMES),
-        "exploration" => Some(Exploration::NAMES),
-        "replay_compression" => Some(ReplayCompression::NAMES),
-        _ => None,
-    }
-}
 
 fn config_err(msg: impl Into<String>) -> DqnError {
     DqnError::Config(msg.into())
@@ -630,19 +398,18 @@ impl Config {
     }
 
     fn from_table(table: toml::Table) -> Result<Config, DqnError> {
-        if let Some(k) = table.keys().find(|k| !KEY_NAMES.contains(&k.as_str())) {
+        if let Some(k) = table.keys().find(|k| key(k).is_none()) {
             return Err(unknown_key(k));
         }
-        if let Some(k) = KEY_NAMES.iter().find(|k| {
-            !OPTIONAL_KEYS.contains(k) && !DEFAULTED_KEYS.contains(k) && !table.contains_key(**k)
-        }) {
-            return Err(config_err(format!("key `{k}` is missing")));
+        if let Some(k) = KEYS.iter().find(|k| !k.may_be_left_out() && !table.contains_key(k.name)) {
+            return Err(config_err(format!("key `{}` is missing", k.name)));
         }
-        for (key, value) in &table {
-            if let (Some(valid), toml::Value::String(s)) = (choices(key), value) {
+        for (name, value) in &table {
+            let choices = key(name).and_then(|k| k.choices);
+            if let (Some(valid), toml::Value::String(s)) = (choices, value) {
                 if !valid.contains(&s.as_str()) {
                     return Err(config_err(format!(
-                        "`{key}` cannot be `{s}`; valid values: {}",
+                        "`{name}` cannot be `{s}`; valid values: {}",
                         valid.join(", ")
                     )));
                 }
@@ -662,9 +429,16 @@ impl Config {
         Ok(config)
     }
 
-    /// The configuration as TOML, one key per line in the struct's order.
+    /// The configuration as TOML, one key per line in the struct's order; unset optional keys
+    /// are left out, and so are the keys that are written only when they differ from their
+    /// default ([`Presence::Default`]) and do not.
     pub fn to_toml(&self) -> String {
-        toml::to_string(self).expect("a config is plain data")
+        let sparse = self.table();
+        self.to_toml_complete()
+            .lines()
+            .filter(|line| line.split_once(" = ").is_some_and(|(k, _)| sparse.contains_key(k)))
+            .map(|line| format!("{line}\n"))
+            .collect()
     }
 
     /// [`Config::to_toml`] with every key that has a value, those at their default included
@@ -672,10 +446,7 @@ impl Config {
     /// those keys existed): what `--print-config` shows. Only unset optional keys stay out,
     /// TOML having no value for "unset". It reads back as the same configuration.
     pub fn to_toml_complete(&self) -> String {
-        WRITE_DEFAULTS.set(true);
-        let text = toml::to_string(self);
-        WRITE_DEFAULTS.set(false);
-        text.expect("a config is plain data")
+        toml::to_string(self).expect("a config is plain data")
     }
 
     /// Overlays the keys of a (possibly partial) TOML document.
@@ -701,10 +472,10 @@ impl Config {
                 config_err(format!("override `{item}` is not of the form key=value"))
             })?;
             let (key, value) = (key.trim(), value.trim());
-            if !KEY_NAMES.contains(&key) {
+            let Some(spec) = self::key(key) else {
                 return Err(unknown_key(key));
-            }
-            if value == "none" && OPTIONAL_KEYS.contains(&key) {
+            };
+            if value == "none" && spec.may_be_left_out() {
                 table.remove(key);
                 continue;
             }
@@ -715,9 +486,7 @@ impl Config {
                 (Some(toml::Value::Float(_)), toml::Value::Integer(i)) => {
                     toml::Value::Float(i as f64)
                 }
-                (None, toml::Value::Integer(i)) if OPTIONAL_FLOAT_KEYS.contains(&key) => {
-                    toml::Value::Float(i as f64)
-                }
+                (None, toml::Value::Integer(i)) if spec.float => toml::Value::Float(i as f64),
                 (_, v) => v,
             };
             table.insert(key.to_string(), parsed);
@@ -726,27 +495,35 @@ impl Config {
         Ok(())
     }
 
+    /// The keys [`Config::to_toml`] writes, with their values.
     fn table(&self) -> toml::Table {
-        toml::Table::try_from(self).expect("a config is plain data")
+        let mut table = toml::Table::try_from(self).expect("a config is plain data");
+        let omitted = toml::Table::try_from(Config::omitted()).expect("plain data");
+        for k in KEYS.iter().filter(|k| k.presence == (Presence::Default { written: false })) {
+            if table.get(k.name) == omitted.get(k.name) {
+                table.remove(k.name);
+            }
+        }
+        table
     }
 
-    /// The keys fixed for a run ([`FIXED_ON_RESUME`]) with their values, as TOML: what a
+    /// The keys fixed for a run ([`fixed_on_resume`]) with their values, as TOML: what a
     /// checkpoint keeps, under its checksum, so that a changed `config.toml` (which is outside
     /// the checksums, since `--set total_steps` rewrites it) is found at the resume.
     pub fn fixed_keys_toml(&self) -> String {
         let mut table = self.table();
-        table.retain(|k, _| FIXED_ON_RESUME.contains(&k));
+        table.retain(|k, _| key(k).is_some_and(|k| k.fixed_on_resume));
         toml::to_string(&table).expect("plain values")
     }
 
-    /// The keys of [`FIXED_ON_RESUME`] whose values differ between this config and a
+    /// The keys of [`fixed_on_resume`] whose values differ between this config and a
     /// [`Config::fixed_keys_toml`] text, with (this, that) value; every key when the text is
     /// not such TOML.
     pub fn fixed_key_differences(&self, recorded: &str) -> BTreeMap<String, (String, String)> {
         let ours: toml::Table = toml::from_str(&self.fixed_keys_toml()).expect("our own TOML");
         let theirs: toml::Table = toml::from_str(recorded).unwrap_or_default();
         let show = |v: Option<&toml::Value>| v.map_or("(default)".into(), |v| v.to_string());
-        FIXED_ON_RESUME
+        fixed_on_resume()
             .iter()
             .filter(|k| ours.get(**k) != theirs.get(**k))
             .map(|k| (k.to_string(), (show(ours.get(*k)), show(theirs.get(*k)))))
@@ -756,10 +533,10 @@ impl Config {
     /// The keys whose values differ between `self` and `other`, with both values.
     pub fn differences(&self, other: &Config) -> BTreeMap<String, (String, String)> {
         let (a, b) = (self.table(), other.table());
-        KEY_NAMES
-            .iter()
+        KEYS.iter()
+            .map(|k| k.name)
             .filter_map(|k| {
-                let (x, y) = (a.get(*k), b.get(*k));
+                let (x, y) = (a.get(k), b.get(k));
                 (x != y).then(|| {
                     let show =
                         |v: Option<&toml::Value>| v.map_or("(default)".into(), |v| v.to_string());
@@ -768,428 +545,6 @@ impl Config {
             })
             .collect()
     }
-
-    /// Checks ranges and combinations, with a message saying which key to change.
-    pub fn validate(&self) -> Result<(), DqnError> {
-        let positive = [
-            ("total_steps", self.total_steps),
-            ("train_frequency", self.train_frequency),
-            ("target_update", self.target_update),
-            ("checkpoint_every", self.checkpoint_every),
-            ("keep_checkpoints", self.keep_checkpoints as u64),
-            ("log_every_updates", self.log_every_updates),
-            ("buffer_size", self.buffer_size as u64),
-            ("batch_size", self.batch_size as u64),
-            ("num_envs", self.num_envs as u64),
-            ("threads", self.threads as u64),
-            ("best_window", self.best_window as u64),
-            ("video_every", self.video_every),
-        ];
-        if let Some((k, _)) = positive.iter().find(|(_, v)| *v == 0) {
-            return Err(config_err(format!("`{k}` must be at least 1")));
-        }
-        if !(0.0..=1.0).contains(&self.gamma) {
-            return Err(config_err(format!("`gamma` must be in [0, 1], got {}", self.gamma)));
-        }
-        for (k, v) in [("epsilon_start", self.epsilon_start), ("epsilon_end", self.epsilon_end)] {
-            if !(0.0..=1.0).contains(&v) {
-                return Err(config_err(format!("`{k}` must be in [0, 1], got {v}")));
-            }
-        }
-        match (self.exploration_steps, self.exploration_fraction) {
-            (Some(_), Some(_)) => {
-                return Err(config_err(
-                    "`exploration_steps` and `exploration_fraction` are both set; keep one",
-                ))
-            }
-            (None, None) => {
-                return Err(config_err(
-                    "set `exploration_steps` (steps) or `exploration_fraction` (of total_steps)",
-                ))
-            }
-            (None, Some(f)) if !(f.is_finite() && f >= 0.0) => {
-                return Err(config_err(format!(
-                    "`exploration_fraction` must be 0 or more, got {f}"
-                )))
-            }
-            _ => {}
-        }
-        if self.epsilon_end > self.epsilon_start {
-            return Err(config_err("`epsilon_end` must not exceed `epsilon_start`"));
-        }
-        if !(self.learning_rate > 0.0 && self.learning_rate.is_finite()) {
-            return Err(config_err(format!(
-                "`learning_rate` must be positive, got {}",
-                self.learning_rate
-            )));
-        }
-        for (k, v) in [
-            ("optimizer_eps", self.optimizer_eps),
-            ("optimizer_decay", self.optimizer_decay),
-            ("max_grad_norm", self.max_grad_norm),
-        ] {
-            if let Some(v) = v {
-                if !(v > 0.0 && v.is_finite()) {
-                    return Err(config_err(format!("`{k}` must be positive, got {v}")));
-                }
-            }
-        }
-        if !(self.life_loss_penalty >= 0.0 && self.life_loss_penalty.is_finite()) {
-            return Err(config_err(format!(
-                "`life_loss_penalty` is subtracted on a lost life and must be 0 or more, got {}",
-                self.life_loss_penalty
-            )));
-        }
-        if let Some(d) = self.optimizer_decay {
-            if d >= 1.0 {
-                return Err(config_err(format!("`optimizer_decay` must be below 1, got {d}")));
-            }
-        }
-        if self.threads > qnet::MAX_THREADS {
-            return Err(config_err(format!(
-                "`threads` must be at most {}, got {}",
-                qnet::MAX_THREADS,
-                self.threads
-            )));
-        }
-        for (k, v, max) in [
-            ("buffer_size", self.buffer_size, MAX_BUFFER_SIZE),
-            ("batch_size", self.batch_size, MAX_BATCH_SIZE),
-            ("num_envs", self.num_envs, MAX_NUM_ENVS),
-        ] {
-            if v > max {
-                return Err(config_err(format!("`{k}` must be at most {max}, got {v}")));
-            }
-        }
-        if self.fire_starts > MAX_FIRE_STARTS {
-            return Err(config_err(format!(
-                "`fire_starts` must be at most {MAX_FIRE_STARTS} (the report uses 30), got {}",
-                self.fire_starts
-            )));
-        }
-        if self.batch_size > self.buffer_size {
-            return Err(config_err(format!(
-                "`batch_size` ({}) cannot exceed `buffer_size` ({}): a minibatch is drawn from \
-                 the replay memory",
-                self.batch_size, self.buffer_size
-            )));
-        }
-        // The first update is at the first multiple of train_frequency past learning_starts.
-        let first_update = (self.learning_starts / self.train_frequency)
-            .checked_add(1)
-            .and_then(|k| k.checked_mul(self.train_frequency));
-        if first_update.is_none_or(|s| s >= self.total_steps) {
-            return Err(config_err(format!(
-                "with learning_starts = {}, train_frequency = {} and total_steps = {} the run \
-                 makes no update at all (yet would save a \"best\" model); lower \
-                 learning_starts or raise total_steps",
-                self.learning_starts, self.train_frequency, self.total_steps
-            )));
-        }
-        if self.rom.is_some() != self.rom_md5.is_some() {
-            return Err(config_err("`rom` and `rom_md5` are set together or not at all"));
-        }
-        if self.buffer_size < self.num_envs {
-            return Err(config_err(format!(
-                "`buffer_size` ({}) must be at least `num_envs` ({}): each environment gets \
-                 buffer_size / num_envs transitions",
-                self.buffer_size, self.num_envs
-            )));
-        }
-        if self.fire_starts > 0 && !self.env_preset.atari().is_some_and(|p| p.is_report()) {
-            return Err(config_err(format!(
-                "`fire_starts` is the report's loop and needs env_preset = \"report\" or \
-                 \"report-no-frame-selection\" (got \"{}\"); set fire_starts = 0",
-                self.env_preset
-            )));
-        }
-        if let Some(Err(reason)) = self.frameskip.map(Frameskip::check) {
-            return Err(config_err(format!("`frameskip`: {reason}")));
-        }
-        if let Some(p) = self.repeat_action_probability.filter(|p| !(0.0..=1.0).contains(p)) {
-            return Err(config_err(format!(
-                "`repeat_action_probability` is a probability, in [0, 1]; got {p}"
-            )));
-        }
-        if self.max_num_frames_per_episode == Some(0) {
-            return Err(config_err(
-                "`max_num_frames_per_episode` must be at least 1 (ale-py's ids use 108000)",
-            ));
-        }
-        let frameskip = self.frameskip.filter(|f| *f != Frameskip::Fixed(1));
-        if let (EnvPreset::Gymnasium, Some(f)) = (self.env_preset, frameskip) {
-            return Err(config_err(format!(
-                "env_preset = \"gymnasium\" skips frames in AtariPreprocessing (4 per step) and \
-                 needs a base env with frameskip 1, as Gymnasium does (a NoFrameskip id); got \
-                 frameskip = {f}"
-            )));
-        }
-        let base_keys = [
-            ("frameskip", self.frameskip.is_some()),
-            ("repeat_action_probability", self.repeat_action_probability.is_some()),
-            ("max_num_frames_per_episode", self.max_num_frames_per_episode.is_some()),
-            ("mode", self.mode.is_some()),
-            ("difficulty", self.difficulty.is_some()),
-        ];
-        if let (EnvPreset::Catch, Some((k, _))) =
-            (self.env_preset, base_keys.iter().find(|(_, set)| *set))
-        {
-            return Err(config_err(format!(
-                "`{k}` is a setting of the Atari base env; the catch environment has none"
-            )));
-        }
-        if self.env_preset == EnvPreset::Catch && self.capture_video {
-            return Err(config_err(
-                "`capture_video` records games of an Atari environment, and the catch \
-                 environment has no screen to record; set capture_video = false",
-            ));
-        }
-        self.validate_rainbow()?;
-        if self.env_preset == EnvPreset::Catch && self.network == NetworkKind::Nature {
-            return Err(config_err(
-                "the catch environment's 2x20x10 images are too small for the nature network; \
-                 set network = \"tiny\"",
-            ));
-        }
-        Ok(())
-    }
-
-    /// Checks the keys of Rainbow's components.
-    fn validate_rainbow(&self) -> Result<(), DqnError> {
-        if !(1..=MAX_N_STEP).contains(&self.n_step) {
-            return Err(config_err(format!(
-                "`n_step` must be in 1..={MAX_N_STEP} (1 is DQN's one-step target, Rainbow uses 3), \
-                 got {}",
-                self.n_step
-            )));
-        }
-        if !(self.priority_alpha >= 0.0 && self.priority_alpha.is_finite()) {
-            return Err(config_err(format!(
-                "`priority_alpha` must be 0 or more (0 samples uniformly), got {}",
-                self.priority_alpha
-            )));
-        }
-        if !(0.0..=1.0).contains(&self.priority_beta) {
-            return Err(config_err(format!(
-                "`priority_beta` is the importance-sampling exponent at step 0, in [0, 1]; got {}",
-                self.priority_beta
-            )));
-        }
-        if !(0.0..=1.0).contains(&self.priority_beta_end) {
-            return Err(config_err(format!(
-                "`priority_beta_end` is the importance-sampling exponent at the end of its \
-                 schedule, in [0, 1]; got {}",
-                self.priority_beta_end
-            )));
-        }
-        if self.priority_beta_steps == Some(0) {
-            return Err(config_err("`priority_beta_steps` must be at least 1"));
-        }
-        if !(self.priority_eps > 0.0 && self.priority_eps.is_finite()) {
-            return Err(config_err(format!(
-                "`priority_eps` must be positive (it keeps every priority above zero), got {}",
-                self.priority_eps
-            )));
-        }
-        if !(2..=MAX_ATOMS).contains(&self.atoms) {
-            return Err(config_err(format!(
-                "`atoms` must be in 2..={MAX_ATOMS} (C51 uses 51), got {}",
-                self.atoms
-            )));
-        }
-        if !(self.v_min.is_finite() && self.v_max.is_finite() && self.v_min < self.v_max) {
-            return Err(config_err(format!(
-                "the support [v_min, v_max] = [{}, {}] must be finite with v_min < v_max (C51: \
-                 -10 and 10)",
-                self.v_min, self.v_max
-            )));
-        }
-        if !(self.noisy_sigma0 > 0.0 && self.noisy_sigma0.is_finite()) {
-            return Err(config_err(format!(
-                "`noisy_sigma0` must be positive (Fortunato et al. use 0.5), got {}",
-                self.noisy_sigma0
-            )));
-        }
-        if self.exploration == Some(Exploration::Noisy) && !self.noisy {
-            return Err(config_err(
-                "exploration = \"noisy\" explores with the noise of a noisy network; set noisy = \
-                 true, or choose exploration = \"epsilon\" or \"boltzmann\"",
-            ));
-        }
-        for (k, v) in [
-            ("temperature_start", self.temperature_start),
-            ("temperature_end", self.temperature_end),
-        ] {
-            if !(v > 0.0 && v.is_finite()) {
-                return Err(config_err(format!("`{k}` must be positive, got {v}")));
-            }
-        }
-        if self.temperature_end > self.temperature_start {
-            return Err(config_err("`temperature_end` must not exceed `temperature_start`"));
-        }
-        Ok(())
-    }
-
-    /// How actions are explored: `exploration`, or when it is omitted `noisy` for a noisy
-    /// network and `epsilon` otherwise.
-    pub fn exploration(&self) -> Exploration {
-        self.exploration.unwrap_or(if self.noisy {
-            Exploration::Noisy
-        } else {
-            Exploration::Epsilon
-        })
-    }
-
-    /// The probability of a random action at step `t`: ε of the schedule under ε-greedy
-    /// exploration, 0 under noisy or Boltzmann exploration (which draw no uniform actions).
-    /// This is what the logs' `epsilon` column shows.
-    pub fn acting_epsilon(&self, t: u64) -> f64 {
-        match self.exploration() {
-            Exploration::Epsilon => self.epsilon(t),
-            Exploration::Boltzmann | Exploration::Noisy => 0.0,
-        }
-    }
-
-    /// Boltzmann exploration's temperature at step `t`: linear from `temperature_start` to
-    /// `temperature_end` over `temperature_steps` (or the ε schedule's span).
-    pub fn temperature(&self, t: u64) -> f64 {
-        let span = self.temperature_steps.map_or_else(|| self.exploration_span(), |s| s as f64);
-        linear_decay(self.temperature_start, self.temperature_end, span, t)
-    }
-
-    /// The replay memory's settings: `n_step` returns discounted by `gamma`, priorities with
-    /// `priority_alpha` and `priority_eps` when `prioritized`, and `replay_compression`.
-    pub fn replay_options(&self) -> crate::replay::ReplayOptions {
-        use crate::replay::{Compression, PriorityOptions, ReplayOptions};
-        ReplayOptions {
-            n_step: self.n_step,
-            gamma: self.gamma,
-            priority: self
-                .prioritized
-                .then_some(PriorityOptions { alpha: self.priority_alpha, eps: self.priority_eps }),
-            compression: match self.replay_compression {
-                ReplayCompression::None => Compression::None,
-                ReplayCompression::Lz4 => Compression::Lz4,
-            },
-        }
-    }
-
-    /// β of prioritized replay at step `t`: `priority_beta` at step 0, moving linearly to
-    /// `priority_beta_end` (1 unless set) at `priority_beta_steps` (omitted: `total_steps`;
-    /// Schaul et al. 2016, Rainbow).
-    pub fn priority_beta_at(&self, t: u64) -> f64 {
-        let span = self.priority_beta_steps.unwrap_or(self.total_steps).max(1);
-        let progress = (t as f64 / span as f64).min(1.0);
-        self.priority_beta + (self.priority_beta_end - self.priority_beta) * progress
-    }
-
-    /// Settings that are valid but probably not what was meant, each with its consequence.
-    pub fn warnings(&self) -> Vec<String> {
-        let mut out = Vec::new();
-        if self.exploration_span() > self.total_steps as f64 {
-            out.push(format!(
-                "the exploration ({} steps) is longer than total_steps ({}): epsilon ends the run \
-                 at {:.3}, not at epsilon_end = {}",
-                self.exploration_span(),
-                self.total_steps,
-                self.epsilon(self.total_steps),
-                self.epsilon_end
-            ));
-        }
-        if self.distributional && self.loss != LossKind::Huber {
-            out.push(format!(
-                "loss = \"{}\" does not apply: the distributional network learns with its \
-                 cross-entropy",
-                self.loss
-            ));
-        }
-        if self.noisy && self.exploration() == Exploration::Epsilon && self.epsilon_start > 0.1 {
-            out.push(format!(
-                "noisy = true explores with its noise, yet exploration = \"epsilon\" also starts \
-                 at epsilon_start = {}; Rainbow uses exploration = \"noisy\" (or a tiny epsilon)",
-                self.epsilon_start
-            ));
-        }
-        if self.capture_video && self.video_every > self.total_steps {
-            out.push(format!(
-                "capture_video is on, but video_every ({}) is more than total_steps ({}): the \
-                 run records no video; set video_every lower, e.g. {}",
-                self.video_every,
-                self.total_steps,
-                (self.total_steps / 10).max(1)
-            ));
-        }
-        out
-    }
-
-    /// The base env of the run: its preset's ([`atari_env::EnvPreset::base_config`]) with
-    /// `frameskip`, `repeat_action_probability`, `max_num_frames_per_episode`, `mode` and
-    /// `difficulty` where they are set; `None` for the catch environment.
-    pub fn base_env(&self) -> Option<AtariConfig> {
-        let mut base = self.env_preset.atari()?.base_config();
-        if let Some(f) = self.frameskip {
-            base.frameskip = f;
-        }
-        if let Some(p) = self.repeat_action_probability {
-            base.repeat_action_probability = p as f32;
-        }
-        if let Some(n) = self.max_num_frames_per_episode {
-            base.max_num_frames_per_episode = Some(n);
-        }
-        base.mode = self.mode;
-        base.difficulty = self.difficulty;
-        Some(base)
-    }
-
-    /// The optimizer with its hyperparameters.
-    pub fn optimizer_config(&self) -> qnet::OptimizerConfig {
-        let lr = self.learning_rate;
-        match self.optimizer {
-            OptimizerKind::Adam => qnet::OptimizerConfig::Adam {
-                lr,
-                beta1: 0.9,
-                beta2: 0.999,
-                eps: self.optimizer_eps.unwrap_or(1e-8),
-            },
-            OptimizerKind::RmsProp => qnet::OptimizerConfig::RmsProp {
-                lr,
-                alpha: self.optimizer_decay.unwrap_or(0.99),
-                eps: self.optimizer_eps.unwrap_or(1e-8),
-                momentum: 0.0,
-                centered: false,
-            },
-            OptimizerKind::DeepMindRmsProp => qnet::OptimizerConfig::DeepMindRmsProp {
-                lr,
-                decay: self.optimizer_decay.unwrap_or(0.95),
-                min_squared_gradient: self.optimizer_eps.unwrap_or(0.01),
-            },
-        }
-    }
-
-    /// The steps ε decays over: `exploration_steps`, or `exploration_fraction * total_steps`
-    /// (a float, as CleanRL passes it to `linear_schedule`).
-    pub fn exploration_span(&self) -> f64 {
-        match (self.exploration_steps, self.exploration_fraction) {
-            (_, Some(f)) => f * self.total_steps as f64,
-            (Some(s), None) => s as f64,
-            (None, None) => 0.0,
-        }
-    }
-
-    /// ε at step `t`: CleanRL's `linear_schedule`, the report's formula.
-    pub fn epsilon(&self, t: u64) -> f64 {
-        linear_decay(self.epsilon_start, self.epsilon_end, self.exploration_span(), t)
-    }
-}
-
-/// CleanRL's `linear_schedule`: from `start` at step 0 down to `end` after `span` steps, then
-/// `end` (at once when `span` is 0).
-fn linear_decay(start: f64, end: f64, span: f64, t: u64) -> f64 {
-    if span <= 0.0 {
-        return end;
-    }
-    let slope = (end - start) / span;
-    (slope * t as f64 + start).max(end)
 }
 
 /// `frameskip` in TOML: an integer for a fixed count, `"low..high"` for a drawn one.
@@ -1273,7 +628,7 @@ pub fn keys_of(text: &str) -> Vec<String> {
 }
 
 fn unknown_key(key: &str) -> DqnError {
-    config_err(format!("unknown key `{key}`; valid keys: {}", KEY_NAMES.join(", ")))
+    config_err(format!("unknown key `{key}`; valid keys: {}", keys().join(", ")))
 }
 
 fn parse_value(value: &str) -> toml::Value {
@@ -1562,6 +917,104 @@ mod tests {
     /// The keys of Rainbow's components: left out of a config at their defaults (so that DQN
     /// configs read and write as before), read back when set, refused when out of range, and
     /// their schedules.
+    /// The declaration is the one list: the struct's fields, the table and the help agree,
+    /// and the keys a resume cannot change are these (the saved state depends on them).
+    #[test]
+    fn every_key_is_declared_once_and_the_lists_follow() {
+        // A full configuration writes every key, in the declaration's order.
+        let mut full = Config::preset("rainbow").unwrap();
+        full.apply_overrides(&["rom=x.bin", "rom_md5=00", "frameskip=4", "mode=0"]).unwrap();
+        full.apply_overrides(&["difficulty=0", "repeat_action_probability=0"]).unwrap();
+        full.apply_overrides(&["max_num_frames_per_episode=9", "optimizer_decay=0.9"]).unwrap();
+        full.apply_overrides(&["max_grad_norm=1", "priority_beta_steps=9"]).unwrap();
+        full.apply_overrides(&["temperature_steps=9", "exploration_fraction=0.1"]).unwrap();
+        let written: Vec<&str> = full
+            .to_toml_complete()
+            .lines()
+            .map(|l| l.split_once(" = ").expect("key = value").0.to_string())
+            .map(|k| key(&k).expect("a declared key").name)
+            .collect();
+        let mut all = keys();
+        all.retain(|k| *k != "exploration_steps");
+        assert_eq!(written, all);
+        assert_eq!(
+            fixed_on_resume(),
+            [
+                "game",
+                "env_preset",
+                "frameskip",
+                "repeat_action_probability",
+                "max_num_frames_per_episode",
+                "mode",
+                "difficulty",
+                "fire_starts",
+                "buffer_size",
+                "optimizer",
+                "dueling",
+                "network",
+                "n_step",
+                "prioritized",
+                "distributional",
+                "atoms",
+                "v_min",
+                "v_max",
+                "noisy",
+                "replay_compression",
+                "num_envs",
+                "seed",
+            ]
+        );
+        let help = keys_help();
+        for k in KEYS {
+            assert!(help.contains(&format!("\n  {} (", k.name)), "{} not in the help", k.name);
+            assert!(!k.summary().is_empty() && !k.summary().contains('\n'), "{}", k.name);
+        }
+        assert!(help.contains("  optimizer (adam | rmsprop | deepmind_rmsprop; fixed on resume)"));
+        assert!(help.contains("  learning_rate (a number)\n      The optimizer's learning rate"));
+        assert!(help.contains("  max_grad_norm (a number; optional)"), "{help}");
+        assert!(help.contains("  n_step (an integer; has a default; fixed on resume)"));
+        let floats: Vec<&str> = KEYS.iter().filter(|k| k.float).map(|k| k.name).collect();
+        assert!(floats.contains(&"v_min") && floats.contains(&"exploration_fraction"));
+        assert!(!floats.contains(&"atoms") && !floats.contains(&"seed"));
+    }
+
+    /// `none` unsets an optional key and puts a defaulted key back at its default; an integer
+    /// is read as a float for every float key, set or not.
+    #[test]
+    fn none_unsets_and_integers_fill_float_keys() {
+        let mut c = Config::preset("der").unwrap();
+        assert_eq!((c.n_step, c.noisy_sigma0), (20, 0.1));
+        c.apply_overrides(&["n_step=none", "noisy_sigma0=none", "max_grad_norm=3"]).unwrap();
+        assert_eq!((c.n_step, c.noisy_sigma0, c.max_grad_norm), (1, 0.5, Some(3.0)));
+        c.apply_overrides(&["life_loss_penalty=2", "v_max=20", "optimizer_decay=none"]).unwrap();
+        assert_eq!((c.life_loss_penalty, c.v_max, c.optimizer_decay), (2.0, 20.0, None));
+        let e = c.apply_overrides(&["seed=none"]).unwrap_err().to_string();
+        assert!(e.contains("seed"), "a required key has no `none`: {e}");
+    }
+
+    /// The `config.toml` of runs made by earlier versions reads back and writes out the same
+    /// text: the declaration changed nothing in what a run records.
+    #[test]
+    fn recorded_configs_write_out_unchanged() {
+        let results = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../results");
+        let mut seen = 0;
+        let mut dirs = vec![results];
+        while let Some(dir) = dirs.pop() {
+            for entry in std::fs::read_dir(&dir).unwrap() {
+                let path = entry.unwrap().path();
+                if path.is_dir() {
+                    dirs.push(path);
+                } else if path.file_name().is_some_and(|n| n == "config.toml") {
+                    let text = std::fs::read_to_string(&path).unwrap();
+                    let c = Config::from_toml(&text).unwrap();
+                    assert_eq!(c.to_toml(), text, "{}", path.display());
+                    seen += 1;
+                }
+            }
+        }
+        assert!(seen >= 3, "only {seen} recorded configs");
+    }
+
     #[test]
     fn rainbow_keys_default_to_dqn_and_are_checked() {
         let run1 = Config::preset("report-run1").unwrap();
