@@ -19,9 +19,7 @@ fn traces_dir() -> PathBuf {
 }
 
 fn load(path: &Path) -> Trace {
-    let z = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let raw = miniz_oxide::inflate::decompress_to_vec_zlib(&z).expect("a zlib stream");
-    let text = String::from_utf8(raw).expect("UTF-8");
+    let text = test_support::read_fixture_text(path);
     let (head, body) = text.split_once('\n').expect("a header line");
     let name = path.file_name().unwrap().to_str().unwrap().trim_end_matches(".trace.z").to_string();
     Trace { name, header: serde_json::from_str(head).expect("a JSON header"), body: body.into() }
@@ -41,11 +39,7 @@ fn ids(v: &serde_json::Value) -> Vec<u32> {
     v.as_array().expect("a list").iter().map(|x| x.as_u64().unwrap() as u32).collect()
 }
 
-fn rom(id: &str) -> atari_roms::Rom {
-    atari_roms::RomDir::default_location()
-        .load_or_install(id, |msg| eprintln!("{msg}"))
-        .unwrap_or_else(|e| panic!("cannot get the {id} ROM: {e}"))
-}
+use test_support::rom;
 
 /// CRC-32 of `bytes`, low 16 bits (what the traces keep).
 fn hash16(bytes: &[u8]) -> u32 {

@@ -5,11 +5,7 @@
 use ale::trace::frame_line;
 use ale::{Ale, AleSettings, ALL_ACTIONS};
 
-fn rom(id: &str) -> atari_roms::Rom {
-    atari_roms::RomDir::default_location()
-        .load_or_install(id, |msg| eprintln!("{msg}"))
-        .unwrap_or_else(|e| panic!("cannot get the {id} ROM: {e}"))
-}
+use test_support::rom;
 
 /// Plays `frames` frames of seeded random actions, returning the trace lines.
 fn play(ale: &mut Ale, frames: usize, seed: u64, draw: impl Fn(usize) -> bool) -> Vec<String> {

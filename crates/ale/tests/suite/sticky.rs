@@ -6,9 +6,7 @@
 use ale::{Action, Ale, AleSettings};
 
 fn fraction_stale(p: f32, seed: u32, frames: usize) -> f64 {
-    let rom = atari_roms::RomDir::default_location()
-        .load_or_install("pong", |msg| eprintln!("{msg}"))
-        .expect("the pong ROM");
+    let rom = test_support::rom("pong");
     let settings =
         AleSettings { random_seed: seed, repeat_action_probability: p, ..Default::default() };
     let mut ale = Ale::new(&rom.bytes, &rom.md5, settings).expect("pong starts");

@@ -7,17 +7,11 @@ use std::path::Path;
 use ale::trace::{frame_line, frame_line_without_screen, RESET_LINE};
 use ale::{Action, Ale, AleSettings};
 
-fn rom(id: &str) -> atari_roms::Rom {
-    atari_roms::RomDir::default_location()
-        .load_or_install(id, |msg| eprintln!("{msg}"))
-        .unwrap_or_else(|e| panic!("cannot get the {id} ROM: {e}"))
-}
+use test_support::rom;
 
 fn trace(id: &str) -> String {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/traces/{id}.jsonl.z"));
-    let z = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let raw = miniz_oxide::inflate::decompress_to_vec_zlib(&z).expect("a zlib stream");
-    String::from_utf8(raw).expect("UTF-8")
+    test_support::read_fixture_text(&path)
 }
 
 /// The value of `"key": value` in one of our trace lines.

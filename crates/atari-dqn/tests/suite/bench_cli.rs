@@ -1,17 +1,9 @@
 //! `atari-dqn bench ...` refusing what it cannot do before it measures anything: durations
 //! and counts outside their ranges, and a `--write` destination that cannot be written.
 
+use crate::output;
 use std::fs;
-use std::process::{Command, Output};
 use std::time::{Duration, Instant};
-
-fn atari_dqn(args: &[&str]) -> (bool, String, String) {
-    let Output { status, stdout, stderr } =
-        Command::new(env!("CARGO_BIN_EXE_atari-dqn")).args(args).output().expect("it runs");
-    let stderr = String::from_utf8_lossy(&stderr).into_owned();
-    assert!(!stderr.contains("panicked"), "the command panicked:\n{stderr}");
-    (status.success(), String::from_utf8_lossy(&stdout).into_owned(), stderr)
-}
 
 #[test]
 fn every_duration_and_count_is_checked_before_measuring() {
@@ -35,7 +27,7 @@ fn every_duration_and_count_is_checked_before_measuring() {
     cases.push((vec!["bench", "report", "--learning-starts", "31"], "from 32 to 10000000"));
     for (args, wanted) in cases {
         let start = Instant::now();
-        let (ok, out, err) = atari_dqn(&args);
+        let (ok, out, err) = output(&args);
         assert!(!ok, "{args:?} ran: {out}{err}");
         let value = args.last().unwrap();
         assert!(err.contains(&format!("invalid value '{value}'")), "{args:?}: {err}");
@@ -58,7 +50,7 @@ fn report_checks_its_write_destination_before_running_the_benchmarks() {
         let mut args = vec!["bench", "report", "--train-steps", "1"];
         args.extend(small);
         args.extend(["--write", dest.to_str().unwrap()]);
-        let (ok, out, err) = atari_dqn(&args);
+        let (ok, out, err) = output(&args);
         assert!(!ok, "{out}{err}");
         assert!(err.contains(wanted) && err.contains(dest.to_str().unwrap()), "{err}");
         assert!(!err.contains("environment only"), "it failed only after measuring: {err}");
@@ -69,7 +61,7 @@ fn report_checks_its_write_destination_before_running_the_benchmarks() {
 
 #[test]
 fn emulator_takes_every_id_form_and_named_sets() {
-    let (ok, out, err) = atari_dqn(&[
+    let (ok, out, err) = output(&[
         "bench",
         "emulator",
         "--no-reference",
@@ -85,12 +77,12 @@ fn emulator_takes_every_id_form_and_named_sets() {
     assert!(games[0].contains("\"game\": \"pong\""), "{out}");
     assert!(games[1].contains("\"game\": \"breakout\""), "{out}");
     let (ok, _, err) =
-        atari_dqn(&["bench", "emulator", "--no-reference", "--seconds", "0.05", "--games", "pogn"]);
+        output(&["bench", "emulator", "--no-reference", "--seconds", "0.05", "--games", "pogn"]);
     assert!(!ok && err.contains("did you mean pong"), "{err}");
     // A wrong id anywhere in the list is refused before any game is measured.
     let args = ["bench", "emulator", "--no-reference", "--seconds", "5", "--games", "pong,pogn"];
     let start = Instant::now();
-    let (ok, out, err) = atari_dqn(&args);
+    let (ok, out, err) = output(&args);
     assert!(!ok && err.contains("did you mean pong"), "{err}");
     assert!(!out.contains("pong "), "pong was measured first: {out}");
     assert!(start.elapsed() < Duration::from_secs(5), "something was measured");
@@ -114,7 +106,7 @@ fn train_times_the_rainbow_and_der_presets() {
             "--learning-starts",
             "40",
         ];
-        let (ok, out, err) = atari_dqn(&[&args[..], &["--json"]].concat());
+        let (ok, out, err) = output(&[&args[..], &["--json"]].concat());
         assert!(ok, "{preset}: {err}");
         let line = out.lines().last().unwrap();
         let v: serde_json::Value = serde_json::from_str(line).unwrap();
@@ -133,10 +125,10 @@ fn train_times_the_rainbow_and_der_presets() {
         assert!((sum - 1e3 / rate).abs() < 0.01 * 1e3 / rate + 1e-3, "{sum} vs {rate}: {line}");
         assert!(parts["update"].as_f64().unwrap() > 0.0, "{line}");
     }
-    let (ok, _, err) = atari_dqn(&["bench", "train", "--game", "breakot", "--no-reference"]);
+    let (ok, _, err) = output(&["bench", "train", "--game", "breakot", "--no-reference"]);
     assert!(!ok && err.contains("did you mean"), "{err}");
     let start = Instant::now();
-    let (ok, _, err) = atari_dqn(&["bench", "train", "--preset", "rainbw", "--no-reference"]);
+    let (ok, _, err) = output(&["bench", "train", "--preset", "rainbw", "--no-reference"]);
     assert!(!ok && err.contains("unknown preset `rainbw`") && err.contains("rainbow"), "{err}");
     assert!(start.elapsed() < Duration::from_secs(5));
 }

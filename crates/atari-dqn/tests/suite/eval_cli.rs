@@ -5,28 +5,16 @@
 use std::collections::HashSet;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+use crate::{atari_dqn, run};
 use qnet::{Head, NetSpec, QNet};
 use x11rb::connection::Connection;
 use x11rb::protocol::xproto::{
     AtomEnum, ClientMessageEvent, ConnectionExt as _, EventMask, ImageFormat, MapState,
 };
 use x11rb::rust_connection::RustConnection;
-
-fn atari_dqn(args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_atari-dqn"));
-    c.args(args);
-    c
-}
-
-fn run(c: &mut Command) -> (bool, String, String) {
-    let Output { status, stdout, stderr } = c.output().expect("the binary runs");
-    let stderr = String::from_utf8_lossy(&stderr).into_owned();
-    assert!(!stderr.contains("panicked"), "the command panicked:\n{stderr}");
-    (status.success(), String::from_utf8_lossy(&stdout).into_owned(), stderr)
-}
 
 fn eval(model: &Path, extra: &[&str]) -> (bool, String, String) {
     run(atari_dqn(&["eval", model.to_str().unwrap()]).args(extra))

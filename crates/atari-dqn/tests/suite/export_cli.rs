@@ -2,38 +2,15 @@
 //! needs, its card's YAML front matter reads as the Hub reads it, the weights and config are
 //! the run's own, the score is `eval --json`'s, and a refused or failed export leaves nothing.
 
+use crate::{atari_dqn, run, ATARI_BUDGET};
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn atari_dqn(args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_atari-dqn"));
-    c.args(args);
-    c
-}
-
-fn run(c: &mut Command) -> (bool, String, String) {
-    let Output { status, stdout, stderr } = c.output().expect("the binary runs");
-    let stderr = String::from_utf8_lossy(&stderr).into_owned();
-    assert!(!stderr.contains("panicked"), "the command panicked:\n{stderr}");
-    (status.success(), String::from_utf8_lossy(&stdout).into_owned(), stderr)
-}
-
-/// The smallest real Atari run (as train_cli.rs makes): the Nature CNN, 150 steps, a few
-/// updates and checkpoints.
+/// The smallest real Atari run ([`ATARI_BUDGET`]).
 fn train_breakout(dir: &Path) {
     let d = dir.to_str().unwrap();
-    let (ok, out, err) = run(atari_dqn(&["train", "--game", "breakout", "--run-dir", d]).args([
-        "--set",
-        "fire_starts=0",
-        "--set",
-        "buffer_size=1000",
-        "--set",
-        "learning_starts=100",
-        "--set",
-        "total_steps=150",
-        "--set",
-        "checkpoint_every=100",
-    ]));
+    let (ok, out, err) =
+        run(atari_dqn(&["train", "--game", "breakout", "--run-dir", d]).args(ATARI_BUDGET));
     assert!(ok, "{out}{err}");
 }
 

@@ -2,23 +2,9 @@
 //! commands that take a game see them.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
+use crate::{atari_dqn, run_status as run, ATARI_BUDGET};
 use qnet::{Head, NetSpec, QNet};
-
-fn atari_dqn(args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_atari-dqn"));
-    c.args(args);
-    c
-}
-
-/// Exit code, stdout, stderr.
-fn run(c: &mut Command) -> (Option<i32>, String, String) {
-    let Output { status, stdout, stderr } = c.output().expect("the binary runs");
-    let stderr = String::from_utf8_lossy(&stderr).into_owned();
-    assert!(!stderr.contains("panicked"), "the command panicked:\n{stderr}");
-    (status.code(), String::from_utf8_lossy(&stdout).into_owned(), stderr)
-}
 
 /// The error is one line, the last, after whatever notes came before.
 fn one_line_error(err: &str) -> &str {
@@ -26,20 +12,6 @@ fn one_line_error(err: &str) -> &str {
     assert!(last.starts_with("error: "), "{err}");
     last
 }
-
-/// A short Atari run.
-const BUDGET: &[&str] = &[
-    "--set",
-    "fire_starts=0",
-    "--set",
-    "buffer_size=1000",
-    "--set",
-    "learning_starts=100",
-    "--set",
-    "total_steps=150",
-    "--set",
-    "checkpoint_every=100",
-];
 
 /// `key = value  # source` of a `--print-config` output: (value, source).
 fn line_of<'a>(text: &'a str, key: &str) -> Option<(&'a str, &'a str)> {
@@ -93,7 +65,7 @@ fn gymnasium_ids_set_the_base_env_and_print_config_names_them() {
         ("ALE/Breakout-v4", "did you mean ALE/Breakout-v5, Breakout-v4"),
     ] {
         let (code, _, err) =
-            run(atari_dqn(&["train", "--game", typed]).args(BUDGET).current_dir(cwd.path()));
+            run(atari_dqn(&["train", "--game", typed]).args(ATARI_BUDGET).current_dir(cwd.path()));
         assert_eq!(code, Some(1), "{err}");
         let line = one_line_error(&err);
         assert!(line.contains(&format!("unknown game '{typed}'")) && line.contains(hint), "{err}");
@@ -122,7 +94,7 @@ fn a_run_in_another_mode_records_it_and_plays_it() {
         "--run-dir",
         d,
     ])
-    .args(BUDGET));
+    .args(ATARI_BUDGET));
     assert_eq!(code, Some(0), "{err}");
     assert!(
         err.contains(
@@ -185,13 +157,13 @@ fn a_run_in_another_mode_records_it_and_plays_it() {
         "--run-dir",
         other.to_str().unwrap(),
     ])
-    .args(BUDGET));
+    .args(ATARI_BUDGET));
     assert_eq!(code, Some(1), "{err}");
     assert!(one_line_error(&err).ends_with(modes), "{err}");
     assert!(!other.exists());
     let cwd = tempfile::tempdir().unwrap();
     let (code, _, err) = run(atari_dqn(&["train", "--game", "breakout", "--set", "difficulty=9"])
-        .args(BUDGET)
+        .args(ATARI_BUDGET)
         .current_dir(cwd.path()));
     assert_eq!(code, Some(1), "{err}");
     assert!(one_line_error(&err).contains("breakout has no difficulty 9"), "{err}");
@@ -233,9 +205,7 @@ fn emulate_and_observe_take_a_mode_and_refuse_one_the_game_lacks() {
 #[test]
 fn a_rom_without_rules_is_played_by_emulate_and_observe_but_refused_by_train_and_eval() {
     let root = tempfile::tempdir().unwrap();
-    let breakout = atari_roms::RomDir::default_location()
-        .load_or_install("breakout", |m| eprintln!("note: {m}"))
-        .unwrap_or_else(|e| panic!("the tests need ALE's Breakout ROM: {e}"));
+    let breakout = test_support::rom("breakout");
     // A ROM ALE does not know: Breakout with one byte of its last bank changed.
     let mut bytes = breakout.bytes.clone();
     let last = bytes.len() - 100;
@@ -271,7 +241,7 @@ fn a_rom_without_rules_is_played_by_emulate_and_observe_but_refused_by_train_and
         let dir = root.path().join("run");
         let (code, _, err) = run(atari_dqn(&["train", "--run-dir", dir.to_str().unwrap()])
             .args(source)
-            .args(BUDGET));
+            .args(ATARI_BUDGET));
         assert_eq!(code, Some(1), "{source:?}: {err}");
         let line = one_line_error(&err);
         assert!(

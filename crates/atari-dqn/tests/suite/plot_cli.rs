@@ -1,20 +1,12 @@
 //! `atari-dqn plot` on real run directories: one run, several runs, and what is not a run.
 
+use crate::output;
 use std::fs;
-use std::process::{Command, Output};
-
-fn atari_dqn(args: &[&str]) -> (bool, String, String) {
-    let Output { status, stdout, stderr } =
-        Command::new(env!("CARGO_BIN_EXE_atari-dqn")).args(args).output().expect("it runs");
-    let stderr = String::from_utf8_lossy(&stderr).into_owned();
-    assert!(!stderr.contains("panicked"), "the command panicked:\n{stderr}");
-    (status.success(), String::from_utf8_lossy(&stdout).into_owned(), stderr)
-}
 
 /// A short Catch run (the built-in game: no ROM needed), so the logs are the trainer's own.
 fn train_catch(dir: &str, seed: u32) {
     let seed = format!("seed={seed}");
-    let (ok, out, err) = atari_dqn(&[
+    let (ok, out, err) = output(&[
         "train",
         "--run-dir",
         dir,
@@ -46,7 +38,7 @@ fn plots_one_run_and_several_and_refuses_what_is_not_a_run() {
     train_catch(a.to_str().unwrap(), 1);
     train_catch(b.to_str().unwrap(), 2);
 
-    let (ok, out, err) = atari_dqn(&["plot", a.to_str().unwrap(), "--every", "1000"]);
+    let (ok, out, err) = output(&["plot", a.to_str().unwrap(), "--every", "1000"]);
     assert!(ok, "{out}{err}");
     for name in ["reward", "loss", "q_values", "epsilon", "steps_per_s"] {
         let png = a.join("plots").join(format!("{name}.png"));
@@ -57,7 +49,7 @@ fn plots_one_run_and_several_and_refuses_what_is_not_a_run() {
     }
 
     let both = tmp.path().join("both");
-    let (ok, out, err) = atari_dqn(&[
+    let (ok, out, err) = output(&[
         "plot",
         a.to_str().unwrap(),
         b.to_str().unwrap(),
@@ -74,11 +66,11 @@ fn plots_one_run_and_several_and_refuses_what_is_not_a_run() {
     let two = fs::read(both.join("reward.png")).unwrap();
     assert_ne!(one, two);
 
-    let (ok, _, err) = atari_dqn(&["plot", tmp.path().to_str().unwrap()]);
+    let (ok, _, err) = output(&["plot", tmp.path().to_str().unwrap()]);
     assert!(!ok);
     assert!(err.contains("metrics.csv") && err.contains("atari-dqn train"), "{err}");
     fs::write(a.join("metrics.csv"), "not,a,log\n").unwrap();
-    let (ok, _, err) = atari_dqn(&["plot", a.to_str().unwrap()]);
+    let (ok, _, err) = output(&["plot", a.to_str().unwrap()]);
     assert!(!ok);
     assert!(err.contains("line 1"), "{err}");
 }
@@ -90,16 +82,16 @@ fn sizes_outside_the_drawable_range_are_refused_with_the_range() {
     let header = "kind,step,return,length,epsilon,loss,mean_q,steps_per_s,wall_time\n";
     fs::write(tmp.path().join("metrics.csv"), header).unwrap();
     let run = tmp.path().to_str().unwrap();
-    let (ok, out, err) = atari_dqn(&["plot", run, "--width", "16", "--height", "8192"]);
+    let (ok, out, err) = output(&["plot", run, "--width", "16", "--height", "8192"]);
     assert!(ok, "{out}{err}");
     for (flag, value) in
         [("--width", "0"), ("--width", "8193"), ("--height", "15"), ("--height", "-600")]
     {
-        let (ok, out, err) = atari_dqn(&["plot", run, flag, value]);
+        let (ok, out, err) = output(&["plot", run, flag, value]);
         assert!(!ok, "{flag} {value}: {out}");
         assert!(err.contains(&format!("invalid value '{value}' for '{flag}")), "{err}");
         assert!(err.contains("16..=8192"), "{err}");
     }
-    let (ok, _, err) = atari_dqn(&["plot", run, "--every", "0"]);
+    let (ok, _, err) = output(&["plot", run, "--every", "0"]);
     assert!(!ok && err.contains("invalid value '0' for '--every"), "{err}");
 }

@@ -1,21 +1,9 @@
 //! The `roms` commands as a user runs them: real processes, real files, real error messages.
 
+use crate::{atari_dqn, run};
 use std::fs;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn atari_dqn(args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_atari-dqn"));
-    c.args(args);
-    c
-}
-
-fn run(c: &mut Command) -> (bool, String, String) {
-    let Output { status, stdout, stderr } = c.output().expect("the binary runs");
-    let stderr = String::from_utf8_lossy(&stderr).into_owned();
-    assert!(!stderr.contains("panicked"), "the command panicked:\n{stderr}");
-    (status.success(), String::from_utf8_lossy(&stdout).into_owned(), stderr)
-}
+use std::process::Command;
 
 /// A genuine breakout.bin, from the default ROM store (installed on demand).
 fn genuine_breakout() -> Vec<u8> {

@@ -5,18 +5,11 @@
 //! (the spec saves the replay memory with each checkpoint). Skipped, with a message, where
 //! Slurm is not running.
 
+use crate::status_output;
 use std::fs;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn atari_dqn(args: &[&str]) -> (Option<i32>, String, String) {
-    let Output { status, stdout, stderr } =
-        Command::new(env!("CARGO_BIN_EXE_atari-dqn")).args(args).output().expect("it runs");
-    let stderr = String::from_utf8_lossy(&stderr).into_owned();
-    assert!(!stderr.contains("panicked"), "the command panicked:\n{stderr}");
-    (status.code(), String::from_utf8_lossy(&stdout).into_owned(), stderr)
-}
 
 fn sh(program: &str, args: &[&str]) -> Option<String> {
     let out = Command::new(program).args(args).output().ok()?;
@@ -71,7 +64,7 @@ fn a_sweep_runs_through_sbatch_and_a_preempted_task_resumes_exactly() {
     let dir = root.path();
     let spec_path = spec(dir, "runs", "[\"breakout\", \"pong\"]", "[1, 2]");
     let (code, out, err) =
-        atari_dqn(&["sweep", &spec_path, "--backend", "slurm", "--cpus-per-task", "1"]);
+        status_output(&["sweep", &spec_path, "--backend", "slurm", "--cpus-per-task", "1"]);
     assert_eq!(code, Some(0), "{out}{err}");
     let job: String = out
         .strip_prefix("submitted job array ")
@@ -116,7 +109,7 @@ fn a_sweep_runs_through_sbatch_and_a_preempted_task_resumes_exactly() {
         sh("squeue", &["-h", "-j", &job]).is_some_and(|s| s.trim().is_empty())
     });
 
-    let (_, status, _) = atari_dqn(&["sweep", &spec_path, "--status"]);
+    let (_, status, _) = status_output(&["sweep", &spec_path, "--status"]);
     assert!(status.contains("4 runs: 4 finished, 0 running, 0 failed, 0 pending"), "{status}");
     let log = fs::read_to_string(runs.join(".sweep/breakout-report-run1-seed1.log")).unwrap();
     let resumed = log
@@ -132,7 +125,7 @@ fn a_sweep_runs_through_sbatch_and_a_preempted_task_resumes_exactly() {
 
     // The same run without interruption, on the local backend: the same network and log.
     let local_spec = spec(dir, "local", "[\"breakout\"]", "[1]");
-    let (code, out, err) = atari_dqn(&["sweep", &local_spec]);
+    let (code, out, err) = status_output(&["sweep", &local_spec]);
     assert_eq!(code, Some(0), "{out}{err}");
     let twin = dir.join("local/breakout-report-run1-seed1");
     assert_eq!(
@@ -147,7 +140,7 @@ fn a_sweep_runs_through_sbatch_and_a_preempted_task_resumes_exactly() {
     );
 
     let (code, out, _) =
-        atari_dqn(&["summarize", runs.to_str().unwrap(), "--json", "--reps", "200"]);
+        status_output(&["summarize", runs.to_str().unwrap(), "--json", "--reps", "200"]);
     assert_eq!(code, Some(0));
     assert!(out.lines().last().unwrap().starts_with("{\"games\": 2, \"runs\": 4,"), "{out}");
 }

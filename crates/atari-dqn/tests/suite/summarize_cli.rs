@@ -2,17 +2,9 @@
 //! the human-normalised aggregates and the `--json` line, the files and figures, grouping by
 //! configuration, and what is not a run.
 
+use crate::output;
 use std::fs;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn atari_dqn(args: &[&str]) -> (bool, String, String) {
-    let Output { status, stdout, stderr } =
-        Command::new(env!("CARGO_BIN_EXE_atari-dqn")).args(args).output().expect("it runs");
-    let stderr = String::from_utf8_lossy(&stderr).into_owned();
-    assert!(!stderr.contains("panicked"), "the command panicked:\n{stderr}");
-    (status.success(), String::from_utf8_lossy(&stdout).into_owned(), stderr)
-}
 
 /// A run directory as `train` and the sweep leave it: config.toml, metrics.csv with the given
 /// training games (one every 100 steps), and eval.json with `eval` as its mean score.
@@ -69,7 +61,7 @@ fn a_sweep_root_is_summarised_with_known_numbers() {
         );
     }
     let (ok, out, err) =
-        atari_dqn(&["summarize", r.to_str().unwrap(), "--json", "--last", "2", "--reps", "2000"]);
+        output(&["summarize", r.to_str().unwrap(), "--json", "--last", "2", "--reps", "2000"]);
     assert!(ok, "{out}{err}");
     // Breakout's final evaluations: mean 30.5, population std of 1.7, 30.5, 59.3 = 23.515...
     assert!(
@@ -124,7 +116,7 @@ fn a_sweep_root_is_summarised_with_known_numbers() {
 
     // The same seed gives the same intervals.
     let (_, again, _) =
-        atari_dqn(&["summarize", r.to_str().unwrap(), "--json", "--last", "2", "--reps", "2000"]);
+        output(&["summarize", r.to_str().unwrap(), "--json", "--last", "2", "--reps", "2000"]);
     assert_eq!(last_json(&again), line);
 }
 
@@ -140,7 +132,7 @@ fn configurations_are_grouped_and_gaps_are_noted() {
     // Outside the Atari-57 set, and a run without its final evaluation.
     make_run(&r.join("c"), "adventure", 1, &[], &[0.0], Some(0.0));
     make_run(&r.join("d"), "breakout", 3, &[], &[4.0], None);
-    let (ok, out, err) = atari_dqn(&["summarize", r.to_str().unwrap(), "--json", "--reps", "500"]);
+    let (ok, out, err) = output(&["summarize", r.to_str().unwrap(), "--json", "--reps", "500"]);
     assert!(ok, "{out}{err}");
     assert!(out.contains("### learning_rate=0.000125 (4 runs)"), "{out}");
     assert!(out.contains("### learning_rate=0.001 (2 runs)"), "{out}");
@@ -158,14 +150,14 @@ fn what_is_not_a_run_is_refused() {
     let root = tempfile::tempdir().unwrap();
     let empty = root.path().join("empty");
     fs::create_dir(&empty).unwrap();
-    let (ok, _, err) = atari_dqn(&["summarize", empty.to_str().unwrap()]);
+    let (ok, _, err) = output(&["summarize", empty.to_str().unwrap()]);
     assert!(!ok && err.contains("no run directory (a directory with config.toml)"), "{err}");
-    let (ok, _, err) = atari_dqn(&["summarize", root.path().join("nope").to_str().unwrap()]);
+    let (ok, _, err) = output(&["summarize", root.path().join("nope").to_str().unwrap()]);
     assert!(!ok && err.contains("not a directory"), "{err}");
     let run = root.path().join("run");
     make_run(&run, "pong", 1, &[], &[1.0], None);
     fs::write(run.join("eval.json"), "not json").unwrap();
-    let (ok, _, err) = atari_dqn(&["summarize", run.to_str().unwrap()]);
+    let (ok, _, err) = output(&["summarize", run.to_str().unwrap()]);
     assert!(!ok && err.contains("eval.json") && err.contains("atari-dqn eval --json"), "{err}");
 }
 
@@ -181,19 +173,19 @@ fn impossible_evaluations_and_bounds_are_refused_with_what_is_allowed() {
         (r#"{"mean": 9, "std": 1, "min": 5, "max": 6, "episodes": 3}"#, "outside its min 5"),
     ] {
         fs::write(run.join("eval.json"), json).unwrap();
-        let (ok, _, err) = atari_dqn(&["summarize", dir]);
+        let (ok, _, err) = output(&["summarize", dir]);
         assert!(!ok, "{json}");
         assert!(err.contains(why) && err.contains("eval.json"), "{json}: {err}");
     }
     make_run(&run, "breakout", 1, &[], &[1.0, 2.0], Some(5.0));
     for reps in ["18446744073709551615", "1000000000000", "0", "-1"] {
-        let (ok, _, err) = atari_dqn(&["summarize", dir, "--reps", reps]);
+        let (ok, _, err) = output(&["summarize", dir, "--reps", reps]);
         assert!(!ok && err.contains("is not in 1..=1000000"), "--reps {reps}: {err}");
     }
-    let (ok, _, err) = atari_dqn(&["summarize", dir, "--seed", "-1"]);
+    let (ok, _, err) = output(&["summarize", dir, "--seed", "-1"]);
     assert!(!ok && err.contains("-1 is not in 0..=18446744073709551615"), "{err}");
-    let (ok, _, err) = atari_dqn(&["emulate", "--game", "pong", "--mode", "-1"]);
+    let (ok, _, err) = output(&["emulate", "--game", "pong", "--mode", "-1"]);
     assert!(!ok && err.contains("-1 is not in 0..=4294967295"), "{err}");
-    let (ok, _, err) = atari_dqn(&["sweep", "spec.toml", "--task", "-1"]);
+    let (ok, _, err) = output(&["sweep", "spec.toml", "--task", "-1"]);
     assert!(!ok && err.contains("-1 is not in 0..=4294967295"), "{err}");
 }

@@ -3,18 +3,11 @@
 //! interrupted from that run's checkpoint, records a failed run without stopping the others,
 //! reports each state with --status, feeds `summarize`, and writes the Slurm batch script.
 
+use crate::status_output;
 use std::fs;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn atari_dqn(args: &[&str]) -> (Option<i32>, String, String) {
-    let Output { status, stdout, stderr } =
-        Command::new(env!("CARGO_BIN_EXE_atari-dqn")).args(args).output().expect("it runs");
-    let stderr = String::from_utf8_lossy(&stderr).into_owned();
-    assert!(!stderr.contains("panicked"), "the command panicked:\n{stderr}");
-    (status.code(), String::from_utf8_lossy(&stdout).into_owned(), stderr)
-}
 
 /// A spec of tiny runs: the report's pipeline, 300 steps, one evaluation game.
 fn write_spec(dir: &Path, games: &str, seeds: &str, total_steps: u64) -> String {
@@ -42,7 +35,7 @@ fn a_sweep_runs_skips_what_is_done_and_is_summarised() {
     fs::create_dir_all(&blocked).unwrap();
     fs::write(blocked.join("notes.txt"), "mine").unwrap();
 
-    let (code, out, err) = atari_dqn(&["sweep", &spec, "--jobs", "2"]);
+    let (code, out, err) = status_output(&["sweep", &spec, "--jobs", "2"]);
     assert_eq!(code, Some(1), "a failed run fails the sweep:\n{out}{err}");
     assert!(err.contains("sweep of 4 runs") && err.contains("2 at a time"), "{err}");
     for name in
@@ -62,7 +55,7 @@ fn a_sweep_runs_skips_what_is_done_and_is_summarised() {
     let seed2 = fs::read_to_string(runs.join("breakout-report-run1-seed2/config.toml")).unwrap();
     assert!(seed2.contains("seed = 2"), "{seed2}");
 
-    let (code, status, _) = atari_dqn(&["sweep", &spec, "--status"]);
+    let (code, status, _) = status_output(&["sweep", &spec, "--status"]);
     assert_eq!(code, Some(0));
     assert!(
         status.contains("failed    pong-report-run1-seed2: train exited with status 1"),
@@ -75,18 +68,18 @@ fn a_sweep_runs_skips_what_is_done_and_is_summarised() {
     fs::remove_dir_all(&blocked).unwrap();
     let eval = runs.join("breakout-report-run1-seed1/eval.json");
     let before = modified(&eval);
-    let (code, out, err) = atari_dqn(&["sweep", &spec]);
+    let (code, out, err) = status_output(&["sweep", &spec]);
     assert_eq!(code, Some(0), "{out}{err}");
     assert!(err.contains("3 finished already, 1 to run"), "{err}");
     assert!(!err.contains("starts breakout"), "{err}");
     assert!(out.contains("sweep: 4/4 finished (1 now, 3 before), 0 failed"), "{out}");
     assert_eq!(modified(&eval), before);
-    let (_, status, _) = atari_dqn(&["sweep", &spec, "--status"]);
+    let (_, status, _) = status_output(&["sweep", &spec, "--status"]);
     assert!(status.contains("4 runs: 4 finished, 0 running, 0 failed, 0 pending"), "{status}");
 
     // summarize reads the sweep root.
     let (code, out, err) =
-        atari_dqn(&["summarize", runs.to_str().unwrap(), "--json", "--reps", "200"]);
+        status_output(&["summarize", runs.to_str().unwrap(), "--json", "--reps", "200"]);
     assert_eq!(code, Some(0), "{err}");
     let line: serde_json::Value = serde_json::from_str(out.lines().last().unwrap()).unwrap();
     assert_eq!((line["games"].as_u64(), line["runs"].as_u64()), (Some(2), Some(4)), "{out}");
@@ -112,10 +105,10 @@ fn an_interrupted_run_is_resumed_from_its_checkpoint() {
         assert!(start.elapsed() < Duration::from_secs(120), "the run logged nothing");
         std::thread::sleep(Duration::from_millis(50));
     }
-    let (_, out, _) = atari_dqn(&["sweep", &spec, "--status"]);
+    let (_, out, _) = status_output(&["sweep", &spec, "--status"]);
     assert!(out.contains("running   breakout-report-run1-seed7"), "{out}");
     assert!(out.contains("1 runs: 0 finished, 1 running, 0 failed, 0 pending"), "{out}");
-    let (code, _, err) = atari_dqn(&["sweep", &spec]);
+    let (code, _, err) = status_output(&["sweep", &spec]);
     assert!(code == Some(1) && err.contains("is being swept by another process (PID"), "{err}");
     let ok = Command::new("kill").args(["-TERM", &sweep.id().to_string()]).status().unwrap();
     assert!(ok.success());
@@ -125,7 +118,7 @@ fn an_interrupted_run_is_resumed_from_its_checkpoint() {
     assert_eq!(status.code(), Some(143), "{err}");
     assert!(err.contains("stopped breakout-report-run1-seed7 (checkpointed"), "{err}");
     assert!(!run.join("eval.json").exists());
-    let (_, out, _) = atari_dqn(&["sweep", &spec, "--status"]);
+    let (_, out, _) = status_output(&["sweep", &spec, "--status"]);
     let step: u64 = out
         .split("checkpoint at step ")
         .nth(1)
@@ -137,7 +130,7 @@ fn an_interrupted_run_is_resumed_from_its_checkpoint() {
         "{out}"
     );
 
-    let (code, out, err) = atari_dqn(&["sweep", &spec]);
+    let (code, out, err) = status_output(&["sweep", &spec]);
     assert_eq!(code, Some(0), "{out}{err}");
     assert!(
         err.contains(&format!("to resume at step {step}: breakout-report-run1-seed7")),
@@ -155,7 +148,7 @@ fn an_interrupted_run_is_resumed_from_its_checkpoint() {
 fn the_slurm_script_has_one_task_per_unfinished_run() {
     let root = tempfile::tempdir().unwrap();
     let spec = write_spec(root.path(), "[\"breakout\", \"pong\"]", "[1, 2, 3]", 300);
-    let (code, script, err) = atari_dqn(&[
+    let (code, script, err) = status_output(&[
         "sweep",
         &spec,
         "--backend",
@@ -197,9 +190,9 @@ fn the_slurm_script_has_one_task_per_unfinished_run() {
     let checked = Command::new("bash").args(["-n", "-c", &script]).status().unwrap();
     assert!(checked.success(), "{script}");
     // Without --backend slurm, --dry-run is refused; a task number past the runs too.
-    let (code, _, err) = atari_dqn(&["sweep", &spec, "--dry-run"]);
+    let (code, _, err) = status_output(&["sweep", &spec, "--dry-run"]);
     assert!(code == Some(1) && err.contains("add --backend slurm"), "{err}");
-    let (code, _, err) = atari_dqn(&["sweep", &spec, "--task", "6"]);
+    let (code, _, err) = status_output(&["sweep", &spec, "--task", "6"]);
     assert!(code == Some(1) && err.contains("the spec has 6 runs (0 to 5), not a run 6"), "{err}");
 }
 
@@ -249,7 +242,7 @@ fn the_runs_of_a_killed_sweep_stop_with_it_and_an_unfinished_sweep_fails() {
         assert!(start.elapsed() < Duration::from_secs(60), "the resume never started");
         std::thread::sleep(Duration::from_millis(50));
     }
-    let (code, out, err) = atari_dqn(&["sweep", &spec]);
+    let (code, out, err) = status_output(&["sweep", &spec]);
     other.kill().unwrap();
     other.wait().unwrap();
     assert_eq!(code, Some(1), "{out}{err}");

@@ -2,23 +2,17 @@
 //! directory, a resume while the run goes on, SIGTERM, SIGHUP and Ctrl-C (twice), and runs on
 //! a ROM file. Every case must leave a run directory that resumes.
 
+use crate::{atari_dqn, ATARI_BUDGET};
 use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, ChildStderr, Command, Output, Stdio};
+use std::process::{Child, ChildStderr, Command, Stdio};
 use std::sync::mpsc::{channel, Receiver};
 use std::time::Duration;
 
-fn atari_dqn(args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_atari-dqn"));
-    c.args(args);
-    c
-}
-
+/// Runs `c`: its exit code and stderr.
 fn run(c: &mut Command) -> (Option<i32>, String) {
-    let Output { status, stderr, .. } = c.output().expect("the binary runs");
-    let stderr = String::from_utf8_lossy(&stderr).into_owned();
-    assert!(!stderr.contains("panicked"), "the command panicked:\n{stderr}");
-    (status.code(), stderr)
+    let (code, _, stderr) = crate::run_status(c);
+    (code, stderr)
 }
 
 /// Catch with the tiny network: thousands of steps a second, so a test can train for real.
@@ -210,10 +204,7 @@ fn a_second_ctrl_c_during_the_checkpoint_leaves_a_run_that_resumes() {
 #[test]
 fn a_run_on_a_rom_file_records_it_and_resumes_only_on_that_rom() {
     let root = tempfile::tempdir().unwrap();
-    let store = atari_roms::RomDir::default_location();
-    let breakout = store
-        .load_or_install("breakout", |m| eprintln!("note: {m}"))
-        .unwrap_or_else(|e| panic!("the tests need ALE's Breakout ROM: {e}"));
+    let breakout = test_support::rom("breakout");
     // A copy of Breakout's ROM under another name. (A ROM ALE does not know has no game
     // rules, and train refuses it: see games_cli.rs.)
     let mut bytes = breakout.bytes.clone();
@@ -222,20 +213,8 @@ fn a_run_on_a_rom_file_records_it_and_resumes_only_on_that_rom() {
     std::fs::write(&rom, &bytes).unwrap();
     let dir = root.path().join("run");
     let d = dir.to_str().unwrap();
-    let budget = [
-        "--set",
-        "fire_starts=0",
-        "--set",
-        "buffer_size=1000",
-        "--set",
-        "learning_starts=100",
-        "--set",
-        "total_steps=150",
-        "--set",
-        "checkpoint_every=100",
-    ];
     let r = rom.to_str().unwrap();
-    let (code, err) = run(atari_dqn(&["train", "--rom", r, "--run-dir", d]).args(budget));
+    let (code, err) = run(atari_dqn(&["train", "--rom", r, "--run-dir", d]).args(ATARI_BUDGET));
     assert_eq!(code, Some(0), "{err}");
     let config = std::fs::read_to_string(dir.join("config.toml")).unwrap();
     let md5 = format!("{:x}", md5::compute(&bytes));
@@ -270,7 +249,7 @@ fn a_run_on_a_rom_file_records_it_and_resumes_only_on_that_rom() {
     let (code, err) = run(atari_dqn(&["train", "--run-dir", other.to_str().unwrap()])
         .arg("--rom")
         .arg(&odd)
-        .args(budget));
+        .args(ATARI_BUDGET));
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains("is not UTF-8 text, which config.toml cannot record exactly"), "{err}");
     assert!(!other.join("config.toml").exists());

@@ -12,15 +12,7 @@ pub fn fixture_path(name: &str) -> PathBuf {
 
 /// A fixture's text, decompressed when it is a `.zlib` file (tools/env_fixtures.py writes them).
 pub fn fixture_text(name: &str) -> String {
-    let path = fixture_path(name);
-    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let bytes = if name.ends_with(".zlib") {
-        miniz_oxide::inflate::decompress_to_vec_zlib(&bytes)
-            .unwrap_or_else(|e| panic!("{}: not zlib data: {e:?}", path.display()))
-    } else {
-        bytes
-    };
-    String::from_utf8(bytes).expect("fixtures are UTF-8 JSON")
+    test_support::read_fixture_text(&fixture_path(name))
 }
 
 pub fn fixture_json(name: &str) -> serde_json::Value {
@@ -29,8 +21,5 @@ pub fn fixture_json(name: &str) -> serde_json::Value {
 
 /// One of ALE's ROMs, installed on first use as every command does.
 pub fn rom(id: &str) -> RomImage {
-    let rom = atari_roms::RomDir::default_location()
-        .load_or_install(id, |msg| eprintln!("note: {msg}"))
-        .unwrap_or_else(|e| panic!("the tests need ALE's ROM '{id}': {e}"));
-    RomImage::from(&rom)
+    RomImage::from(&test_support::rom(id))
 }

@@ -17,10 +17,7 @@ use qnet::{Head, NetSpec, QNet};
 const BREAKOUT: [&str; 4] = ["NOOP", "FIRE", "RIGHT", "LEFT"];
 
 fn rom() -> RomImage {
-    let rom = atari_roms::RomDir::default_location()
-        .load_or_install("breakout", |m| eprintln!("note: {m}"))
-        .unwrap_or_else(|e| panic!("the tests need ALE's Breakout ROM: {e}"));
-    RomImage::from(&rom)
+    RomImage::from(&test_support::rom("breakout"))
 }
 
 fn config(episodes: usize, seed: u64) -> EvalConfig {

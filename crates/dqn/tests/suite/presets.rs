@@ -7,10 +7,7 @@ use atari_env::RomImage;
 use dqn::{AtariVector, Config, ProgressBar, SampleBuffers, Trainer, PRESETS};
 
 fn rom() -> RomImage {
-    let rom = atari_roms::RomDir::default_location()
-        .load_or_install("breakout", |m| eprintln!("note: {m}"))
-        .unwrap_or_else(|e| panic!("the tests need ALE's Breakout ROM: {e}"));
-    RomImage::from(&rom)
+    RomImage::from(&test_support::rom("breakout"))
 }
 
 /// A preset on a budget a test can afford, trained in `dir`.
@@ -98,9 +95,7 @@ const NO_NOOP: &[&str] = &["backgammon", "video_checkers"];
 
 /// A few steps and updates of `preset` on `game`, or the reason it cannot start.
 fn starts_training(game: &str, preset: &str) -> Result<(), String> {
-    let rom = atari_roms::RomDir::default_location()
-        .load_or_install(game, |m| eprintln!("note: {m}"))
-        .map_err(|e| format!("the tests need ALE's ROMs: {e}"))?;
+    let rom = test_support::rom(game);
     let mut c = Config::preset(preset).unwrap();
     let settings = [
         "total_steps=40",

@@ -9,10 +9,7 @@ use atari_env::{EnvPreset, RomImage};
 use dqn::{AtariVector, ObsLayout, ReplayMemory, Rng, SampleBuffers, TrainingEnv};
 
 fn rom() -> RomImage {
-    let rom = atari_roms::RomDir::default_location()
-        .load_or_install("breakout", |m| eprintln!("note: {m}"))
-        .unwrap_or_else(|e| panic!("the tests need ALE's Breakout ROM: {e}"));
-    RomImage::from(&rom)
+    RomImage::from(&test_support::rom("breakout"))
 }
 
 struct Seen {

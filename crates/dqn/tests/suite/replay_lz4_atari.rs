@@ -7,10 +7,7 @@ use dqn::replay::{Compression, PriorityOptions, ReplayOptions};
 use dqn::{AtariVector, ReplayMemory, Rng, SampleBuffers, TrainingEnv};
 
 fn rom() -> RomImage {
-    let rom = atari_roms::RomDir::default_location()
-        .load_or_install("breakout", |m| eprintln!("note: {m}"))
-        .unwrap_or_else(|e| panic!("the tests need ALE's Breakout ROM: {e}"));
-    RomImage::from(&rom)
+    RomImage::from(&test_support::rom("breakout"))
 }
 
 fn run(preset: EnvPreset, num_envs: usize, capacity: usize, steps: usize, options: ReplayOptions) {

@@ -391,10 +391,7 @@ fn the_run_directory_holds_every_artifact_and_the_logs_agree() {
 }
 
 fn breakout() -> atari_env::RomImage {
-    let rom = atari_roms::RomDir::default_location()
-        .load_or_install("breakout", |m| eprintln!("note: {m}"))
-        .unwrap_or_else(|e| panic!("the tests need ALE's Breakout ROM: {e}"));
-    atari_env::RomImage::from(&rom)
+    atari_env::RomImage::from(&test_support::rom("breakout"))
 }
 
 #[test]
