@@ -20,6 +20,90 @@ pub enum Presence {
     Default { written: bool },
 }
 
+/// The values a numeric key may take: a lower bound (reached or not), an upper one, or both.
+/// A float key must also be finite.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Range {
+    /// The lowest value, and whether it is allowed itself.
+    pub low: Option<(f64, bool)>,
+    /// The highest value, and whether it is allowed itself.
+    pub high: Option<(f64, bool)>,
+}
+
+impl Range {
+    /// `low` or more.
+    pub const fn at_least(low: f64) -> Range {
+        Range { low: Some((low, true)), high: None }
+    }
+
+    /// More than 0.
+    pub const fn positive() -> Range {
+        Range { low: Some((0.0, false)), high: None }
+    }
+
+    /// A probability, or a fraction of one: 0 to 1, both allowed.
+    pub const fn unit() -> Range {
+        Range::at_least(0.0).at_most(1.0)
+    }
+
+    /// The same, with `high` the highest value.
+    pub const fn at_most(self, high: f64) -> Range {
+        Range { high: Some((high, true)), ..self }
+    }
+
+    /// The same, with every value below `high`.
+    pub const fn below(self, high: f64) -> Range {
+        Range { high: Some((high, false)), ..self }
+    }
+
+    /// Why `value` is out of the range, as the end of a sentence beginning with the key's name
+    /// ("must be at least 1, got 0"); `None` when it is in.
+    pub fn refuse(&self, value: f64, float: bool) -> Option<String> {
+        if float && !value.is_finite() {
+            return Some(format!("must be a finite number, got {value}"));
+        }
+        let too_low = self.low.is_some_and(|(l, incl)| !(value > l || (incl && value == l)));
+        let too_high = self.high.is_some_and(|(h, incl)| !(value < h || (incl && value == h)));
+        (too_low || too_high).then(|| {
+            if *self == Range::unit() {
+                return format!("must be in [0, 1], got {value}");
+            }
+            let rule = match (too_low, self.low, self.high) {
+                (true, Some((l, true)), _) if l == 0.0 && float => "must be 0 or more".into(),
+                (true, Some((l, true)), _) => format!("must be at least {l}"),
+                (true, Some((l, false)), _) if l == 0.0 => "must be positive".into(),
+                (true, Some((l, false)), _) => format!("must be more than {l}"),
+                (_, _, Some((h, true))) => format!("must be at most {h}"),
+                (_, _, Some((h, false))) => format!("must be below {h}"),
+                _ => unreachable!("a bound was crossed"),
+            };
+            format!("{rule}, got {value}")
+        })
+    }
+}
+
+impl std::fmt::Display for Range {
+    /// As `train --help` shows it: "at least 1", "1 to 65536", "positive", "below 1", ...
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if *self == Range::unit() {
+            return f.write_str("0 to 1");
+        }
+        match (self.low, self.high) {
+            (Some((l, true)), Some((h, true))) => write!(f, "{l} to {h}"),
+            (Some((0.0, false)), None) => f.write_str("positive"),
+            (Some((0.0, false)), Some((h, false))) => write!(f, "positive, below {h}"),
+            (Some((l, true)), None) => write!(f, "at least {l}"),
+            (low, high) => {
+                let low =
+                    low.map(|(l, incl)| format!("{} {l}", if incl { "from" } else { "above" }));
+                let high =
+                    high.map(|(h, incl)| format!("{} {h}", if incl { "to" } else { "below" }));
+                f.write_str(&[low, high].into_iter().flatten().collect::<Vec<_>>().join(" "))
+            }
+        }
+    }
+}
+
 /// One configuration key, as [`keys!`](super) declares it.
 #[derive(Clone, Copy, Debug)]
 pub struct Key {
@@ -35,6 +119,9 @@ pub struct Key {
     pub choices: Option<&'static [&'static str]>,
     /// What its value is, for `train --help`: "an integer", "a number", ...
     pub kind: &'static str,
+    /// The values it may take, for a numeric key with bounds of its own (its combinations
+    /// with other keys are checked apart).
+    pub range: Option<Range>,
 }
 
 impl Key {
@@ -126,16 +213,18 @@ macro_rules! key_presence {
     };
 }
 
-/// Declares every key: `name: Type = presence[(default)][, fixed];` under its doc comment
-/// (and any serde attribute of its own), where presence is `required`, `optional` (an
-/// `Option`), `default(value)` (written out only when it differs) or `written(value)`, and
-/// `fixed` marks a key a resume cannot change. From it: the struct, its serde (a key left out
+/// Declares every key: `name: Type = presence[(default)][ in (range)][, fixed];` under its doc
+/// comment (and any serde attribute of its own), where presence is `required`, `optional` (an
+/// `Option`), `default(value)` (written out only when it differs) or `written(value)`, the
+/// range is a [`Range`] of the values a numeric key may take, and `fixed` marks a key a
+/// resume cannot change. From it: the struct, its serde (a key left out
 /// takes [`key_default!`]'s value), and [`KEYS`](super::KEYS).
 macro_rules! keys {
     ($(#[doc = $struct_doc:literal])* struct $config:ident; $(
         $(#[doc = $doc:literal])*
         $(#[serde($($serde:tt)*)])?
-        $name:ident: $ty:ty = $presence:ident $(($default:expr))? $(, $fixed:ident)?;
+        $name:ident: $ty:ty = $presence:ident $(($default:expr))? $(in ($range:expr))?
+            $(, $fixed:ident)?;
     )*) => {
         $(#[doc = $struct_doc])*
         #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -165,8 +254,18 @@ macro_rules! keys {
                 float: <$ty as $crate::config::keys::KeyValue>::FLOAT,
                 choices: <$ty as $crate::config::keys::KeyValue>::CHOICES,
                 kind: <$ty as $crate::config::keys::KeyValue>::KIND,
+                range: key_range!($($range)?),
             },
         )*];
+    };
+}
+
+macro_rules! key_range {
+    () => {
+        None
+    };
+    ($range:expr) => {
+        Some($range)
     };
 }
 
@@ -179,7 +278,7 @@ macro_rules! key_fixed {
     };
 }
 
-pub(crate) use {key_default, key_fixed, key_presence, keys};
+pub(crate) use {key_default, key_fixed, key_presence, key_range, keys};
 
 /// The keys as `train --help` lists them: each with what it holds, whether it may be left out
 /// and whether a resume may change it, and the first sentence of its doc.
@@ -189,9 +288,10 @@ pub fn help(keys: &[Key]) -> String {
          key or restores a default):\n",
     );
     for key in keys {
-        let mut notes = vec![match key.choices {
-            Some(choices) => choices.join(" | "),
-            None => key.kind.to_string(),
+        let mut notes = vec![match (key.choices, key.range) {
+            (Some(choices), _) => choices.join(" | "),
+            (None, Some(range)) => format!("{}, {range}", key.kind),
+            (None, None) => key.kind.to_string(),
         }];
         match key.presence {
             Presence::Required => {}

@@ -17,8 +17,8 @@ mod keys;
 mod validate;
 
 pub use engine::network_spec;
-use keys::{key_default, key_fixed, key_presence, keys};
-pub use keys::{Key, KeyValue, Presence};
+use keys::{key_default, key_fixed, key_presence, key_range, keys};
+pub use keys::{Key, KeyValue, Presence, Range};
 
 keys! {
     /// Every setting of a training run. A preset file sets all of them; the resolved config is
@@ -45,10 +45,10 @@ keys! {
     frameskip: Option<Frameskip> = optional, fixed;
     /// The base env's sticky-action probability instead of the preset's (omitted: the
     /// preset's, 0.25 on v5, 0 on NoFrameskip-v4).
-    repeat_action_probability: Option<f64> = optional, fixed;
+    repeat_action_probability: Option<f64> = optional in (Range::unit()), fixed;
     /// The base env's frame limit per episode instead of the preset's (omitted: the preset's,
     /// 108,000 in every one).
-    max_num_frames_per_episode: Option<u32> = optional, fixed;
+    max_num_frames_per_episode: Option<u32> = optional in (Range::at_least(1.0)), fixed;
     /// The game mode (ALE's `mode`, one of the game's modes); omitted: the game's default.
     mode: Option<u32> = optional, fixed;
     /// The difficulty switches (ALE's `difficulty`, one of the game's); omitted: 0.
@@ -58,26 +58,26 @@ keys! {
     /// env.step(1)`). 0 turns it off. Only with `env_preset = "report"`. Games whose action 1
     /// is not FIRE (Ms. Pac-Man, Freeway, ...) start without them, as SB3's `FireResetEnv`
     /// decides, and the run says so when it starts.
-    fire_starts: u32 = required, fixed;
+    fire_starts: u32 = required in (Range::at_least(0.0).at_most(MAX_FIRE_STARTS as f64)), fixed;
     /// Environment steps to train for, counted over all environments (CleanRL's
     /// `total_timesteps`, the report's `nb_epochs`). Resuming with a larger value extends a run.
-    total_steps: u64 = required;
+    total_steps: u64 = required in (Range::at_least(1.0));
     /// Transitions the replay memory holds (the report's `buffer_size`, Table 4.3 "Replay Buffer
     /// Size"); split evenly between the environments.
-    buffer_size: usize = required, fixed;
+    buffer_size: usize = required in (Range::at_least(1.0).at_most(MAX_BUFFER_SIZE as f64)), fixed;
     /// Steps before the first update (the report's `replay_start_size`, CleanRL's
     /// `learning_starts`): updates happen at step `t` when `t > learning_starts`.
     learning_starts: u64 = required;
     /// One update every this many steps (the report's `train_frequency`).
-    train_frequency: u64 = required;
+    train_frequency: u64 = required in (Range::at_least(1.0));
     /// Transitions per update (`batch_size`).
-    batch_size: usize = required;
+    batch_size: usize = required in (Range::at_least(1.0).at_most(MAX_BATCH_SIZE as f64));
     /// Discount factor γ (`gamma`).
-    gamma: f64 = required;
+    gamma: f64 = required in (Range::unit());
     /// ε at step 0 (`epsilon_start`).
-    epsilon_start: f64 = required;
+    epsilon_start: f64 = required in (Range::unit());
     /// ε after the decay (`epsilon_end`).
-    epsilon_end: f64 = required;
+    epsilon_end: f64 = required in (Range::unit());
     /// Steps over which ε decays linearly from `epsilon_start` to `epsilon_end`
     /// (`exploration_steps`, the report's). Either this or `exploration_fraction` is set;
     /// setting one (`--set`, `--config`) removes the other.
@@ -85,20 +85,20 @@ keys! {
     /// The decay as a fraction of `total_steps` (CleanRL's and SB3's `exploration_fraction`:
     /// ε reaches `epsilon_end` after `exploration_fraction * total_timesteps` steps), so that
     /// a shorter run anneals proportionally sooner.
-    exploration_fraction: Option<f64> = optional;
+    exploration_fraction: Option<f64> = optional in (Range::at_least(0.0));
     /// C: the target network is set to the online network every this many steps, once learning
     /// has started (the report's `C`, CleanRL's `target_network_frequency`).
-    target_update: u64 = required;
+    target_update: u64 = required in (Range::at_least(1.0));
     /// The optimizer's learning rate (`learning_rate`).
-    learning_rate: f64 = required;
+    learning_rate: f64 = required in (Range::positive());
     /// `adam` (PyTorch's Adam), `rmsprop` (PyTorch's RMSprop) or `deepmind_rmsprop` (the
     /// Nature paper's RMSProp).
     optimizer: OptimizerKind = required, fixed;
     /// Adam's or RMSprop's eps, or DeepMind RMSProp's min squared gradient; omitted: PyTorch's
     /// default (1e-8), or 0.01 for DeepMind RMSProp.
-    optimizer_eps: Option<f64> = optional;
+    optimizer_eps: Option<f64> = optional in (Range::positive());
     /// RMSprop's alpha or DeepMind RMSProp's decay; omitted: 0.99 (PyTorch) or 0.95 (Nature).
-    optimizer_decay: Option<f64> = optional;
+    optimizer_decay: Option<f64> = optional in (Range::positive().below(1.0));
     /// `huber` (smooth L1, the report's and SB3's; equal to the Nature paper's clipped error
     /// term) or `mse` (CleanRL's `dqn_atari.py`).
     loss: LossKind = required;
@@ -109,13 +109,13 @@ keys! {
     /// `nature` (the Nature CNN, 4x84x84 input) or `tiny` (a small network for small images).
     network: NetworkKind = required, fixed;
     /// Clip the gradient's global L2 norm to this (SB3's `max_grad_norm`); omitted: no clipping.
-    max_grad_norm: Option<f64> = optional;
+    max_grad_norm: Option<f64> = optional in (Range::positive());
     /// Multi-step returns (Sutton 1988; one of Rainbow's components, Hessel et al. 2018): a
     /// transition's target sums its next `n_step` rewards, discounted, and bootstraps from the
     /// state `n_step` steps later with `gamma^n_step`; the sum stops at the end of an episode
     /// (a terminal or a life-loss terminal: no bootstrap; a truncation: bootstrap from the last
     /// state with `gamma^m`, m the steps taken). Omitted: 1, the one-step target of DQN.
-    n_step: usize = default(1), fixed;
+    n_step: usize = default(1) in (Range::at_least(1.0).at_most(MAX_N_STEP as f64)), fixed;
     /// Prioritized experience replay, proportional variant (Schaul et al. 2016): transitions are
     /// drawn with probability `p_i^α / Σ p^α`, `p_i = |TD error| + priority_eps` (for the
     /// distributional loss, its cross-entropy), new ones at the largest priority so far; the
@@ -123,19 +123,19 @@ keys! {
     /// Omitted: false (uniform sampling).
     prioritized: bool = default(false), fixed;
     /// α, how strongly priorities shape the sampling (0 is uniform). Omitted: 0.5 (Rainbow's ω).
-    priority_alpha: f64 = default(0.5);
+    priority_alpha: f64 = default(0.5) in (Range::at_least(0.0));
     /// β at step 0 of the importance-sampling correction, annealed linearly to 1 at
     /// `total_steps`. Omitted: 0.4 (Rainbow's).
-    priority_beta: f64 = default(0.4);
+    priority_beta: f64 = default(0.4) in (Range::unit());
     /// β at the end of its schedule, reached at `priority_beta_steps`. Omitted: 1 (Schaul et al.
     /// and Rainbow anneal to 1); equal to `priority_beta`, β stays fixed (Dopamine's 0.5).
-    priority_beta_end: f64 = default(1.0);
+    priority_beta_end: f64 = default(1.0) in (Range::unit());
     /// Steps over which β moves linearly from `priority_beta` to `priority_beta_end`. Omitted: `total_steps`
     /// (the whole run, as Schaul et al. and Rainbow anneal it); extending a run with `--resume`
     /// writes the original span here, so that β keeps its schedule.
-    priority_beta_steps: Option<u64> = optional;
+    priority_beta_steps: Option<u64> = optional in (Range::at_least(1.0));
     /// Added to |TD error| so that no transition's priority is zero. Omitted: 1e-6.
-    priority_eps: f64 = default(1e-6);
+    priority_eps: f64 = default(1e-6) in (Range::positive());
     /// The distributional network C51 (Bellemare et al. 2017): each action's return is a
     /// categorical distribution over `atoms` values evenly spaced in `[v_min, v_max]`, learned
     /// with the categorical projection of the target distribution and a cross-entropy loss
@@ -143,7 +143,7 @@ keys! {
     /// in Rainbow) and `double_dqn` (the online network picks the next action). Omitted: false.
     distributional: bool = default(false), fixed;
     /// Atoms of the distributional network's support. Omitted: 51.
-    atoms: usize = default(51), fixed;
+    atoms: usize = default(51) in (Range::at_least(2.0).at_most(MAX_ATOMS as f64)), fixed;
     /// Smallest value of the support. Omitted: -10.
     v_min: f64 = default(-10.0), fixed;
     /// Largest value of the support. Omitted: 10.
@@ -154,16 +154,16 @@ keys! {
     /// from the noise (see `exploration`). Evaluation uses the mean weights. Omitted: false.
     noisy: bool = default(false), fixed;
     /// σ0 of the noisy layers: their noise scales start at `σ0 / sqrt(inputs)`. Omitted: 0.5.
-    noisy_sigma0: f64 = default(0.5);
+    noisy_sigma0: f64 = default(0.5) in (Range::positive());
     /// How actions are explored: `epsilon` (ε-greedy with the schedule above), `boltzmann`
     /// (actions drawn with probability softmax(Q / T), T following the `temperature_*`
     /// schedule) or `noisy` (always the noisy network's greedy action; needs `noisy = true`).
     /// Omitted: `noisy` when `noisy = true`, else `epsilon`.
     exploration: Option<Exploration> = optional;
     /// Boltzmann exploration's temperature at step 0. Omitted: 1.
-    temperature_start: f64 = default(1.0);
+    temperature_start: f64 = default(1.0) in (Range::positive());
     /// The temperature after its linear decay. Omitted: 0.01.
-    temperature_end: f64 = default(0.01);
+    temperature_end: f64 = default(0.01) in (Range::positive());
     /// Steps over which the temperature decays linearly. Omitted: the span of the ε schedule
     /// (`exploration_steps`, or `exploration_fraction` of `total_steps`).
     temperature_steps: Option<u64> = optional;
@@ -180,25 +180,25 @@ keys! {
     life_loss_terminal: bool = required;
     /// Subtracted from the stored reward of a step that loses a life (after clipping): the
     /// report's `DQN_punish` variant, which makes the agent value survival. Omitted: 0.
-    life_loss_penalty: f64 = default(0.0);
+    life_loss_penalty: f64 = default(0.0) in (Range::at_least(0.0));
     /// Environments stepped together; each step of the vector env counts `num_envs` steps.
-    num_envs: usize = required, fixed;
+    num_envs: usize = required in (Range::at_least(1.0).at_most(MAX_NUM_ENVS as f64)), fixed;
     /// Threads for updates and acting, and for stepping the environments.
-    threads: usize = required;
+    threads: usize = required in (Range::at_least(1.0).at_most(qnet::MAX_THREADS as f64));
     /// Seeds the network, the environments (environment i gets `seed + i`) and the trainer's
     /// random streams.
     seed: u64 = required, fixed;
     /// Write a checkpoint every this many steps (the report: 500,000).
-    checkpoint_every: u64 = required;
+    checkpoint_every: u64 = required in (Range::at_least(1.0));
     /// How many of the newest checkpoints stay resumable (older ones keep only their network
     /// and state): a resume falls back to an older one when the newest is damaged. Omitted: 2.
-    keep_checkpoints: usize = written(2);
+    keep_checkpoints: usize = written(2) in (Range::at_least(1.0));
     /// The best model is the one with the highest mean raw score over the last `best_window`
     /// games (fewer before that many have been played); 1 keeps the single best game, as the
     /// report does.
-    best_window: usize = required;
+    best_window: usize = required in (Range::at_least(1.0));
     /// Write a row of mean loss, mean Q and steps/s every this many updates.
-    log_every_updates: u64 = required;
+    log_every_updates: u64 = required in (Range::at_least(1.0));
     /// Save the replay memory in every checkpoint, so that a resumed run is exact (the files are
     /// as large as the memory).
     save_replay: bool = required;
@@ -212,7 +212,7 @@ keys! {
     /// it (none at step 0). The presets set a tenth of their `total_steps`, ten videos a run;
     /// omitted: 500,000, ten in the report's 5M steps. Set it lower for a shorter run, e.g.
     /// `total_steps / 10`.
-    video_every: u64 = written(DEFAULT_VIDEO_EVERY);
+    video_every: u64 = written(DEFAULT_VIDEO_EVERY) in (Range::at_least(1.0));
 }
 
 macro_rules! named_enum {
@@ -970,12 +970,48 @@ mod tests {
             assert!(!k.summary().is_empty() && !k.summary().contains('\n'), "{}", k.name);
         }
         assert!(help.contains("  optimizer (adam | rmsprop | deepmind_rmsprop; fixed on resume)"));
-        assert!(help.contains("  learning_rate (a number)\n      The optimizer's learning rate"));
-        assert!(help.contains("  max_grad_norm (a number; optional)"), "{help}");
-        assert!(help.contains("  n_step (an integer; has a default; fixed on resume)"));
+        assert!(help
+            .contains("  learning_rate (a number, positive)\n      The optimizer's learning rate"));
+        assert!(help.contains("  max_grad_norm (a number, positive; optional)"), "{help}");
+        assert!(help.contains("  n_step (an integer, 1 to 1000; has a default; fixed on resume)"));
         let floats: Vec<&str> = KEYS.iter().filter(|k| k.float).map(|k| k.name).collect();
         assert!(floats.contains(&"v_min") && floats.contains(&"exploration_fraction"));
         assert!(!floats.contains(&"atoms") && !floats.contains(&"seed"));
+    }
+
+    /// Each numeric key's declared range is checked with one rule: the bound it crosses, and a
+    /// float must be finite; `train --help` shows the ranges.
+    #[test]
+    fn declared_ranges_are_checked_and_shown() {
+        let c = Config::preset("rainbow").unwrap();
+        for (bad, says) in [
+            ("gamma=1.5", "`gamma` must be in [0, 1], got 1.5"),
+            ("learning_rate=0", "`learning_rate` must be positive, got 0"),
+            ("learning_rate=inf", "`learning_rate` must be a finite number, got inf"),
+            ("priority_alpha=nan", "`priority_alpha` must be a finite number, got NaN"),
+            ("optimizer_decay=1", "`optimizer_decay` must be below 1, got 1"),
+            ("life_loss_penalty=-1", "`life_loss_penalty` must be 0 or more, got -1"),
+            ("threads=65", "`threads` must be at most 64, got 65"),
+            ("max_num_frames_per_episode=0", "`max_num_frames_per_episode` must be at least 1"),
+            ("priority_beta_steps=0", "`priority_beta_steps` must be at least 1, got 0"),
+            ("temperature_end=0", "`temperature_end` must be positive"),
+        ] {
+            let e = c.clone().apply_overrides(&[bad]).unwrap_err().to_string();
+            assert!(e.contains(says), "{bad}: {e}");
+        }
+        for good in ["gamma=0", "gamma=1", "optimizer_decay=0.999", "threads=64", "n_step=1000"] {
+            c.clone().apply_overrides(&[good]).unwrap_or_else(|e| panic!("{good}: {e}"));
+        }
+        let help = keys_help();
+        assert!(help.contains("  batch_size (an integer, 1 to 65536)"), "{help}");
+        assert!(help.contains("  gamma (a number, 0 to 1)"), "{help}");
+        assert!(help.contains("  optimizer_decay (a number, positive, below 1; optional)"));
+        assert!(help.contains("  total_steps (an integer, at least 1)"), "{help}");
+        let unranged: Vec<&str> =
+            KEYS.iter().filter(|k| k.range.is_none()).map(|k| k.name).collect();
+        for k in ["learning_starts", "v_min", "v_max", "seed", "mode", "difficulty"] {
+            assert!(unranged.contains(&k), "{k} has a range of its own");
+        }
     }
 
     /// `none` unsets an optional key and puts a defaulted key back at its default; an integer
@@ -1065,11 +1101,12 @@ mod tests {
         let w = c.warnings();
         assert!(w.is_empty(), "{w:?}");
         for (bad, says) in [
-            ("n_step=0", "`n_step` must be in 1..="),
+            ("n_step=0", "`n_step` must be at least 1, got 0"),
+            ("n_step=1001", "`n_step` must be at most 1000, got 1001"),
             ("priority_beta=2", "`priority_beta`"),
             ("priority_beta_end=-0.5", "`priority_beta_end`"),
             ("priority_eps=0", "`priority_eps` must be positive"),
-            ("atoms=1", "`atoms` must be in 2..="),
+            ("atoms=1", "`atoms` must be at least 2, got 1"),
             ("v_max=-5", "v_min < v_max"),
             ("noisy_sigma0=-1", "`noisy_sigma0` must be positive"),
             ("exploration=greedy", "epsilon, boltzmann, noisy"),

@@ -1,43 +1,16 @@
-//! Checking a configuration: each key's range and the combinations that cannot work, with a
-//! message saying which key to change; and the settings that are valid but probably not what
-//! was meant.
+//! Checking a configuration: each key's declared range, then the combinations that cannot
+//! work, with a message saying which key to change; and the settings that are valid but
+//! probably not what was meant.
 
 use atari_env::Frameskip;
 
-use super::{
-    config_err, Config, EnvPreset, Exploration, LossKind, NetworkKind, MAX_ATOMS, MAX_BATCH_SIZE,
-    MAX_BUFFER_SIZE, MAX_FIRE_STARTS, MAX_NUM_ENVS, MAX_N_STEP,
-};
+use super::{config_err, Config, EnvPreset, Exploration, LossKind, NetworkKind, KEYS};
 use crate::DqnError;
 
 impl Config {
     /// Checks ranges and combinations, with a message saying which key to change.
     pub fn validate(&self) -> Result<(), DqnError> {
-        let positive = [
-            ("total_steps", self.total_steps),
-            ("train_frequency", self.train_frequency),
-            ("target_update", self.target_update),
-            ("checkpoint_every", self.checkpoint_every),
-            ("keep_checkpoints", self.keep_checkpoints as u64),
-            ("log_every_updates", self.log_every_updates),
-            ("buffer_size", self.buffer_size as u64),
-            ("batch_size", self.batch_size as u64),
-            ("num_envs", self.num_envs as u64),
-            ("threads", self.threads as u64),
-            ("best_window", self.best_window as u64),
-            ("video_every", self.video_every),
-        ];
-        if let Some((k, _)) = positive.iter().find(|(_, v)| *v == 0) {
-            return Err(config_err(format!("`{k}` must be at least 1")));
-        }
-        if !(0.0..=1.0).contains(&self.gamma) {
-            return Err(config_err(format!("`gamma` must be in [0, 1], got {}", self.gamma)));
-        }
-        for (k, v) in [("epsilon_start", self.epsilon_start), ("epsilon_end", self.epsilon_end)] {
-            if !(0.0..=1.0).contains(&v) {
-                return Err(config_err(format!("`{k}` must be in [0, 1], got {v}")));
-            }
-        }
+        self.check_ranges()?;
         match (self.exploration_steps, self.exploration_fraction) {
             (Some(_), Some(_)) => {
                 return Err(config_err(
@@ -49,65 +22,10 @@ impl Config {
                     "set `exploration_steps` (steps) or `exploration_fraction` (of total_steps)",
                 ))
             }
-            (None, Some(f)) if !(f.is_finite() && f >= 0.0) => {
-                return Err(config_err(format!(
-                    "`exploration_fraction` must be 0 or more, got {f}"
-                )))
-            }
             _ => {}
         }
         if self.epsilon_end > self.epsilon_start {
             return Err(config_err("`epsilon_end` must not exceed `epsilon_start`"));
-        }
-        if !(self.learning_rate > 0.0 && self.learning_rate.is_finite()) {
-            return Err(config_err(format!(
-                "`learning_rate` must be positive, got {}",
-                self.learning_rate
-            )));
-        }
-        for (k, v) in [
-            ("optimizer_eps", self.optimizer_eps),
-            ("optimizer_decay", self.optimizer_decay),
-            ("max_grad_norm", self.max_grad_norm),
-        ] {
-            if let Some(v) = v {
-                if !(v > 0.0 && v.is_finite()) {
-                    return Err(config_err(format!("`{k}` must be positive, got {v}")));
-                }
-            }
-        }
-        if !(self.life_loss_penalty >= 0.0 && self.life_loss_penalty.is_finite()) {
-            return Err(config_err(format!(
-                "`life_loss_penalty` is subtracted on a lost life and must be 0 or more, got {}",
-                self.life_loss_penalty
-            )));
-        }
-        if let Some(d) = self.optimizer_decay {
-            if d >= 1.0 {
-                return Err(config_err(format!("`optimizer_decay` must be below 1, got {d}")));
-            }
-        }
-        if self.threads > qnet::MAX_THREADS {
-            return Err(config_err(format!(
-                "`threads` must be at most {}, got {}",
-                qnet::MAX_THREADS,
-                self.threads
-            )));
-        }
-        for (k, v, max) in [
-            ("buffer_size", self.buffer_size, MAX_BUFFER_SIZE),
-            ("batch_size", self.batch_size, MAX_BATCH_SIZE),
-            ("num_envs", self.num_envs, MAX_NUM_ENVS),
-        ] {
-            if v > max {
-                return Err(config_err(format!("`{k}` must be at most {max}, got {v}")));
-            }
-        }
-        if self.fire_starts > MAX_FIRE_STARTS {
-            return Err(config_err(format!(
-                "`fire_starts` must be at most {MAX_FIRE_STARTS} (the report uses 30), got {}",
-                self.fire_starts
-            )));
         }
         if self.batch_size > self.buffer_size {
             return Err(config_err(format!(
@@ -148,16 +66,6 @@ impl Config {
         if let Some(Err(reason)) = self.frameskip.map(Frameskip::check) {
             return Err(config_err(format!("`frameskip`: {reason}")));
         }
-        if let Some(p) = self.repeat_action_probability.filter(|p| !(0.0..=1.0).contains(p)) {
-            return Err(config_err(format!(
-                "`repeat_action_probability` is a probability, in [0, 1]; got {p}"
-            )));
-        }
-        if self.max_num_frames_per_episode == Some(0) {
-            return Err(config_err(
-                "`max_num_frames_per_episode` must be at least 1 (ale-py's ids use 108000)",
-            ));
-        }
         let frameskip = self.frameskip.filter(|f| *f != Frameskip::Fixed(1));
         if let (EnvPreset::Gymnasium, Some(f)) = (self.env_preset, frameskip) {
             return Err(config_err(format!(
@@ -197,58 +105,11 @@ impl Config {
     }
     /// Checks the keys of Rainbow's components.
     fn validate_rainbow(&self) -> Result<(), DqnError> {
-        if !(1..=MAX_N_STEP).contains(&self.n_step) {
-            return Err(config_err(format!(
-                "`n_step` must be in 1..={MAX_N_STEP} (1 is DQN's one-step target, Rainbow uses 3), \
-                 got {}",
-                self.n_step
-            )));
-        }
-        if !(self.priority_alpha >= 0.0 && self.priority_alpha.is_finite()) {
-            return Err(config_err(format!(
-                "`priority_alpha` must be 0 or more (0 samples uniformly), got {}",
-                self.priority_alpha
-            )));
-        }
-        if !(0.0..=1.0).contains(&self.priority_beta) {
-            return Err(config_err(format!(
-                "`priority_beta` is the importance-sampling exponent at step 0, in [0, 1]; got {}",
-                self.priority_beta
-            )));
-        }
-        if !(0.0..=1.0).contains(&self.priority_beta_end) {
-            return Err(config_err(format!(
-                "`priority_beta_end` is the importance-sampling exponent at the end of its \
-                 schedule, in [0, 1]; got {}",
-                self.priority_beta_end
-            )));
-        }
-        if self.priority_beta_steps == Some(0) {
-            return Err(config_err("`priority_beta_steps` must be at least 1"));
-        }
-        if !(self.priority_eps > 0.0 && self.priority_eps.is_finite()) {
-            return Err(config_err(format!(
-                "`priority_eps` must be positive (it keeps every priority above zero), got {}",
-                self.priority_eps
-            )));
-        }
-        if !(2..=MAX_ATOMS).contains(&self.atoms) {
-            return Err(config_err(format!(
-                "`atoms` must be in 2..={MAX_ATOMS} (C51 uses 51), got {}",
-                self.atoms
-            )));
-        }
         if !(self.v_min.is_finite() && self.v_max.is_finite() && self.v_min < self.v_max) {
             return Err(config_err(format!(
                 "the support [v_min, v_max] = [{}, {}] must be finite with v_min < v_max (C51: \
                  -10 and 10)",
                 self.v_min, self.v_max
-            )));
-        }
-        if !(self.noisy_sigma0 > 0.0 && self.noisy_sigma0.is_finite()) {
-            return Err(config_err(format!(
-                "`noisy_sigma0` must be positive (Fortunato et al. use 0.5), got {}",
-                self.noisy_sigma0
             )));
         }
         if self.exploration == Some(Exploration::Noisy) && !self.noisy {
@@ -257,19 +118,29 @@ impl Config {
                  true, or choose exploration = \"epsilon\" or \"boltzmann\"",
             ));
         }
-        for (k, v) in [
-            ("temperature_start", self.temperature_start),
-            ("temperature_end", self.temperature_end),
-        ] {
-            if !(v > 0.0 && v.is_finite()) {
-                return Err(config_err(format!("`{k}` must be positive, got {v}")));
-            }
-        }
         if self.temperature_end > self.temperature_start {
             return Err(config_err("`temperature_end` must not exceed `temperature_start`"));
         }
         Ok(())
     }
+
+    /// Every key with a declared [`Range`](super::Range) holds a value in it.
+    fn check_ranges(&self) -> Result<(), DqnError> {
+        let table = toml::Table::try_from(self).expect("a config is plain data");
+        for key in KEYS {
+            let (Some(range), Some(value)) = (key.range, table.get(key.name)) else { continue };
+            let value = match value {
+                toml::Value::Integer(i) => *i as f64,
+                toml::Value::Float(f) => *f,
+                _ => continue,
+            };
+            if let Some(why) = range.refuse(value, key.float) {
+                return Err(config_err(format!("`{}` {why}", key.name)));
+            }
+        }
+        Ok(())
+    }
+
     /// Settings that are valid but probably not what was meant, each with its consequence.
     pub fn warnings(&self) -> Vec<String> {
         let mut out = Vec::new();
