@@ -71,7 +71,7 @@ impl Range {
             let rule = match (too_low, self.low, self.high) {
                 (true, Some((l, true)), _) if l == 0.0 && float => "must be 0 or more".into(),
                 (true, Some((l, true)), _) => format!("must be at least {l}"),
-                (true, Some((l, false)), _) if l == 0.0 => "must be positive".into(),
+                (true, Some((0.0, false)), _) => "must be positive".into(),
                 (true, Some((l, false)), _) => format!("must be more than {l}"),
                 (_, _, Some((h, true))) => format!("must be at most {h}"),
                 (_, _, Some((h, false))) => format!("must be below {h}"),
