@@ -21,6 +21,18 @@ fn scaled(v: u8) -> f32 {
     f32::from(v) / 255.0
 }
 
+/// Whether this CPU has what [`Conv::im2col_u8_avx512`] needs: AVX-512F, BW and VL, and FMA.
+#[cfg(target_arch = "x86_64")]
+fn u8_runs_available() -> bool {
+    static AVAILABLE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *AVAILABLE.get_or_init(|| {
+        std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512bw")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+            && std::arch::is_x86_feature_detected!("fma")
+    })
+}
+
 /// Input of a layer: the raw observation for the first layer, features after that.
 #[derive(Clone, Copy)]
 pub(crate) enum Input<'a> {
@@ -144,7 +156,13 @@ impl Conv {
             use crate::kernels::Kernels;
             #[target_feature(enable = "avx512f,avx512bw")]
             fn wide(conv: &Conv, input: Input<'_>, p0: usize, rows: usize, col: &mut [f32]) {
-                conv.im2col_portable(input, p0, rows, col);
+                match input {
+                    Input::U8(x) if conv.k <= 8 && u8_runs_available() => {
+                        // SAFETY: the CPU has AVX-512F, BW and VL and FMA (checked just above).
+                        unsafe { conv.im2col_u8_avx512(x, p0, rows, col) }
+                    }
+                    _ => conv.im2col_portable(input, p0, rows, col),
+                }
             }
             #[target_feature(enable = "avx2,fma")]
             fn avx2(conv: &Conv, input: Input<'_>, p0: usize, rows: usize, col: &mut [f32]) {
@@ -165,6 +183,56 @@ impl Conv {
             }
         }
         self.im2col_portable(input, p0, rows, col);
+    }
+
+    /// [`Conv::im2col`] of `u8` observations for kernels at most 8 pixels wide: each run of
+    /// `k` pixels is a masked load of its `k` bytes, widened to 8 `f32` lanes and divided by
+    /// 255, then a masked store of `k` lanes. The division is a multiplication by the nearest
+    /// `f32` to 1/255 corrected by one fused multiply-add of the remainder, which gives the
+    /// correctly rounded quotient, the very bits of [`scaled`]'s IEEE division, for each of
+    /// the 256 byte values (a test checks all of them): a division instruction per run would
+    /// cost as much as the scalar loop. On `der`'s first layer, whose unfold was a sixth of a
+    /// training step as a scalar loop, see BENCHMARKS.md.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F, BW and VL and FMA ([`u8_runs_available`]); `self.k <= 8`.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512bw,avx512vl,fma")]
+    unsafe fn im2col_u8_avx512(&self, x: &[u8], p0: usize, rows: usize, col: &mut [f32]) {
+        use std::arch::x86_64::*;
+        let (kc, k, s, per_image) = (self.kc(), self.k, self.s, self.patches());
+        debug_assert!(k <= 8);
+        let bytes: __mmask16 = (1u16 << k) - 1;
+        let lanes: __mmask8 = ((1u16 << k) - 1) as u8;
+        let (reciprocal, divisor) = (_mm256_set1_ps(1.0 / 255.0), _mm256_set1_ps(255.0));
+        for (r, row) in col.chunks_exact_mut(kc).take(rows).enumerate() {
+            let p = p0 + r;
+            let (b, q) = (p / per_image, p % per_image);
+            let (oy, ox) = (q / self.ow, q % self.ow);
+            let image = &x[b * self.in_len()..(b + 1) * self.in_len()];
+            let mut runs = row.chunks_exact_mut(k);
+            for c in 0..self.cin {
+                let first = (c * self.h + oy * s) * self.w + ox * s;
+                for ky in 0..k {
+                    let start = first + ky * self.w;
+                    let src = &image[start..start + k];
+                    let dst = runs.next().expect("a row holds cin * k runs of k");
+                    // SAFETY: `src` and `dst` are slices of `k` elements (bounds checked just
+                    // above), and the masks enable exactly lanes `0..k`: a masked-off lane of a
+                    // masked load or store never touches memory, so nothing outside the two
+                    // slices is read or written. The CPU has the instructions (the caller's
+                    // contract).
+                    unsafe {
+                        let v = _mm_maskz_loadu_epi8(bytes, src.as_ptr().cast());
+                        let v = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(v));
+                        let q0 = _mm256_mul_ps(v, reciprocal);
+                        let remainder = _mm256_fnmadd_ps(q0, divisor, v);
+                        let quotient = _mm256_fmadd_ps(remainder, reciprocal, q0);
+                        _mm256_mask_storeu_ps(dst.as_mut_ptr(), lanes, quotient);
+                    }
+                }
+            }
+        }
     }
 
     #[inline(always)]
@@ -733,5 +801,71 @@ fn column_sums(m: &[f32], cols: usize, out: &mut [f32]) {
     out.fill(0.0);
     for row in m.chunks_exact(cols) {
         out.iter_mut().zip(row).for_each(|(o, &v)| *o += v);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX-512 unfold of `u8` observations writes the very bits of the scalar one, for
+    /// the first layers of every network built here (DER's 5x5 stride 5, Nature's 8x8 stride
+    /// 4) and odd shapes, across image boundaries inside a block of rows.
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_avx512_unfold_of_bytes_is_the_scalar_one() {
+        if !u8_runs_available() {
+            eprintln!("skipped: this CPU lacks one of AVX-512F, BW, VL and FMA");
+            return;
+        }
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        for (cin, h, w, k, s) in
+            [(4, 84, 84, 5, 5), (4, 84, 84, 8, 4), (2, 20, 10, 3, 1), (3, 9, 11, 7, 2)]
+        {
+            let (oh, ow) = ((h - k) / s + 1, (w - k) / s + 1);
+            let conv = Conv {
+                cin,
+                h,
+                w,
+                cout: 1,
+                k,
+                s,
+                oh,
+                ow,
+                relu: false,
+                from_u8: true,
+                weight: 0,
+                bias: 0,
+                views: 0,
+            };
+            let batch = 3;
+            let obs: Vec<u8> = (0..batch * conv.in_len())
+                .map(|_| {
+                    seed ^= seed << 13;
+                    seed ^= seed >> 7;
+                    seed ^= seed << 17;
+                    (seed >> 56) as u8
+                })
+                .collect();
+            // Every byte value first, so that each quotient is checked against the division.
+            let mut obs = obs;
+            for (i, v) in obs.iter_mut().take(256).enumerate() {
+                *v = i as u8;
+            }
+            let total = batch * conv.patches();
+            for (p0, rows) in [(0, total), (conv.patches() - 2, 5), (total - 1, 1)] {
+                let mut fast = vec![f32::NAN; rows * conv.kc()];
+                let mut slow = vec![f32::NAN; rows * conv.kc()];
+                // SAFETY: the CPU has AVX-512F, BW and VL (checked above) and k <= 8.
+                unsafe { conv.im2col_u8_avx512(&obs, p0, rows, &mut fast) };
+                conv.im2col_portable(Input::U8(&obs), p0, rows, &mut slow);
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&fast),
+                    bits(&slow),
+                    "{cin}x{h}x{w}, {k}x{k} stride {s}, rows {p0}+{rows}"
+                );
+            }
+        }
     }
 }
