@@ -100,6 +100,11 @@ impl Conv {
     pub fn in_len(&self) -> usize {
         self.cin * self.h * self.w
     }
+    /// Patch `p` of a batch's im2col matrix: its image, output row and output column.
+    fn patch(&self, p: usize) -> (usize, usize, usize) {
+        let (b, q) = (p / self.patches(), p % self.patches());
+        (b, q / self.ow, q % self.ow)
+    }
     pub fn out_len(&self) -> usize {
         self.cout * self.oh * self.ow
     }
@@ -200,15 +205,13 @@ impl Conv {
     #[target_feature(enable = "avx512f,avx512bw,avx512vl,fma")]
     unsafe fn im2col_u8_avx512(&self, x: &[u8], p0: usize, rows: usize, col: &mut [f32]) {
         use std::arch::x86_64::*;
-        let (kc, k, s, per_image) = (self.kc(), self.k, self.s, self.patches());
+        let (kc, k, s) = (self.kc(), self.k, self.s);
         debug_assert!(k <= 8);
         let bytes: __mmask16 = (1u16 << k) - 1;
         let lanes: __mmask8 = ((1u16 << k) - 1) as u8;
         let (reciprocal, divisor) = (_mm256_set1_ps(1.0 / 255.0), _mm256_set1_ps(255.0));
         for (r, row) in col.chunks_exact_mut(kc).take(rows).enumerate() {
-            let p = p0 + r;
-            let (b, q) = (p / per_image, p % per_image);
-            let (oy, ox) = (q / self.ow, q % self.ow);
+            let (b, oy, ox) = self.patch(p0 + r);
             let image = &x[b * self.in_len()..(b + 1) * self.in_len()];
             let mut runs = row.chunks_exact_mut(k);
             for c in 0..self.cin {
@@ -237,11 +240,9 @@ impl Conv {
 
     #[inline(always)]
     fn im2col_portable(&self, input: Input<'_>, p0: usize, rows: usize, col: &mut [f32]) {
-        let (kc, k, s, per_image) = (self.kc(), self.k, self.s, self.patches());
+        let (kc, k, s) = (self.kc(), self.k, self.s);
         for (r, row) in col.chunks_exact_mut(kc).take(rows).enumerate() {
-            let p = p0 + r;
-            let (b, q) = (p / per_image, p % per_image);
-            let (oy, ox) = (q / self.ow, q % self.ow);
+            let (b, oy, ox) = self.patch(p0 + r);
             match input {
                 Input::U8(x) => {
                     let image = &x[b * self.in_len()..(b + 1) * self.in_len()];
@@ -266,12 +267,10 @@ impl Conv {
     /// Adds patches `p0..p0+rows` of an im2col-shaped gradient back onto the NHWC input
     /// gradient (the adjoint of `im2col`).
     fn col2im(&self, dcol: &[f32], p0: usize, rows: usize, dx: &mut [f32]) {
-        let (kc, k, s, per_image) = (self.kc(), self.k, self.s, self.patches());
+        let (kc, k, s) = (self.kc(), self.k, self.s);
         let run = k * self.cin;
         for (r, row) in dcol.chunks_exact(kc).take(rows).enumerate() {
-            let p = p0 + r;
-            let (b, q) = (p / per_image, p % per_image);
-            let (oy, ox) = (q / self.ow, q % self.ow);
+            let (b, oy, ox) = self.patch(p0 + r);
             let image = &mut dx[b * self.in_len()..(b + 1) * self.in_len()];
             for ky in 0..k {
                 let dst = ((oy * s + ky) * self.w + ox * s) * self.cin;

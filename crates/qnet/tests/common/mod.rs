@@ -27,18 +27,10 @@ impl Fixture {
         Fixture::read(&fixture(name))
     }
 
+    /// A fixture file, zlib-compressed when its name ends in `.zlib`
+    /// (`NAME.safetensors.zlib`).
     pub fn read(path: &std::path::Path) -> Fixture {
-        let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        Fixture::parse(&bytes)
-    }
-
-    /// A fixture stored zlib-compressed (`NAME.safetensors.zlib`).
-    pub fn open_zlib(name: &str) -> Fixture {
-        let path = fixture(name);
-        let packed = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let bytes = miniz_oxide::inflate::decompress_to_vec_zlib(&packed)
-            .unwrap_or_else(|e| panic!("{}: not zlib data: {e:?}", path.display()));
-        Fixture::parse(&bytes)
+        Fixture::parse(&test_support::read_fixture(path))
     }
 
     pub fn parse(bytes: &[u8]) -> Fixture {

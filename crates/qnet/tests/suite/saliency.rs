@@ -10,7 +10,7 @@ use qnet::{Head, NetSpec, QNet, Saliency, SaliencyConfig};
 
 #[test]
 fn the_perturbation_map_matches_scipy_and_pytorch() {
-    let f = Fixture::open_zlib("saliency.safetensors.zlib");
+    let f = Fixture::open("saliency.safetensors.zlib");
     let config = SaliencyConfig::default();
     assert_eq!(f.metadata["stride"], config.stride.to_string());
     assert_eq!(f.metadata["mask_sigma"].parse::<f64>().unwrap(), config.mask_sigma);
