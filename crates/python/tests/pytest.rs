@@ -41,7 +41,9 @@ fn the_python_package_passes_its_tests() {
         );
         return;
     };
-    let work = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("python");
+    let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let target = tmp.parent().expect("CARGO_TARGET_TMPDIR is <target>/tmp").to_path_buf();
+    let work = tmp.join("python");
     let venv = work.join("venv");
     let venv_python = venv.join("bin").join("python");
     if !venv_python.exists() {
@@ -50,9 +52,10 @@ fn the_python_package_passes_its_tests() {
     let pip = |what: &str, args: &[&str]| {
         let mut c = Command::new(&venv_python);
         c.args(["-m", "pip", "--disable-pip-version-check", "-q"]).args(args);
-        // The package's Rust build gets a target directory of its own: this test run holds
-        // the workspace's.
-        c.env("CARGO_TARGET_DIR", work.join("target"));
+        // The package's Rust build shares the workspace's target directory (cargo lets go of
+        // it once the test binaries are built), so it compiles only PyO3 and the binding
+        // crate: the crates below them are the ones this test run was built with.
+        c.env("CARGO_TARGET_DIR", &target);
         // The build backend runs the venv's `maturin` by name.
         let path = std::env::var_os("PATH").unwrap_or_default();
         let mut dirs = vec![venv.join("bin")];
