@@ -81,7 +81,10 @@ fn the_python_package_passes_its_tests() {
     run(
         "pytest python/tests",
         Command::new(&venv_python)
-            .args(["-m", "pytest", "-q", "-p", "no:cacheprovider"])
+            // In parallel (pytest-xdist): the tests' processes share no state, and no other
+            // test binary runs beside this one.
+            .args(["-m", "pytest", "-q", "-p", "no:cacheprovider", "-n", "auto"])
+            .args(["--maxprocesses", "4"])
             .arg(root.join("python").join("tests"))
             .current_dir(&work),
     );

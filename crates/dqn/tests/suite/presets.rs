@@ -93,16 +93,15 @@ fn without_a_target_network_the_targets_come_from_the_online_network() {
 /// `NoopResetEnv` and Gymnasium's `AtariPreprocessing` assert).
 const NO_NOOP: &[&str] = &["backgammon", "video_checkers"];
 
-/// A few steps and at least one update of `preset` on `game`, or the reason it cannot start.
-/// (Five steps past the learning start: one update where a preset updates every four steps,
-/// four where it updates every step; the
-/// 1,560 cases are most of this suite's time.)
+/// A few steps and at least one update of `preset` on `game`, or the reason it cannot start:
+/// five steps past the learning start, one update where the preset updates every four steps
+/// and four where it updates every step (the 1,560 cases are most of this suite's time).
 fn starts_training(game: &str, preset: &str) -> Result<(), String> {
     let rom = test_support::rom(game);
     let mut c = Config::preset(preset).unwrap();
     let settings = [
-        "total_steps=37",
-        "learning_starts=32",
+        "total_steps=29",
+        "learning_starts=24",
         "buffer_size=64",
         "batch_size=4",
         "threads=1",
