@@ -84,6 +84,10 @@ def train_config(
 ) -> str: ...
 
 class Pool:
+    """EnvPool's asynchronous interface; ``recv`` writes its ``batch_size`` results into the
+    bytearrays of ``outputs()``: those of ``VectorEnv``, with the results' env ids (int32) in
+    the place of the terminal observations."""
+
     def __init__(
         self, game: str, settings: dict[str, str], num_envs: int, batch_size: int, num_threads: int
     ) -> None: ...

@@ -26,7 +26,7 @@ from gymnasium import error, spaces
 from . import _atari_dqn
 from .env import _setting_text
 from .registry import resolve
-from .vector import _BASE_KEYS, _MAX_SEED
+from .vector import _BASE_KEYS, _MAX_SEED, _Outputs
 
 
 class AtariPool:
@@ -67,17 +67,7 @@ class AtariPool:
         self.observation_space = self.single_observation_space
         self.action_space = self.single_action_space
         self.all_env_ids = np.arange(num_envs, dtype=np.int32)
-        b = self._buffers = self._pool.outputs()
-        self._obs = np.frombuffer(b[0], dtype=np.uint8).reshape(batch_size, *shape)
-        self._rewards = np.frombuffer(b[1], dtype=np.float64)
-        self._terminated = np.frombuffer(b[2], dtype=np.bool_)
-        self._truncated = np.frombuffer(b[3], dtype=np.bool_)
-        self._lives = np.frombuffer(b[4], dtype=np.int64)
-        self._episode_frame_number = np.frombuffer(b[5], dtype=np.int64)
-        self._frame_number = np.frombuffer(b[6], dtype=np.int64)
-        self._env_id = np.frombuffer(b[7], dtype=np.int32)
-        self._actions_buffer = bytearray(8 * num_envs)
-        self._actions = np.frombuffer(self._actions_buffer, dtype=np.int64)
+        self._o = _Outputs(self._pool, batch_size, shape, num_envs, own="env_id")
         self._ids_buffer = bytearray(8 * num_envs)
         self._ids = np.frombuffer(self._ids_buffer, dtype=np.int64)
         # Envs whose reset was sent: a step before it is refused here, as Gymnasium refuses it.
@@ -132,8 +122,8 @@ class AtariPool:
             raise error.ResetNeeded(
                 f"envs {never.tolist()} were never reset: call async_reset (or reset) first"
             )
-        self._actions[:n] = a
-        self._pool.send(self._actions_buffer, self._ids_buffer, n)
+        self._o.actions[:n] = a
+        self._pool.send(self._o.actions_buffer, self._ids_buffer, n)
 
     def recv(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Waits for the first ``batch_size`` results and returns them (obs, rewards,
@@ -147,14 +137,15 @@ class AtariPool:
                 "forever; send to more envs first"
             )
         self._pool.recv(self.batch_size)
-        obs = self._obs.copy() if self.copy else self._obs
+        o = self._o
+        obs = o.obs.copy() if self.copy else o.obs
         info = {
-            "env_id": self._env_id.copy(),
-            "lives": self._lives.copy(),
-            "episode_frame_number": self._episode_frame_number.copy(),
-            "frame_number": self._frame_number.copy(),
+            "env_id": o.env_id.copy(),
+            "lives": o.lives.copy(),
+            "episode_frame_number": o.episode_frame_number.copy(),
+            "frame_number": o.frame_number.copy(),
         }
-        return obs, self._rewards.copy(), self._terminated.copy(), self._truncated.copy(), info
+        return obs, o.rewards.copy(), o.terminated.copy(), o.truncated.copy(), info
 
     def step(self, action: Any, env_id: Any = None):
         """``send(action, env_id)`` then ``recv()``."""

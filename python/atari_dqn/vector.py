@@ -24,25 +24,32 @@ _MAX_SEED = 2**64 - 1
 
 
 class _Outputs:
-    """numpy views of the output buffers a Rust vector env writes every step (made once), and
-    the buffer the actions are handed over in."""
+    """numpy views of the output buffers a Rust vector env or pool writes (made once), in the
+    order of its ``outputs()``: ``rows`` places each (one per env, or one per result a pool's
+    ``recv`` returns). Their owner's own output is ``terminal`` for a vector env (same-step
+    autoreset's terminal observations; empty under next-step autoreset) and ``env_id`` for a
+    pool. ``actions`` views the buffer the ``num_actions`` actions are handed over in."""
 
-    def __init__(self, venv: Any, num_envs: int, shape: tuple[int, ...]) -> None:
-        b = self._buffers = venv.outputs()
-        self.obs = np.frombuffer(b[0], dtype=np.uint8).reshape(num_envs, *shape)
+    def __init__(
+        self, source: Any, rows: int, shape: tuple[int, ...], num_actions: int, own: str
+    ) -> None:
+        b = self._buffers = source.outputs()
+        self.obs = np.frombuffer(b[0], dtype=np.uint8).reshape(rows, *shape)
         self.rewards = np.frombuffer(b[1], dtype=np.float64)
         self.terminated = np.frombuffer(b[2], dtype=np.bool_)
         self.truncated = np.frombuffer(b[3], dtype=np.bool_)
         self.lives = np.frombuffer(b[4], dtype=np.int64)
         self.episode_frame_number = np.frombuffer(b[5], dtype=np.int64)
         self.frame_number = np.frombuffer(b[6], dtype=np.int64)
-        self.terminal = np.frombuffer(b[7], dtype=np.uint8)
-        if self.terminal.size:
-            self.terminal = self.terminal.reshape(num_envs, *shape)
+        if own == "terminal":
+            terminal = np.frombuffer(b[7], dtype=np.uint8)
+            self.terminal = terminal.reshape(rows, *shape) if terminal.size else terminal
+        else:
+            self.env_id = np.frombuffer(b[7], dtype=np.int32)
         self.episode_return = np.frombuffer(b[8], dtype=np.float64)
         self.episode_length = np.frombuffer(b[9], dtype=np.int64)
         self.episode_ended = np.frombuffer(b[10], dtype=np.bool_)
-        self.actions_buffer = bytearray(8 * num_envs)
+        self.actions_buffer = bytearray(8 * num_actions)
         self.actions = np.frombuffer(self.actions_buffer, dtype=np.int64)
 
 
@@ -85,7 +92,7 @@ class AtariVectorEnv(gymnasium.vector.VectorEnv):
         self.single_action_space = spaces.Discrete(self._venv.num_actions)
         self.action_space = spaces.MultiDiscrete(np.full(n, self._venv.num_actions))
         self.render_mode = None
-        self._o = _Outputs(self._venv, n, shape)
+        self._o = _Outputs(self._venv, n, shape, n, own="terminal")
         self._started = False
         self.closed = False
 
@@ -325,7 +332,7 @@ class Sb3Batch:
         shape = tuple(self._venv.obs_shape)
         self.observation_space = spaces.Box(0, 255, shape, np.uint8)
         self.action_space = spaces.Discrete(self._venv.num_actions)
-        self._o = _Outputs(self._venv, n, shape)
+        self._o = _Outputs(self._venv, n, shape, n, own="terminal")
         self._started = False
         # Monitor's clock, for its "t" (seconds since the env was made).
         self._t_start = time.time()

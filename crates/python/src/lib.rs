@@ -6,6 +6,7 @@
 //! input, `RuntimeError` (as `atari_dqn.Error`'s base) for what the environment refuses. A
 //! panic never crosses the boundary: PyO3 turns one into `pyo3_runtime.PanicException`.
 
+mod outputs;
 mod pool;
 mod train;
 
@@ -15,6 +16,8 @@ use atari_env::{
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyDict};
+
+use crate::outputs::{write_into, Outputs, Row};
 
 /// The ROM of a game id (`breakout`, `ALE/Breakout-v5`, ...), installed on first use as the
 /// command line does (`atari-dqn roms install`: ale-py's wheel, through pip).
@@ -195,42 +198,6 @@ enum Wrappers {
     CleanRl,
 }
 
-/// The bytearrays a [`PyVectorEnv`] writes its outputs into.
-struct Outputs {
-    obs: Py<PyByteArray>,
-    rewards: Py<PyByteArray>,
-    terminated: Py<PyByteArray>,
-    truncated: Py<PyByteArray>,
-    lives: Py<PyByteArray>,
-    episode_frame_number: Py<PyByteArray>,
-    frame_number: Py<PyByteArray>,
-    terminal_obs: Py<PyByteArray>,
-    episode_return: Py<PyByteArray>,
-    episode_length: Py<PyByteArray>,
-    episode_ended: Py<PyByteArray>,
-}
-
-/// Writes `fill`'s bytes into the bytearray `target`.
-pub(crate) fn write_into(
-    py: Python<'_>,
-    target: &Py<PyByteArray>,
-    len: usize,
-    fill: impl FnOnce(&mut [u8]),
-) -> PyResult<()> {
-    let array = target.bind(py);
-    if array.len() != len {
-        return Err(PyRuntimeError::new_err(
-            "an output buffer of the vector env was resized; make a new vector env",
-        ));
-    }
-    // SAFETY: the GIL is held for the whole borrow and no Python code runs during it (`fill`
-    // is plain Rust), so nothing else can read, write or resize the bytearray meanwhile;
-    // its length was checked just above; and no other Rust reference to its bytes exists
-    // (each output has its own bytearray, borrowed only here).
-    fill(unsafe { array.as_bytes_mut() });
-    Ok(())
-}
-
 #[pymethods]
 impl PyVectorEnv {
     #[new]
@@ -275,20 +242,8 @@ impl PyVectorEnv {
             (kind == Wrappers::Sb3).then(|| VecFrameStack::new(num_envs, venv.obs_len(), 4));
         let obs_len = stack.as_ref().map_or(venv.obs_len(), VecFrameStack::stacked_len);
         let same_step = autoreset == Autoreset::SameStep;
-        let bytes = |n: usize| PyByteArray::new(py, &vec![0; n]).unbind();
-        let outputs = Outputs {
-            obs: bytes(num_envs * obs_len),
-            rewards: bytes(num_envs * 8),
-            terminated: bytes(num_envs),
-            truncated: bytes(num_envs),
-            lives: bytes(num_envs * 8),
-            episode_frame_number: bytes(num_envs * 8),
-            frame_number: bytes(num_envs * 8),
-            terminal_obs: bytes(if same_step { num_envs * obs_len } else { 0 }),
-            episode_return: bytes(num_envs * 8),
-            episode_length: bytes(num_envs * 8),
-            episode_ended: bytes(num_envs),
-        };
+        let terminal_len = if same_step { num_envs * obs_len } else { 0 };
+        let outputs = Outputs::new(py, num_envs, obs_len, terminal_len);
         Ok(PyVectorEnv {
             venv,
             actions: vec![0; num_envs],
@@ -331,13 +286,7 @@ impl PyVectorEnv {
 
     /// The output bytearrays, in the order of the class's documentation.
     fn outputs<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyByteArray>> {
-        let o = &self.outputs;
-        [&o.obs, &o.rewards, &o.terminated, &o.truncated, &o.lives]
-            .into_iter()
-            .chain([&o.episode_frame_number, &o.frame_number, &o.terminal_obs])
-            .chain([&o.episode_return, &o.episode_length, &o.episode_ended])
-            .map(|b| b.bind(py).clone())
-            .collect()
+        self.outputs.list(py)
     }
 
     /// Resets every environment (environment `i` with `seed + i` when seeded).
@@ -365,7 +314,7 @@ impl PyVectorEnv {
             )));
         }
         let count = self.venv.num_actions() as i64;
-        // SAFETY: as in `write_into`: the GIL is held, no Python code runs while the bytes
+        // SAFETY: as in `outputs::bytes_mut`: the GIL is held, no Python code runs while the bytes
         // are read, and the slice does not outlive this block.
         let bytes = unsafe { actions.as_bytes() };
         for (slot, chunk) in self.actions.iter_mut().zip(bytes.chunks_exact(8)) {
@@ -403,21 +352,16 @@ impl PyVectorEnv {
     fn write_outputs(&self, py: Python<'_>) -> PyResult<()> {
         let b = self.venv.batch();
         let n = self.actions.len();
-        let per_env = |out: &mut [u8], value: &dyn Fn(usize) -> [u8; 8]| {
-            for (i, chunk) in out.chunks_exact_mut(8).enumerate() {
-                chunk.copy_from_slice(&value(i));
-            }
-        };
         let o = &self.outputs;
         let obs = self.stack.as_ref().map_or(b.obs(), VecFrameStack::stacked);
         write_into(py, &o.obs, obs.len(), |out| out.copy_from_slice(obs))?;
         if let Some(stack) = &self.stack {
             let terminals = stack.terminals();
-            write_into(py, &o.terminal_obs, terminals.len(), |out| out.copy_from_slice(terminals))?;
+            write_into(py, &o.extra, terminals.len(), |out| out.copy_from_slice(terminals))?;
         } else if self.same_step {
             // The last observation of each env whose episode ended (the others keep theirs).
             let len = self.venv.obs_len();
-            write_into(py, &o.terminal_obs, n * len, |out| {
+            write_into(py, &o.extra, n * len, |out| {
                 for (i, chunk) in out.chunks_exact_mut(len).enumerate() {
                     if let Some(last) = b.final_obs(i) {
                         chunk.copy_from_slice(last);
@@ -425,32 +369,14 @@ impl PyVectorEnv {
                 }
             })?;
         }
-        let episodes = b.episodes();
-        write_into(py, &o.episode_ended, n, |out| {
-            out.iter_mut().zip(episodes).for_each(|(o, e)| *o = u8::from(e.is_some()))
-        })?;
-        write_into(py, &o.episode_return, 8 * n, |out| {
-            per_env(out, &|i| episodes[i].map_or(0.0, |e| e.total_reward).to_le_bytes())
-        })?;
-        write_into(py, &o.episode_length, 8 * n, |out| {
-            per_env(out, &|i| (episodes[i].map_or(0, |e| e.length) as i64).to_le_bytes())
-        })?;
-        write_into(py, &o.rewards, 8 * n, |out| per_env(out, &|i| b.rewards()[i].to_le_bytes()))?;
-        write_into(py, &o.terminated, n, |out| {
-            out.iter_mut().zip(b.terminated()).for_each(|(o, &t)| *o = u8::from(t))
-        })?;
-        write_into(py, &o.truncated, n, |out| {
-            out.iter_mut().zip(b.truncated()).for_each(|(o, &t)| *o = u8::from(t))
-        })?;
-        let infos = b.infos();
-        write_into(py, &o.lives, 8 * n, |out| {
-            per_env(out, &|i| i64::from(infos[i].lives).to_le_bytes())
-        })?;
-        write_into(py, &o.episode_frame_number, 8 * n, |out| {
-            per_env(out, &|i| (infos[i].episode_frame_number as i64).to_le_bytes())
-        })?;
-        write_into(py, &o.frame_number, 8 * n, |out| {
-            per_env(out, &|i| (infos[i].frame_number as i64).to_le_bytes())
+        o.write_rows(py, |i| {
+            Some(Row {
+                reward: b.rewards()[i],
+                terminated: b.terminated()[i],
+                truncated: b.truncated()[i],
+                info: b.infos()[i],
+                episode: b.episodes()[i],
+            })
         })
     }
 }

@@ -8,22 +8,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyDict};
 
-use crate::{base_env, check_counts, env_error, write_into};
-
-/// The bytearrays a [`PyPool`] writes `recv`'s results into, `batch_size` of each.
-struct Outputs {
-    obs: Py<PyByteArray>,
-    rewards: Py<PyByteArray>,
-    terminated: Py<PyByteArray>,
-    truncated: Py<PyByteArray>,
-    lives: Py<PyByteArray>,
-    episode_frame_number: Py<PyByteArray>,
-    frame_number: Py<PyByteArray>,
-    env_id: Py<PyByteArray>,
-    episode_return: Py<PyByteArray>,
-    episode_length: Py<PyByteArray>,
-    episode_ended: Py<PyByteArray>,
-}
+use crate::outputs::{write_into, Outputs, Row};
+use crate::{base_env, check_counts, env_error};
 
 #[pyclass(module = "atari_dqn._atari_dqn", name = "Pool")]
 pub struct PyPool {
@@ -31,6 +17,7 @@ pub struct PyPool {
     batch_size: usize,
     jobs: Vec<(usize, Job)>,
     ids: Vec<usize>,
+    /// `batch_size` of each, and the env ids of the results as int32.
     outputs: Outputs,
     action_meanings: Vec<&'static str>,
 }
@@ -78,21 +65,7 @@ impl PyPool {
             .map_err(env_error)?;
         let action_meanings = pipelines[0].action_meanings();
         let pool = AsyncVectorEnv::new(pipelines, num_threads).map_err(env_error)?;
-        let bytes = |n: usize| PyByteArray::new(py, &vec![0; n]).unbind();
-        let b = batch_size;
-        let outputs = Outputs {
-            obs: bytes(b * pool.obs_len()),
-            rewards: bytes(b * 8),
-            terminated: bytes(b),
-            truncated: bytes(b),
-            lives: bytes(b * 8),
-            episode_frame_number: bytes(b * 8),
-            frame_number: bytes(b * 8),
-            env_id: bytes(b * 4),
-            episode_return: bytes(b * 8),
-            episode_length: bytes(b * 8),
-            episode_ended: bytes(b),
-        };
+        let outputs = Outputs::new(py, batch_size, pool.obs_len(), 4 * batch_size);
         Ok(PyPool {
             pool,
             batch_size,
@@ -123,17 +96,9 @@ impl PyPool {
         self.action_meanings.clone()
     }
 
-    /// The output bytearrays: obs, rewards, terminated, truncated, lives,
-    /// episode_frame_number, frame_number, env_id, episode_return, episode_length,
-    /// episode_ended.
+    /// The output bytearrays (see `Outputs::list`), the env ids (int32) as the owner's own.
     fn outputs<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyByteArray>> {
-        let o = &self.outputs;
-        [&o.obs, &o.rewards, &o.terminated, &o.truncated, &o.lives, &o.episode_frame_number]
-            .into_iter()
-            .chain([&o.frame_number, &o.env_id, &o.episode_return, &o.episode_length])
-            .chain([&o.episode_ended])
-            .map(|b| b.bind(py).clone())
-            .collect()
+        self.outputs.list(py)
     }
 
     /// Sends a reset to each env of `env_ids` (int64 values), env `i` seeded with `seed + i`
@@ -220,43 +185,29 @@ impl PyPool {
     fn write_outputs(&self, py: Python<'_>) -> PyResult<()> {
         let o = &self.outputs;
         let len = self.pool.obs_len();
-        let b = self.batch_size;
         let ids = &self.ids;
-        // Each result is read once per output; the slots are idle, so their locks are free.
-        let each = |f: &dyn Fn(atari_env::SlotView<'_>, &mut [u8]), out: &mut [u8], width| {
-            for (&i, chunk) in ids.iter().zip(out.chunks_exact_mut(width)) {
+        // The slots of received results are idle, so their locks are free.
+        write_into(py, &o.obs, self.batch_size * len, |out| {
+            for (&i, chunk) in ids.iter().zip(out.chunks_exact_mut(len)) {
                 if let Some(r) = self.pool.result(i) {
-                    f(r, chunk);
+                    chunk.copy_from_slice(r.obs());
                 }
             }
-        };
-        write_into(py, &o.obs, b * len, |out| each(&|r, c| c.copy_from_slice(r.obs()), out, len))?;
-        let f64s = |target: &Py<PyByteArray>, value: fn(&atari_env::SlotView<'_>) -> f64| {
-            write_into(py, target, b * 8, |out| {
-                each(&|r, c| c.copy_from_slice(&value(&r).to_le_bytes()), out, 8)
-            })
-        };
-        let i64s = |target: &Py<PyByteArray>, value: fn(&atari_env::SlotView<'_>) -> i64| {
-            write_into(py, target, b * 8, |out| {
-                each(&|r, c| c.copy_from_slice(&value(&r).to_le_bytes()), out, 8)
-            })
-        };
-        let flags = |target: &Py<PyByteArray>, value: fn(&atari_env::SlotView<'_>) -> bool| {
-            write_into(py, target, b, |out| each(&|r, c| c[0] = u8::from(value(&r)), out, 1))
-        };
-        f64s(&o.rewards, |r| r.reward())?;
-        flags(&o.terminated, |r| r.terminated())?;
-        flags(&o.truncated, |r| r.truncated())?;
-        i64s(&o.lives, |r| i64::from(r.info().lives))?;
-        i64s(&o.episode_frame_number, |r| r.info().episode_frame_number as i64)?;
-        i64s(&o.frame_number, |r| r.info().frame_number as i64)?;
-        f64s(&o.episode_return, |r| r.episode().map_or(0.0, |e| e.total_reward))?;
-        i64s(&o.episode_length, |r| r.episode().map_or(0, |e| e.length as i64))?;
-        flags(&o.episode_ended, |r| r.episode().is_some())?;
-        write_into(py, &o.env_id, b * 4, |out| {
+        })?;
+        write_into(py, &o.extra, self.batch_size * 4, |out| {
             for (&i, chunk) in ids.iter().zip(out.chunks_exact_mut(4)) {
                 chunk.copy_from_slice(&(i as i32).to_le_bytes());
             }
+        })?;
+        o.write_rows(py, |k| {
+            let r = self.pool.result(*ids.get(k)?)?;
+            Some(Row {
+                reward: r.reward(),
+                terminated: r.terminated(),
+                truncated: r.truncated(),
+                info: r.info(),
+                episode: r.episode(),
+            })
         })
     }
 }
