@@ -3,7 +3,8 @@
 The loop of cleanrl/dqn_atari.py (epsilon-greedy with linear decay, SB3 ReplayBuffer with
 optimize_memory_usage=True, MSE TD loss, Adam, hard target copies), on its environment
 (Gymnasium + ale-py BreakoutNoFrameskip-v4 with SB3's NoopReset, MaxAndSkip, EpisodicLife,
-FireReset, ClipReward, then Gymnasium's ResizeObservation, GrayscaleObservation and
+FireReset, ClipReward, then Gymnasium's ResizeObservation, Gymnasium 0.29's GrayScaleObservation
+(OpenCV's RGB-to-gray: CleanRL pins 0.29.1, and the `cleanrl` preset follows it) and
 FrameStackObservation(4)), PyTorch on CPU with 2 threads. It runs `learning_starts` steps
 untimed (filling the memory), then times `steps` more steps of full training and prints one
 JSON line.
@@ -24,6 +25,7 @@ import random
 import time
 
 import ale_py
+import cv2
 import gymnasium as gym
 import numpy as np
 import torch
@@ -55,6 +57,15 @@ def make_report_env(game, seed):
     return thunk
 
 
+def opencv_grayscale(env):
+    """Gymnasium 0.29's GrayScaleObservation: `cv2.cvtColor(obs, cv2.COLOR_RGB2GRAY)` (1.x's
+    GrayscaleObservation weighs the channels with other coefficients)."""
+    space = gym.spaces.Box(0, 255, env.observation_space.shape[:2], np.uint8)
+    return gym.wrappers.TransformObservation(
+        env, lambda obs: cv2.cvtColor(obs, cv2.COLOR_RGB2GRAY), space
+    )
+
+
 def make_env(env_id, seed):
     def thunk():
         env = gym.make(env_id)
@@ -66,7 +77,7 @@ def make_env(env_id, seed):
             env = FireResetEnv(env)
         env = ClipRewardEnv(env)
         env = gym.wrappers.ResizeObservation(env, (84, 84))
-        env = gym.wrappers.GrayscaleObservation(env)
+        env = opencv_grayscale(env)
         env = gym.wrappers.FrameStackObservation(env, 4)
         env.action_space.seed(seed)
         return env
