@@ -126,11 +126,17 @@ def clean_log(text):
 
 
 def cpu_model():
+    """The CPU's model name, with its family and model numbers (a VM's name may be only the
+    vendor's), and the logical CPUs."""
+    fields = {}
     with open("/proc/cpuinfo") as f:
         for line in f:
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    return "unknown"
+            key, _, value = line.partition(":")
+            fields.setdefault(key.strip(), value.strip())
+    name = fields.get("model name", "unknown")
+    family, model = fields.get("cpu family"), fields.get("model")
+    numbers = f" (family {family} model {model})" if family and model else ""
+    return f"{name}{numbers}, {os.cpu_count()} logical CPUs"
 
 
 def checkout(path):
@@ -190,7 +196,8 @@ def main():
     with open(os.path.join(args.out, "eval.json"), "w") as f:
         f.write(json.dumps(record) + "\n")
     with open(os.path.join(args.out, "scores.json"), "w") as f:
-        json.dump({"reference": f"{URL} @ {head}", "command": cmd[1:], "game": args.game,
+        json.dump({"reference": f"{URL} @ {head}", "command": ["main.py", *cmd[2:]],
+                   "game": args.game,
                    "seed": args.seed, "threads": args.threads, "torch": torch.__version__,
                    "ale_py": ale_py.__version__, "cpu": cpu_model(), "seconds": round(seconds),
                    "scores": scores}, f, indent=1)
