@@ -314,8 +314,8 @@ impl PyVectorEnv {
             )));
         }
         let count = self.venv.num_actions() as i64;
-        // SAFETY: as in `outputs::bytes_mut`: the GIL is held, no Python code runs while the bytes
-        // are read, and the slice does not outlive this block.
+        // SAFETY: as in `outputs::bytes_mut`: the GIL is held, no Python code runs while the
+        // bytes are read, and the slice does not outlive this block.
         let bytes = unsafe { actions.as_bytes() };
         for (slot, chunk) in self.actions.iter_mut().zip(bytes.chunks_exact(8)) {
             let a = i64::from_le_bytes(chunk.try_into().expect("chunks of 8"));

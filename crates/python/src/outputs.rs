@@ -120,7 +120,7 @@ fn bytes_mut<'a>(
     let array = target.bind(py);
     if array.len() != len {
         return Err(PyRuntimeError::new_err(
-            "an output buffer of the vector env was resized; make a new vector env",
+            "an output buffer was resized by Python code; make a new vector env or pool",
         ));
     }
     // SAFETY: `data()` points to the bytearray's `len` bytes (checked just above), and they
